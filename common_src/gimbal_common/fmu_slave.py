@@ -1,0 +1,228 @@
+"""Thin pythonfmu base class shared by the gimbal-cosim FMUs.
+
+What it adds to :class:`pythonfmu.Fmi2Slave`, and nothing more:
+
+* variables declared with a unit, a description and FMI-conformant
+  ``initial`` attributes (outputs ``initial="exact"``, which ``fmpy validate``
+  requires of pythonfmu outputs), plus the ``<UnitDefinitions>`` the units
+  refer to;
+* parameter validation at ``exitInitializationMode`` that names every bad
+  parameter at once (:class:`gimbal_common.errors.ParameterError`), reported
+  through the FMI logger with status ``fmi2Error``, after which the instance
+  refuses to step (see :meth:`GimbalSlave.fail` for why nothing is raised);
+* get/set FMU state covering the model's internal state (integrator, friction
+  and electrical states, RNG), not only the registered variables.
+
+The physics lives in plain modules; a subclass registers its variables, builds
+its model in :meth:`build_model` and calls it in :meth:`step`.
+"""
+import copy
+import operator
+import pickle
+import sys
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+from pythonfmu.variables import Integer, Real, String
+
+from .errors import GimbalCosimError
+
+#: SI base-unit exponents of every unit the FMUs declare (FMI 2.0 BaseUnit).
+UNIT_BASES = {
+    "1": {},
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2},
+    "rad/sqrt(s)": {"rad": 1, "s": -1},  # noise density; FMI has no half powers
+    "s": {"s": 1},
+    "Hz": {"s": -1},
+    "m": {"m": 1},
+    "m/s2": {"m": 1, "s": -2},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "N.m/A": {"kg": 1, "m": 2, "s": -2, "A": -1},
+    "V.s/rad": {"kg": 1, "m": 2, "s": -2, "A": -1, "rad": -1},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "A": {"A": 1},
+    "V": {"kg": 1, "m": 2, "s": -3, "A": -1},
+    "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
+    "H": {"kg": 1, "m": 2, "s": -2, "A": -2},
+}
+
+
+class _UnitReal(Real):
+    """A pythonfmu Real that also writes its ``unit`` attribute."""
+
+    def __init__(self, name, unit, **kwargs):
+        super().__init__(name, **kwargs)
+        self.unit = unit
+
+    def to_xml(self):
+        node = super().to_xml()
+        if self.unit and self.unit != "1":
+            node.find("Real").set("unit", self.unit)
+        return node
+
+
+class GimbalSlave(Fmi2Slave):
+    """Base class of the project's FMUs (see module docstring)."""
+
+    author = "gimbal-cosim"
+    license = "MIT"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._units = set()
+        self._parameter_names = []
+        self.model = None
+
+    # ----------------------------------------------------------- declaration
+    def add_parameter(self, name, start, unit, description, kind="real"):
+        """Declare a fixed parameter with its documented default ``start``."""
+        setattr(self, name, start)
+        self._parameter_names.append(name)
+        common = dict(causality=Fmi2Causality.parameter,
+                      variability=Fmi2Variability.fixed,
+                      initial=Fmi2Initial.exact,
+                      description=f"{description} [default {start!r}]")
+        if kind == "real":
+            self._declare_unit(unit)
+            var = _UnitReal(name, unit, **common)
+        elif kind == "integer":
+            var = Integer(name, **common)
+        elif kind == "string":
+            var = String(name, **common)
+        else:  # pragma: no cover - programming error
+            raise ValueError(kind)
+        self.register_variable(var)
+
+    def add_input(self, name, start, unit, description):
+        """Declare a continuous real input."""
+        setattr(self, name, start)
+        self._declare_unit(unit)
+        self.register_variable(_UnitReal(
+            name, unit, causality=Fmi2Causality.input,
+            variability=Fmi2Variability.continuous, description=description))
+
+    def add_output(self, name, start, unit, description):
+        """Declare a continuous real output (``initial="exact"``)."""
+        setattr(self, name, start)
+        self._declare_unit(unit)
+        self.register_variable(_UnitReal(
+            name, unit, causality=Fmi2Causality.output,
+            variability=Fmi2Variability.continuous,
+            initial=Fmi2Initial.exact, description=description))
+
+    def declare(self, parameters, inputs, outputs):
+        """Register the variables from the model package's tables.
+
+        ``parameters`` holds ``(name, default, unit, description, kind)``;
+        ``inputs`` and ``outputs`` hold ``(name, unit, description)``.
+        """
+        for name, default, unit, description, kind in parameters:
+            self.add_parameter(name, default, unit, description, kind)
+        for name, unit, description in inputs:
+            self.add_input(name, 0.0, unit, description)
+        for name, unit, description in outputs:
+            self.add_output(name, 0.0, unit, description)
+        self.input_names = tuple(v[0] for v in inputs)
+        self.output_names = tuple(v[0] for v in outputs)
+        self.read_inputs = operator.attrgetter(*self.input_names)
+
+    def write_outputs(self, values):
+        """Copy ``values`` (``output_names`` order) into the output attributes."""
+        self.__dict__.update(zip(self.output_names, values))
+
+    def _declare_unit(self, unit):
+        if unit not in UNIT_BASES:  # pragma: no cover - programming error
+            raise ValueError(f"unit {unit!r} missing from UNIT_BASES")
+        if unit != "1":
+            self._units.add(unit)
+
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        if self._units:
+            defs = Element("UnitDefinitions")
+            for unit in sorted(self._units):
+                u = SubElement(defs, "Unit", name=unit)
+                SubElement(u, "BaseUnit", {k: str(v) for k, v in UNIT_BASES[unit].items()})
+            # FMI 2.0 schema order: UnitDefinitions comes first.
+            root.insert(list(root).index(root.find("CoSimulation")) + 1, defs)
+        return root
+
+    # ----------------------------------------------------------- life cycle
+    def parameters(self):
+        """The current parameter values as a ``{name: value}`` dict."""
+        return {name: getattr(self, name) for name in self._parameter_names}
+
+    def build_model(self, params):
+        """Validate ``params`` and return the stepping model (subclass hook).
+
+        Must raise :class:`gimbal_common.errors.ParameterError` naming every
+        bad parameter.
+        """
+        raise NotImplementedError
+
+    def publish(self):
+        """Set the initial outputs from the freshly built model (subclass hook)."""
+        self.write_outputs(self.model.y)
+
+    def exit_initialization_mode(self):
+        try:
+            self.model = self.build_model(self.parameters())
+            self.publish()
+        except GimbalCosimError as exc:
+            self.fail(str(exc))
+
+    def fail(self, message):
+        """Put the instance in the failed state and report ``message``.
+
+        No exception may leave a pythonfmu callback: pythonfmu 0.7.0 turns it
+        into ``fmi2Fatal`` but skips ``PyGILState_Release`` on that path, which
+        corrupts the host interpreter (a Python importer such as fmpy then
+        crashes at its next garbage collection). So a failure is reported
+        through the FMI logger with status ``fmi2Error`` (and on stderr, for
+        importers that drop log messages), and every later ``doStep`` is
+        refused (pythonfmu returns ``fmi2Discard``).
+        """
+        self.failure = message
+        self.log(message, Fmi2Status.error)
+        print(f"{self.instance_name}: {message}", file=sys.stderr, flush=True)
+
+    failure = None
+
+    def step(self, current_time, step_size):
+        """Advance the model by one communication step (subclass hook)."""
+        raise NotImplementedError
+
+    def do_step(self, current_time, step_size):
+        if self.failure is not None:
+            self.log(f"doStep refused: {self.failure}", Fmi2Status.error)
+            return False
+        try:
+            self.step(current_time, step_size)
+        except Exception as exc:  # never let it reach pythonfmu (see fail())
+            self.fail(f"doStep at t = {current_time:.9g} s failed: {exc!r}")
+            return False
+        return True
+
+    # ----------------------------------------------------------- FMU state
+    def _get_fmu_state(self):
+        return {"vars": super()._get_fmu_state(),
+                "model": copy.deepcopy(self.model)}
+
+    def _set_fmu_state(self, state):
+        super()._set_fmu_state(state["vars"])
+        self.model = copy.deepcopy(state["model"])
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        return pickle.loads(state)

@@ -1,0 +1,28 @@
+"""The ``gimbal-cosim`` command: each module contributes its own subcommand."""
+import argparse
+import sys
+
+from gimbal_common.errors import GimbalCosimError
+
+
+def make_parser():
+    parser = argparse.ArgumentParser(prog="gimbal-cosim", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    from . import build, openloop
+    build.add_parser(sub)
+    openloop.add_parser(sub)
+    return parser
+
+
+def main(argv=None):
+    args = make_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except GimbalCosimError as exc:
+        print(f"gimbal-cosim: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,170 @@
+"""One FMU 2.0 co-simulation slave, loaded through fmpy, for stepping loops.
+
+Value references are resolved once; per-step ``setReal``/``doStep``/``getReal``
+go through fmpy's raw ctypes functions with preallocated arrays (half the
+cost of ``FMU2Slave.setReal`` and friends, which build arrays and log on
+every call). Status codes are checked on every call; an error or fatal status
+raises :class:`SlaveError` naming the instance, the FMI function and the time.
+"""
+import shutil
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                       fmi2Real, fmi2True, fmi2ValueReference)
+
+from gimbal_common.errors import GimbalCosimError
+
+_STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
+
+
+class SlaveError(GimbalCosimError, RuntimeError):
+    """An FMU returned error/fatal (or discard) from an FMI call."""
+
+
+class Port:
+    """A fixed list of real variables read or written together."""
+
+    def __init__(self, names, md_vars):
+        missing = [n for n in names if n not in md_vars]
+        if missing:
+            raise GimbalCosimError(f"unknown variable(s) {missing}")
+        self.names = tuple(names)
+        self.vr = (fmi2ValueReference * len(names))(*[md_vars[n].valueReference for n in names])
+        self.values = (fmi2Real * len(names))()
+        self.n = len(names)
+
+
+class Slave:
+    """A loaded, instantiated FMU.
+
+    Parameters
+    ----------
+    fmu_path : str or Path
+    instance_name : str
+    logger : callable, optional
+        ``logger(instance, status, category, message)`` for FMU log messages.
+    """
+
+    def __init__(self, fmu_path, instance_name, logger=None):
+        self.name = instance_name
+        self.md = read_model_description(str(fmu_path))
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self._dir = extract(str(fmu_path))
+        self.messages = []
+
+        def _log(env, inst, status, category, message):
+            text = (message or b"").decode(errors="replace")
+            self.messages.append((status, text))
+            if logger is not None:
+                logger(self.name, status, (category or b"").decode(errors="replace"), text)
+
+        # Keep the callbacks referenced for the instance's lifetime (ctypes).
+        # fmpy's addLoggerProxy (printf formatting of variadic arguments) is
+        # not used: it keeps ONE process-wide target, so a second Slave would
+        # redirect the first one's messages and a freed Slave would leave a
+        # dangling callback. Messages arrive unformatted (pythonfmu sends
+        # plain strings).
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(_log)
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
+
+        self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                              modelIdentifier=self.md.coSimulation.modelIdentifier,
+                              instanceName=instance_name)
+        self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+        self._raw = self._fmu._functions
+        self._c = self._fmu.component
+        self._set = self._raw["fmi2SetReal"]
+        self._get = self._raw["fmi2GetReal"]
+        self._step = self._raw["fmi2DoStep"]
+        self.time = None
+
+    # ---------------------------------------------------------------- setup
+    def port(self, names):
+        return Port(names, self.vars)
+
+    def set_start_values(self, values):
+        """Set parameters/start values by name (reals, integers, strings)."""
+        for name, value in values.items():
+            if name not in self.vars:
+                raise GimbalCosimError(f"{self.name}: unknown variable {name!r}")
+            v = self.vars[name]
+            if v.type == "Real":
+                self._fmu.setReal([v.valueReference], [float(value)])
+            elif v.type in ("Integer", "Enumeration"):
+                self._fmu.setInteger([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self._fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                self._fmu.setString([v.valueReference], [str(value)])
+
+    def initialize(self, start_time, stop_time=None):
+        self._call("fmi2SetupExperiment", lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time), start_time)
+        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode, start_time)
+        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode, start_time)
+        self.time = start_time
+        # An FMU may report a failed initialisation only through an
+        # error-status log message (pythonfmu cannot return fmi2Error from
+        # exitInitializationMode, see gimbal_common.fmu_slave).
+        errors = [m for s, m in self.messages if s >= 3]
+        if errors:
+            raise SlaveError(f"{self.name}: fmi2ExitInitializationMode reported an error at "
+                             f"t = {start_time:.6f} s: " + "; ".join(errors))
+
+    def _call(self, fname, fn, t):
+        try:
+            return fn()
+        except Exception as exc:  # fmpy raises FMICallException
+            detail = "; ".join(m for s, m in self.messages[-5:] if s >= 3)
+            raise SlaveError(f"{self.name}: {fname} failed at t = {t:.6f} s ({exc})"
+                             + (f": {detail}" if detail else "")) from exc
+
+    # ------------------------------------------------------------- stepping
+    def write(self, port):
+        status = self._set(self._c, port.vr, port.n, port.values)
+        if status > 1:
+            self._fail("fmi2SetReal", status)
+
+    def read(self, port):
+        status = self._get(self._c, port.vr, port.n, port.values)
+        if status > 1:
+            self._fail("fmi2GetReal", status)
+        return port.values
+
+    def do_step(self, t, h):
+        status = self._step(self._c, t, h, fmi2True)
+        if status > 1:
+            self._fail("fmi2DoStep", status, t)
+        self.time = t + h
+
+    def _fail(self, fname, status, t=None):
+        t = self.time if t is None else t
+        detail = "; ".join(m for s, m in self.messages[-5:] if s >= 3)
+        raise SlaveError(f"{self.name}: {fname} returned {_STATUS.get(status, status)}"
+                         f" at t = {t:.6f} s" + (f": {detail}" if detail else ""))
+
+    # ------------------------------------------------------------ teardown
+    def close(self):
+        """Terminate (if initialised) and free the instance; never raises."""
+        try:
+            if self.time is not None:
+                self._fmu.terminate()
+        except Exception:
+            pass
+        finally:
+            try:
+                # fmi2FreeInstance only: fmpy's freeInstance() also unloads the
+                # shared library, and unloading pythonfmu's library while the
+                # interpreter still holds objects it created crashes later at
+                # garbage collection.
+                self._fmu.fmi2FreeInstance(self._fmu.component)
+            except Exception:
+                pass
+            shutil.rmtree(self._dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

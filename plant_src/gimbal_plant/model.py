@@ -1,0 +1,189 @@
+"""The stepping plant model the GimbalPlant FMU wraps.
+
+Integration: classical RK4 on ``(eta, eps, deta, deps)`` with the inputs held
+over the communication step (zero-order hold, the FMI co-simulation contract).
+A step ``dt`` is split into ``n = ceil(dt / max_step)`` equal substeps, so any
+``dt`` works and multiples of ``max_step`` give exactly ``max_step`` substeps.
+The base kinematics (rate, acceleration, gravity direction in the base frame)
+are evaluated once per communication step from the held inputs.
+
+The gyro outputs carry seeded white noise of density ``gyro_arw``: one
+Gaussian sample per output instant with standard deviation
+``gyro_arw / sqrt(dt)`` (rad/s), the discrete equivalent of a rate white noise
+sampled every ``dt``. Initial outputs (before any step) are noise free.
+"""
+import math
+
+import numpy as np
+
+from . import dynamics, kinematics
+from .params import validate
+
+#: (name, unit, description) of the FMU inputs, in the order ``step`` takes them.
+INPUTS = (
+    ("tau_outer", "N.m", "net joint torque on the outer (yaw, eta) axis, from the actuators"),
+    ("tau_inner", "N.m", "net joint torque on the inner (pitch, eps) axis, from the actuators"),
+    ("roll", "rad", "base roll angle phi (about x, applied last)"),
+    ("pitch", "rad", "base pitch angle theta (about y)"),
+    ("yaw", "rad", "base yaw angle psi (about z, applied first); enters the attitude outputs only"),
+    ("roll_rate", "rad/s", "base roll rate dphi/dt"),
+    ("pitch_rate", "rad/s", "base pitch rate dtheta/dt"),
+    ("yaw_rate", "rad/s", "base yaw rate dpsi/dt"),
+    ("roll_acc", "rad/s2", "base roll acceleration"),
+    ("pitch_acc", "rad/s2", "base pitch acceleration"),
+    ("yaw_acc", "rad/s2", "base yaw acceleration"),
+)
+
+#: (name, unit, description) of the FMU outputs, in the order ``step`` returns them.
+OUTPUTS = (
+    ("eta", "rad", "outer (yaw) encoder angle, continuous (no wrap)"),
+    ("eps", "rad", "inner (pitch) encoder angle; positive raises the boresight"),
+    ("eta_dot", "rad/s", "outer relative rate d(eta)/dt"),
+    ("eps_dot", "rad/s", "inner relative rate d(eps)/dt"),
+    ("gyro_outer", "rad/s", "gyro: inertial rate of the outer gimbal about its z axis, with noise"),
+    ("gyro_inner", "rad/s", "gyro: inertial rate of the inner gimbal about its y axis, with noise"),
+    ("los_x", "1", "boresight (inner gimbal x axis) unit vector in the earth frame, x (forward)"),
+    ("los_y", "1", "boresight unit vector in the earth frame, y (starboard)"),
+    ("los_z", "1", "boresight unit vector in the earth frame, z (down)"),
+    ("q_w", "1", "attitude quaternion of the inner gimbal relative to earth (inner to earth), scalar part"),
+    ("q_x", "1", "attitude quaternion, x"),
+    ("q_y", "1", "attitude quaternion, y"),
+    ("q_z", "1", "attitude quaternion, z"),
+    ("kinetic_energy", "J", "kinetic energy of both gimbals relative to inertial space"),
+    ("stop_torque", "N.m", "torque of the inner axis end stops (0 inside the range)"),
+)
+
+INPUT_NAMES = tuple(v[0] for v in INPUTS)
+OUTPUT_NAMES = tuple(v[0] for v in OUTPUTS)
+
+
+class PlantModel:
+    """Coupled gimbal plant: state, parameters and a fixed-step integrator.
+
+    Substeps that may reach an end stop (the inner angle within
+    ``|deps| h + CONTACT_MARGIN`` of it) are split ``CONTACT_SPLIT`` times.
+
+    Parameters
+    ----------
+    params : dict, optional
+        Overrides of :data:`gimbal_plant.params.PARAMETERS` defaults.
+
+    Attributes
+    ----------
+    x : list of float
+        State ``[eta, eps, deta, deps]`` (rad, rad, rad/s, rad/s).
+    y : tuple of float
+        Outputs in :data:`OUTPUT_NAMES` order at the current time.
+    """
+
+    CONTACT_SPLIT = 16
+    CONTACT_MARGIN = 1e-4  # rad, covers the acceleration over one substep
+
+    def __init__(self, params=None):
+        self.p = p = validate(params)
+        self.c = dynamics.constants(p)
+        self.x = [p["eta0"], p["eps0"], p["eta_dot0"], p["eps_dot0"]]
+        self.rng = np.random.Generator(np.random.PCG64(p["seed"]))
+        self._stop = (p["eps_min"], p["eps_max"], p["k_stop"], p["c_stop"])
+        self._split = {}
+        self.observe((0.0,) * len(INPUT_NAMES))
+
+    # ------------------------------------------------------------------
+    def _base_terms(self, u):
+        g = self.p["g"]
+        roll, pitch = u[2], u[3]
+        w = kinematics.base_angular_velocity(roll, pitch, u[5], u[6], u[7])
+        a = kinematics.base_angular_acceleration(roll, pitch, u[5], u[6], u[7], u[8], u[9], u[10])
+        gb = kinematics.gravity_in_base(roll, pitch, g)
+        return w, a, gb
+
+    def observe(self, u):
+        """Take the inputs ``u`` without advancing time; outputs are noise free.
+
+        Used at initialisation, so the first outputs reflect the initial base
+        attitude.
+        """
+        self.u = tuple(u)
+        self._base = self._base_terms(self.u)
+        self.y = self._outputs(self.u, self._base, 0.0)
+        return self.y
+
+    def derivative(self, x, tau_eta, tau_eps, base):
+        """State derivative ``(deta, deps, dd_eta, dd_eps)`` with the end stop torque."""
+        w, a, gb = base
+        eta, eps, deta, deps = x
+        tau_eps = tau_eps + dynamics.end_stop_torque(eps, deps, *self._stop)
+        dde, ddp = dynamics.accelerations(
+            self.c, math.cos(eta), math.sin(eta), math.cos(eps), math.sin(eps),
+            deta, deps, w, a, gb, tau_eta, tau_eps)
+        return deta, deps, dde, ddp
+
+    def _rk4(self, x, h, te, tp, base):
+        """One classical Runge-Kutta step of length ``h`` (s)."""
+        f = self.derivative
+        x0, x1, x2, x3 = x
+        h2 = 0.5 * h
+        k1 = f(x, te, tp, base)
+        k2 = f((x0 + h2 * k1[0], x1 + h2 * k1[1], x2 + h2 * k1[2], x3 + h2 * k1[3]), te, tp, base)
+        k3 = f((x0 + h2 * k2[0], x1 + h2 * k2[1], x2 + h2 * k2[2], x3 + h2 * k2[3]), te, tp, base)
+        k4 = f((x0 + h * k3[0], x1 + h * k3[1], x2 + h * k3[2], x3 + h * k3[3]), te, tp, base)
+        h6 = h / 6.0
+        return (x0 + h6 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]),
+                x1 + h6 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
+                x2 + h6 * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]),
+                x3 + h6 * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]))
+
+    def _substeps(self, dt):
+        split = self._split.get(dt)
+        if split is None:
+            n = max(1, math.ceil(dt / self.p["max_step"] - 1e-9))
+            split = self._split[dt] = (n, dt / n)
+        return split
+
+    def step(self, dt, u):
+        """Advance by ``dt`` seconds with the inputs ``u`` (INPUT_NAMES order) held.
+
+        Returns
+        -------
+        tuple of float
+            The outputs at the end of the step (OUTPUT_NAMES order).
+        """
+        n, h = self._substeps(dt)
+        base = self._base_terms(u)
+        te, tp = u[0], u[1]
+        x = tuple(self.x)
+        lo, hi = self._stop[0], self._stop[1]
+        for _ in range(n):
+            # Substeps that may touch an end stop are split 16-fold: the
+            # contact is stiff (about 190 rad/s) and its onset is a kink.
+            reach = abs(x[3]) * h + self.CONTACT_MARGIN
+            if x[1] + reach > hi or x[1] - reach < lo:
+                hh = h / self.CONTACT_SPLIT
+                for _ in range(self.CONTACT_SPLIT):
+                    x = self._rk4(x, hh, te, tp, base)
+            else:
+                x = self._rk4(x, h, te, tp, base)
+        x0, x1, x2, x3 = x
+        self.x = [x0, x1, x2, x3]
+        self.u = u
+        self._base = base
+        sigma = self.p["gyro_arw"] / math.sqrt(dt) if self.p["gyro_arw"] > 0.0 else 0.0
+        self.y = self._outputs(u, base, sigma)
+        return self.y
+
+    # ------------------------------------------------------------------
+    def _outputs(self, u, base, sigma):
+        w, _a, _gb = base
+        eta, eps, deta, deps = self.x
+        ceta, seta, ceps, seps = math.cos(eta), math.sin(eta), math.cos(eps), math.sin(eps)
+        g_o, g_i = dynamics.gyro_rates(ceta, seta, deta, deps, w)
+        if sigma > 0.0:
+            n = self.rng.standard_normal(2)
+            g_o += sigma * float(n[0])
+            g_i += sigma * float(n[1])
+        r = kinematics.inner_attitude(u[4], u[3], u[2], eta, eps)
+        q = kinematics.quaternion_from_matrix(r)
+        ke = dynamics.kinetic_energy(self.c, ceta, seta, ceps, seps, deta, deps, w)
+        stop = dynamics.end_stop_torque(eps, deps, *self._stop)
+        return (eta, eps, deta, deps, g_o, g_i, r[0][0], r[1][0], r[2][0],
+                q[0], q[1], q[2], q[3], ke, stop)

@@ -1,0 +1,236 @@
+"""The GimbalPlant and Actuators FMUs through fmpy: validity, metadata,
+agreement with the plain models, state save/restore, reset, bad parameters,
+and the ``fmpy simulate`` command line with the README's input files."""
+import csv
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from gimbal_actuators import ActuatorModel
+from gimbal_cosim.openloop import base_motion
+from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_plant import INPUT_NAMES as PLANT_IN, OUTPUT_NAMES as PLANT_OUT, PlantModel
+from gimbal_actuators import INPUTS as ACT_INPUTS, OUTPUT_NAMES as ACT_OUT
+
+REPO = Path(__file__).resolve().parents[1]
+FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
+ACT_IN = tuple(v[0] for v in ACT_INPUTS)
+NAMES = ("GimbalPlant", "Actuators")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmpy_validate_and_metadata(fmu_dir, name):
+    path = fmu_dir / f"{name}.fmu"
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    units = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real" and v.unit is not None:
+            assert v.unit in units
+        if v.causality == "parameter":
+            assert "[default" in v.description, v.name
+            assert v.start is not None
+    dimensionless = {"los_x", "los_y", "los_z", "q_w", "q_x", "q_y", "q_z",
+                     "ripple_pct_outer", "ripple_pct_inner", "ripple_cycles_outer", "ripple_cycles_inner",
+                     "delta_outer", "delta_inner"}
+    for v in md.modelVariables:
+        if v.type == "Real" and v.name not in dimensionless:
+            assert v.unit, f"{v.name} has no unit"
+
+
+def _plant_inputs(k, dt=1e-3):
+    t = k * dt
+    te = 50.0 * math.sin(2 * math.pi * (0.3 + 0.7 * t) * t)
+    tp = 4.0 * math.cos(2 * math.pi * (0.2 + 0.5 * t) * t)
+    return (te, tp) + base_motion(t)
+
+
+def _act_inputs(k, dt=1e-3):
+    t = k * dt
+    return (120.0 * math.sin(3 * t), -20.0 * math.cos(5 * t), 0.3 * math.sin(t), 0.2 * math.cos(2 * t),
+            0.3 * math.cos(t), -0.4 * math.sin(2 * t))
+
+
+CASES = {
+    "GimbalPlant": (PLANT_IN, PLANT_OUT, _plant_inputs, lambda p: PlantModel(p), lambda m, dt, u: m.step(dt, u),
+                    {"gyro_arw": 1e-4, "seed": 3}),
+    "Actuators": (ACT_IN, ACT_OUT, _act_inputs, lambda p: ActuatorModel(p), lambda m, dt, u: m.step(dt, *u),
+                  {"friction_model": "lugre"}),
+}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmu_outputs_equal_direct_model_calls(fmu_dir, name):
+    ins, outs, inputs, make, step, start = CASES[name]
+    model = make(start)
+    dt = 1e-3
+    with Slave(fmu_dir / f"{name}.fmu", "dut") as s:
+        s.set_start_values(start)
+        pin, pout = s.port(ins), s.port(outs)
+        s.initialize(0.0, 1.0)
+        worst = 0.0
+        for k in range(600):
+            u = inputs(k)
+            pin.values[:] = u
+            s.write(pin)
+            s.do_step(k * dt, dt)
+            got = np.array(s.read(pout))
+            want = np.array(step(model, dt, u))
+            worst = max(worst, float(np.max(np.abs(got - want))))
+    assert np.abs(want).max() > 0.1
+    assert worst <= 1e-12
+
+
+def _raw(fmu_dir, name, instance="raw"):
+    d = extract(str(fmu_dir / f"{name}.fmu"))
+    md = read_model_description(d)
+    f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=name, instanceName=instance)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    return f, vr
+
+
+def _run(f, vr, ins, outs, inputs, k0, n, dt=1e-3):
+    rows = []
+    for k in range(k0, k0 + n):
+        f.setReal([vr[x] for x in ins], list(inputs(k)))
+        f.doStep(k * dt, dt)
+        rows.append(f.getReal([vr[x] for x in outs]))
+    return rows
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_get_set_state_restores_everything_bit_for_bit(fmu_dir, name):
+    ins, outs, inputs, *_ = CASES[name]
+    f, vr = _raw(fmu_dir, name)
+    f.instantiate()
+    f.setupExperiment(startTime=0.0)
+    if name == "GimbalPlant":
+        f.setReal([vr["gyro_arw"]], [1e-4])  # the RNG state must be restored too
+    else:
+        f.setString([vr["friction_model"]], ["lugre"])
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    _run(f, vr, ins, outs, inputs, 0, 200)
+    state = f.getFMUstate()
+    blob = f.serializeFMUstate(state)
+    first = _run(f, vr, ins, outs, inputs, 200, 300)
+    f.setFMUstate(state)
+    second = _run(f, vr, ins, outs, inputs, 200, 300)
+    assert first == second
+    f.setFMUstate(f.deSerializeFMUstate(blob))
+    third = _run(f, vr, ins, outs, inputs, 200, 300)
+    assert first == third
+    f.freeFMUstate(state)
+    f.terminate()
+    f.fmi2FreeInstance(f.component)  # keep the library loaded (see Slave.close)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_reset_and_reinstantiation_repeat_the_run(fmu_dir, name):
+    ins, outs, inputs, *_ = CASES[name]
+    runs = []
+    for _ in range(2):
+        f, vr = _raw(fmu_dir, name)
+        f.instantiate()
+        for _ in range(2):
+            f.setupExperiment(startTime=0.0)
+            if name == "GimbalPlant":
+                f.setReal([vr["gyro_arw"]], [1e-4])
+            f.enterInitializationMode()
+            f.exitInitializationMode()
+            runs.append(_run(f, vr, ins, outs, inputs, 0, 150))
+            f.reset()
+        f.fmi2FreeInstance(f.component)  # keep the library loaded (see Slave.close)
+    assert all(r == runs[0] for r in runs[1:])
+
+
+@pytest.mark.parametrize("name,bad,expect", [
+    ("GimbalPlant", {"Ixx_inner": -1.0, "m_outer": 0.0}, ("Ixx_inner", "m_outer")),
+    ("Actuators", {"friction_model": "coulomb", "R_outer": -0.5}, ("friction_model", "R_outer")),
+])
+def test_bad_parameter_fails_initialisation_naming_it(fmu_dir, name, bad, expect):
+    with Slave(fmu_dir / f"{name}.fmu", "bad") as s:
+        s.set_start_values(bad)
+        with pytest.raises(SlaveError) as err:
+            s.initialize(0.0, 1.0)
+    msg = str(err.value)
+    assert "fmi2ExitInitializationMode" in msg
+    for word in expect:
+        assert word in msg
+
+
+def _read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    head = [h.strip('"') for h in rows[0]]
+    return head, np.array(rows[1:], float)
+
+
+def test_fmpy_simulate_cli_plant_with_input_file(fmu_dir, tmp_path):
+    out = tmp_path / "plant.csv"
+    cmd = [FMPY, "simulate", str(fmu_dir / "GimbalPlant.fmu"),
+           "--stop-time", "2", "--output-interval", "0.001",
+           "--start-values", "gyro_arw", "0", "eps0", "0.2",
+           "--input-file", str(REPO / "scenarios/inputs/plant_torque_chirp.csv"),
+           "--output-file", str(out)]
+    subprocess.run(cmd, check=True, cwd=tmp_path, capture_output=True)
+    head, data = _read_csv(out)
+    assert data.shape[0] == 2001 and head[:3] == ["time", "eta", "eps"]
+    # the same inputs, linearly interpolated as fmpy does, into the plain model
+    ih, idata = _read_csv(REPO / "scenarios/inputs/plant_torque_chirp.csv")
+    m = PlantModel({"gyro_arw": 0.0, "eps0": 0.2})
+    for k in range(2000):
+        t = k * 1e-3
+        u = (np.interp(t, idata[:, 0], idata[:, 1]), np.interp(t, idata[:, 0], idata[:, 2])) + (0.0,) * 9
+        y = m.step(1e-3, u)
+    assert data[-1, 1] == pytest.approx(y[0], abs=1e-9)
+    assert data[-1, 2] == pytest.approx(y[1], abs=1e-9)
+    assert abs(data[:, 1]).max() > 0.1
+
+
+def test_fmpy_simulate_cli_actuators_with_input_file(fmu_dir, tmp_path):
+    out = tmp_path / "act.csv"
+    cmd = [FMPY, "simulate", str(fmu_dir / "Actuators.fmu"),
+           "--stop-time", "2", "--output-interval", "0.001",
+           "--start-values", "ripple_pct_outer", "0", "ripple_pct_inner", "0",
+           "--input-file", str(REPO / "scenarios/inputs/actuator_steps.csv"),
+           "--output-file", str(out)]
+    subprocess.run(cmd, check=True, cwd=tmp_path, capture_output=True)
+    head, data = _read_csv(out)
+    col = {h: data[:, i] for i, h in enumerate(head)}
+    # end of the 100 N m / 10 N m phase: currents settled at T / Km (Km 5.11, 1.5)
+    i = int(np.argmin(abs(col["time"] - 0.99)))
+    assert col["current_outer"][i] == pytest.approx(100.0 / 5.11, rel=1e-6)
+    assert col["current_inner"][i] == pytest.approx(10.0 / 1.5, rel=1e-6)
+    # -150 N m inner command saturates at the 35.3 N m peak: -30 is within it
+    assert col["motor_torque_inner"][-1] == pytest.approx(-30.0, rel=1e-6)
+    # net torque = motor torque - friction; moving at +0.5 rad/s, friction is positive
+    assert np.allclose(col["tau_outer"], col["motor_torque_outer"] - col["friction_outer"], atol=1e-9)
+    assert col["friction_outer"][-1] > 18.1
+
+
+def test_both_fmus_coupled_match_the_plain_models(fmu_dir):
+    """Plant + actuators in one process (unique module names), Gauss-Seidel,
+    equal to the same coupling of the plain models."""
+    from gimbal_cosim.openloop import run, torque_command
+    header, rows = run(fmu_dir, stop_time=1.0)
+    col = {h: i for i, h in enumerate(header)}
+    act, plant = ActuatorModel(), PlantModel()
+    py = plant.y
+    for k in range(1000):
+        t = k * 1e-3
+        ay = act.step(1e-3, *torque_command(t), *py[:4])
+        py = plant.step(1e-3, (ay[0], ay[1]) + base_motion(t))
+    last = rows[-1]
+    assert last[col["eta"]] == py[0] and last[col["eps"]] == py[1]
+    assert last[col["gyro_outer"]] == py[4]
+    assert abs(last[col["eta"]]) > 0.1

@@ -133,6 +133,26 @@ class GimbalSlave(Fmi2Slave):
         self.output_names = tuple(v[0] for v in outputs)
         self.read_inputs = operator.attrgetter(*self.input_names)
 
+    # --------------------------------------------------- fast value access
+    # pythonfmu's get_real/set_real call a getter/setter closure per variable
+    # and type-check each one; these go straight to the instance dict, which
+    # is where every variable of this class lives (no nested names).
+    def _real_names(self):
+        names = self.__dict__.get("_real_by_vr")
+        if names is None:
+            names = [v.name if isinstance(v, Real) else None for v in self.vars.values()]
+            self._real_by_vr = names
+        return names
+
+    def get_real(self, vrs):
+        d, names = self.__dict__, self._real_names()
+        return [float(d[names[vr]]) for vr in vrs]
+
+    def set_real(self, vrs, values):
+        d, names = self.__dict__, self._real_names()
+        for vr, value in zip(vrs, values):
+            d[names[vr]] = value
+
     def write_outputs(self, values):
         """Copy ``values`` (``output_names`` order) into the output attributes."""
         self.__dict__.update(zip(self.output_names, values))

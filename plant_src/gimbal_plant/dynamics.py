@@ -100,6 +100,8 @@ def equations_of_motion(c, ceta, seta, ceps, seps, deta, deps, w, a, gb):
     tuple
         ``(M11, M12, M22, f1, f2)``; ``f`` in N m.
     """
+    (Oxx, Oyy, Ozz, Oxy, Oxz, Oyz, Ixx, Iyy, Izz, Ixy, Ixz, Iyz,
+     mrOx, mrOy, mrOz, mrIx, mrIy, mrIz) = c  # locals: attribute lookups cost
     # Outer body: rate, acceleration without dd_eta.
     wx = ceta * w[0] + seta * w[1]
     wy = -seta * w[0] + ceta * w[1]
@@ -107,32 +109,32 @@ def equations_of_motion(c, ceta, seta, ceps, seps, deta, deps, w, a, gb):
     ax = ceta * a[0] + seta * a[1] + deta * wy
     ay = -seta * a[0] + ceta * a[1] - deta * wx
     az = a[2]
-    hx = c.Oxx * wx + c.Oxy * wy + c.Oxz * wz
-    hy = c.Oxy * wx + c.Oyy * wy + c.Oyz * wz
-    b1 = c.Oxz * ax + c.Oyz * ay + c.Ozz * az + (wx * hy - wy * hx)
+    hx = Oxx * wx + Oxy * wy + Oxz * wz
+    hy = Oxy * wx + Oyy * wy + Oyz * wz
+    b1 = Oxz * ax + Oyz * ay + Ozz * az + (wx * hy - wy * hx)
     # Inner body: u = T_IO W_O; rate, acceleration without dd_eta, dd_eps.
     ux = ceps * wx - seps * wz
     uz = seps * wx + ceps * wz
     vy = wy + deps
     bx = ceps * ax - seps * az - deps * uz
     bz = seps * ax + ceps * az + deps * ux
-    Hx = c.Ixx * ux + c.Ixy * vy + c.Ixz * uz
-    Hy = c.Ixy * ux + c.Iyy * vy + c.Iyz * uz
-    Hz = c.Ixz * ux + c.Iyz * vy + c.Izz * uz
-    Ex = c.Ixx * bx + c.Ixy * ay + c.Ixz * bz + (vy * Hz - uz * Hy)
-    Ey = c.Ixy * bx + c.Iyy * ay + c.Iyz * bz + (uz * Hx - ux * Hz)
-    Ez = c.Ixz * bx + c.Iyz * ay + c.Izz * bz + (ux * Hy - vy * Hx)
+    Hx = Ixx * ux + Ixy * vy + Ixz * uz
+    Hy = Ixy * ux + Iyy * vy + Iyz * uz
+    Hz = Ixz * ux + Iyz * vy + Izz * uz
+    Ex = Ixx * bx + Ixy * ay + Ixz * bz + (vy * Hz - uz * Hy)
+    Ey = Ixy * bx + Iyy * ay + Iyz * bz + (uz * Hx - ux * Hz)
+    Ez = Ixz * bx + Iyz * ay + Izz * bz + (ux * Hy - vy * Hx)
     b1 = b1 - seps * Ex + ceps * Ez
     # Gravity moments m r x g of each body about the pivot, own frames.
     gx = ceta * gb[0] + seta * gb[1]
     gy = -seta * gb[0] + ceta * gb[1]
     gz = gb[2]
-    G1 = c.mrOx * gy - c.mrOy * gx
+    G1 = mrOx * gy - mrOy * gx
     ix = ceps * gx - seps * gz
     iz = seps * gx + ceps * gz
-    Mx = c.mrIy * iz - c.mrIz * gy
-    My = c.mrIz * ix - c.mrIx * iz
-    Mz = c.mrIx * gy - c.mrIy * ix
+    Mx = mrIy * iz - mrIz * gy
+    My = mrIz * ix - mrIx * iz
+    Mz = mrIx * gy - mrIy * ix
     G1 = G1 - seps * Mx + ceps * Mz
     M11, M12, M22 = mass_matrix(c, ceps, seps)
     return M11, M12, M22, G1 - b1, My - Ey

@@ -60,8 +60,10 @@ OUTPUT_NAMES = tuple(v[0] for v in OUTPUTS)
 class PlantModel:
     """Coupled gimbal plant: state, parameters and a fixed-step integrator.
 
-    Substeps that may reach an end stop (the inner angle within
-    ``|deps| h + CONTACT_MARGIN`` of it) are split ``CONTACT_SPLIT`` times.
+    Substeps of an end-stop impact are split ``CONTACT_SPLIT`` times: those
+    that may cross a stop's contact boundary (inner angle within
+    ``|deps| h + CONTACT_MARGIN`` of it, either side) and those in contact
+    moving faster than ``RESTING_RATE``.
 
     Parameters
     ----------
@@ -78,6 +80,7 @@ class PlantModel:
 
     CONTACT_SPLIT = 16
     CONTACT_MARGIN = 1e-4  # rad, covers the acceleration over one substep
+    RESTING_RATE = 0.01  # rad/s, below it a gimbal in contact is resting on the stop
 
     def __init__(self, params=None):
         self.p = p = validate(params)
@@ -154,10 +157,13 @@ class PlantModel:
         x = tuple(self.x)
         lo, hi = self._stop[0], self._stop[1]
         for _ in range(n):
-            # Substeps that may touch an end stop are split 16-fold: the
-            # contact is stiff (about 190 rad/s) and its onset is a kink.
+            # Substeps of an impact are split 16-fold: those that may cross
+            # a stop's contact boundary (the stop torque has a kink there)
+            # and those in contact while still moving (stiff, about 190
+            # rad/s). Moving freely or resting on a stop needs no split.
             reach = abs(x[3]) * h + self.CONTACT_MARGIN
-            if x[1] + reach > hi or x[1] - reach < lo:
+            if (abs(x[1] - hi) < reach or abs(x[1] - lo) < reach
+                    or ((x[1] > hi or x[1] < lo) and abs(x[3]) > self.RESTING_RATE)):
                 hh = h / self.CONTACT_SPLIT
                 for _ in range(self.CONTACT_SPLIT):
                     x = self._rk4(x, hh, te, tp, base)

@@ -1,0 +1,31 @@
+# gimbal-cosim: the two README commands (make demo, make test) and make bench.
+# Each target creates .venv/ when missing, installs the project into it,
+# rebuilds every FMU into fmus/ from the current sources, then runs its job.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: demo test bench fmus clean
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	@touch $(STAMP)
+
+fmus: $(STAMP)
+	$(PY) -m gimbal_cosim build
+
+demo: fmus
+	$(PY) -m gimbal_cosim openloop --out results
+
+test: fmus
+	$(PY) -m pytest
+
+bench: fmus
+	$(PY) bench/bench_steps.py
+
+clean:
+	rm -rf fmus/*.fmu results build *.egg-info

@@ -234,3 +234,14 @@ def test_both_fmus_coupled_match_the_plain_models(fmu_dir):
     assert last[col["eta"]] == py[0] and last[col["eps"]] == py[1]
     assert last[col["gyro_outer"]] == py[4]
     assert abs(last[col["eta"]]) > 0.1
+
+
+def test_fmpy_simulate_cli_bad_parameter_names_it(fmu_dir, tmp_path):
+    """fmpy's command line drops FMU log messages unless asked; the FMU also
+    prints the failure on stderr and refuses to step."""
+    cmd = [FMPY, "simulate", str(fmu_dir / "GimbalPlant.fmu"), "--stop-time", "0.01",
+           "--start-values", "Ixx_inner", "-1", "--output-file", str(tmp_path / "bad.csv")]
+    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
+    assert "invalid parameter Ixx_inner: must be > 0" in proc.stderr
+    _, data = _read_csv(tmp_path / "bad.csv")
+    assert data.shape[0] <= 2  # no step was taken

@@ -211,7 +211,7 @@ class GimbalSlave(Fmi2Slave):
         """
         self.failure = message
         self.log(message, Fmi2Status.error)
-        print(f"{self.instance_name}: {message}", file=sys.stderr, flush=True)
+        print(f"[instance {self.instance_name}] {message}", file=sys.stderr, flush=True)
 
     failure = None
 

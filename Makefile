@@ -9,7 +9,12 @@ STAMP  := $(VENV)/.installed-stamp
 
 .PHONY: demo test bench fmus clean
 
-$(STAMP): pyproject.toml
+# Reinstall when the packaging changes or a package is added (an editable
+# install maps only the packages that existed when it was made).
+PACKAGES := $(wildcard plant_src/*/__init__.py common_src/*/__init__.py \
+                       orchestrator/*/__init__.py controller_src/*/__init__.py tracker_src/*/__init__.py)
+
+$(STAMP): pyproject.toml $(PACKAGES)
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'

@@ -131,7 +131,13 @@ class GimbalSlave(Fmi2Slave):
             self.add_output(name, 0.0, unit, description)
         self.input_names = tuple(v[0] for v in inputs)
         self.output_names = tuple(v[0] for v in outputs)
-        self.read_inputs = operator.attrgetter(*self.input_names)
+        if len(self.input_names) > 1:
+            self.read_inputs = operator.attrgetter(*self.input_names)
+        elif self.input_names:  # attrgetter of one name returns a bare value
+            get = operator.attrgetter(self.input_names[0])
+            self.read_inputs = lambda obj: (get(obj),)
+        else:
+            self.read_inputs = lambda obj: ()
 
     # --------------------------------------------------- fast value access
     # pythonfmu's get_real/set_real call a getter/setter closure per variable
@@ -145,6 +151,8 @@ class GimbalSlave(Fmi2Slave):
         return names
 
     def get_real(self, vrs):
+        if self._initializing:
+            self._evaluate_in_initialization()
         d, names = self.__dict__, self._real_names()
         return [float(d[names[vr]]) for vr in vrs]
 
@@ -191,12 +199,29 @@ class GimbalSlave(Fmi2Slave):
         """Set the initial outputs from the freshly built model (subclass hook)."""
         self.write_outputs(self.model.y)
 
+    _initializing = False
+
+    def enter_initialization_mode(self):
+        self._initializing = True
+
     def exit_initialization_mode(self):
+        self._initializing = False
         try:
             self.model = self.build_model(self.parameters())
             self.publish()
         except GimbalCosimError as exc:
             self.fail(str(exc))
+
+    def _evaluate_in_initialization(self):
+        """In initialisation mode, outputs follow the current parameters and
+        inputs (FMI 2.0: a master propagates initial outputs along the
+        connections before the first step). Bad parameters leave the start
+        values; they are reported at exitInitializationMode."""
+        try:
+            self.model = self.build_model(self.parameters())
+            self.publish()
+        except GimbalCosimError:
+            pass
 
     def fail(self, message):
         """Put the instance in the failed state and report ``message``.

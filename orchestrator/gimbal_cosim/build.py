@@ -32,6 +32,9 @@ FMUS = (
     FmuSpec("Actuators", REPO_ROOT / "plant_src/fmu_scripts/gimbal_actuators_fmu.py",
             (REPO_ROOT / "plant_src/gimbal_actuators", REPO_ROOT / "common_src/gimbal_common"),
             ()),
+    FmuSpec("Environment", REPO_ROOT / "plant_src/fmu_scripts/gimbal_environment_fmu.py",
+            (REPO_ROOT / "plant_src/gimbal_environment", REPO_ROOT / "common_src/gimbal_common"),
+            ()),
 )
 
 
@@ -60,4 +63,8 @@ def add_parser(subparsers):
     p = subparsers.add_parser("build", help="build the FMUs into fmus/ from the current sources")
     p.add_argument("--dest", default=str(REPO_ROOT / "fmus"), help="output directory")
     p.add_argument("names", nargs="*", help="FMU names (default: all)")
-    p.set_defaults(func=lambda a: [print(f) for f in build_all(a.dest, a.names or None)])
+
+    def _run(a):
+        for f in build_all(a.dest, a.names or None):
+            print(f)
+    p.set_defaults(func=_run)

@@ -8,8 +8,9 @@ from gimbal_common.errors import GimbalCosimError
 def make_parser():
     parser = argparse.ArgumentParser(prog="gimbal-cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    from . import build, openloop
+    from . import build, commands, openloop
     build.add_parser(sub)
+    commands.add_parsers(sub)
     openloop.add_parser(sub)
     return parser
 
@@ -17,11 +18,10 @@ def make_parser():
 def main(argv=None):
     args = make_parser().parse_args(argv)
     try:
-        args.func(args)
+        return args.func(args) or 0
     except GimbalCosimError as exc:
         print(f"gimbal-cosim: error: {exc}", file=sys.stderr)
         return 2
-    return 0
 
 
 if __name__ == "__main__":

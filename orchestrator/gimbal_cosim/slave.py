@@ -99,18 +99,30 @@ class Slave:
             else:
                 self._fmu.setString([v.valueReference], [str(value)])
 
-    def initialize(self, start_time, stop_time=None):
-        self._call("fmi2SetupExperiment", lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time), start_time)
+    def setup(self, start_time, stop_time=None):
+        """fmi2SetupExperiment and fmi2EnterInitializationMode."""
+        self._call("fmi2SetupExperiment",
+                   lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time), start_time)
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode, start_time)
-        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode, start_time)
         self.time = start_time
-        # An FMU may report a failed initialisation only through an
-        # error-status log message (pythonfmu cannot return fmi2Error from
-        # exitInitializationMode, see gimbal_common.fmu_slave).
+
+    def exit_initialization(self):
+        """fmi2ExitInitializationMode; an error-status log message counts as failure.
+
+        An FMU may report a failed initialisation only through such a message
+        (pythonfmu cannot return fmi2Error from exitInitializationMode, see
+        gimbal_common.fmu_slave).
+        """
+        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode, self.time)
         errors = [m for s, m in self.messages if s >= 3]
         if errors:
             raise SlaveError(f"{self.name}: fmi2ExitInitializationMode reported an error at "
-                             f"t = {start_time:.6f} s: " + "; ".join(errors))
+                             f"t = {self.time:.6f} s: " + "; ".join(errors))
+
+    def initialize(self, start_time, stop_time=None):
+        """Setup, enter and exit initialisation mode in one go."""
+        self.setup(start_time, stop_time)
+        self.exit_initialization()
 
     def _call(self, fname, fn, t):
         try:

@@ -1,0 +1,352 @@
+"""The master: an execution that owns the instances and the clock, an
+algorithm that decides who steps when, and observers / manipulators that
+plug in (libcosim's structure, shared/STYLE.md).
+
+Time is an integer count of base steps (``tick``); the simulation time of
+tick ``k`` is ``start_time + k * base_step``, computed, never accumulated.
+An instance with communication step ``n`` base steps is *due* at the ticks
+``0, n, 2n, ...`` and then steps from ``t_k`` to ``t_k + n * base_step``.
+Between its steps its outputs hold their last values (zero-order hold), so a
+slow output feeding a fast input is sampled and held. docs/SCENARIOS.md has
+the timing diagram.
+
+Per macro step no dictionaries or names are looked up: every instance has
+one preallocated ctypes input array and one output array, connections are
+``(destination index, source array, source index)`` triples, and the FMI
+calls are fmpy's raw functions (:mod:`gimbal_cosim.slave`).
+"""
+import logging
+import math
+import time
+
+from gimbal_common.errors import GimbalCosimError
+
+from .slave import Slave, SlaveError
+
+log = logging.getLogger("gimbal_cosim")
+
+
+class NonFiniteError(GimbalCosimError, FloatingPointError):
+    """An FMU output became NaN or infinite."""
+
+
+class RunInterrupted(GimbalCosimError):
+    """The run was stopped by Ctrl-C."""
+
+
+class Instance:
+    """One running FMU instance and its preallocated exchange arrays."""
+
+    def __init__(self, resolved, slave, base_ticks, start_time, base_step):
+        spec = resolved.spec
+        self.name = spec.name
+        self.resolved = resolved
+        self.slave = slave
+        self.n = spec.step_ticks // base_ticks
+        self.h = self.n * base_step
+        self.out_names = resolved.outputs()
+        self.out = slave.port(self.out_names)
+        self.out_index = {n: i for i, n in enumerate(self.out_names)}
+        self.in_names = []
+        self.in_index = {}
+        self.links = []          # (dst position, source values array, source position)
+        self.linked = set()      # input positions fed by a connection
+        self.fixed = {}          # unconnected input position -> its unmanipulated value
+        self.in_mods = {}        # position -> (action, value)
+        self.out_mods = {}
+        self.raw_out = None      # outputs before manipulation (only while out_mods exist)
+        self.inp = None
+
+    def add_input(self, name):
+        if name not in self.in_index:
+            self.in_index[name] = len(self.in_names)
+            self.in_names.append(name)
+        return self.in_index[name]
+
+    def finish_setup(self):
+        self.inp = self.slave.port(self.in_names) if self.in_names else None
+
+    # ---------------------------------------------------------- per step
+    def pull(self):
+        """Copy connected outputs (and manipulated values) into the input array."""
+        v = self.inp.values
+        for dst, arr, src in self.links:
+            v[dst] = arr[src]
+        if self.in_mods:
+            for pos, (action, value) in self.in_mods.items():
+                if action == "override":
+                    v[pos] = value
+                else:  # bias
+                    v[pos] = (v[pos] if pos in self.linked else self.fixed[pos]) + value
+
+    def push(self):
+        self.slave.write(self.inp)
+
+    def read(self, t):
+        vals = self.slave.read(self.out)
+        if self.out_mods:
+            self.raw_out = list(vals)
+            for pos, (action, value) in self.out_mods.items():
+                vals[pos] = value if action == "override" else vals[pos] + value
+        if not math.isfinite(sum(vals)):
+            bad = [self.out_names[i] for i, x in enumerate(vals) if not math.isfinite(x)]
+            if bad:
+                raise NonFiniteError(f"{self.name}: output {', '.join(bad)} is {vals[self.out_index[bad[0]]]} "
+                                     f"at t = {t:.6f} s (after fmi2DoStep)")
+
+
+class GaussSeidel:
+    """Due instances step one after another in the system's order; each
+    takes the newest outputs of the instances before it."""
+
+    name = "gauss-seidel"
+
+    def __init__(self, instances):
+        self.instances = instances
+
+    def step(self, tick, t, due):
+        for inst in due:
+            if inst.inp is not None:
+                inst.pull()
+                inst.push()
+            inst.slave.do_step(t, inst.h)
+            inst.read(t + inst.h)
+
+
+class Jacobi:
+    """All due instances read their inputs first, then all step."""
+
+    name = "jacobi"
+
+    def __init__(self, instances):
+        self.instances = instances
+
+    def step(self, tick, t, due):
+        for inst in due:
+            if inst.inp is not None:
+                inst.pull()
+        for inst in due:
+            if inst.inp is not None:
+                inst.push()
+            inst.slave.do_step(t, inst.h)
+        for inst in due:
+            inst.read(t + inst.h)
+
+
+ALGORITHMS = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}
+
+
+class RunResult:
+    """What a run did: status (completed / failed / interrupted), message, ticks."""
+
+    def __init__(self):
+        self.status = "not started"
+        self.message = ""
+        self.ticks = 0
+        self.wall_time = 0.0
+        self.simulated_time = 0.0
+        self.error = None
+
+    @property
+    def ok(self):
+        return self.status == "completed"
+
+    @property
+    def real_time_factor(self):
+        """Simulated seconds per wall-clock second."""
+        return self.simulated_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+class Execution:
+    """Owns the instances and the clock; runs an algorithm with observers and manipulators.
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+    """
+
+    def __init__(self, system):
+        self.system = system
+        sc = system.scenario
+        self.start_time = sc.start_time
+        self.base_step = system.base_ticks / 1e9
+        self.stop_tick = round((sc.stop_time - sc.start_time) / self.base_step)
+        self.tick = 0
+        self.instances = {}
+        self.observers = []
+        self.manipulators = []
+        self.algorithm = None
+
+    def time_of(self, tick):
+        return self.start_time + tick * self.base_step
+
+    @property
+    def time(self):
+        return self.time_of(self.tick)
+
+    def add_observer(self, obs):
+        self.observers.append(obs)
+
+    def add_manipulator(self, man):
+        self.manipulators.append(man)
+
+    # ----------------------------------------------------------- set-up
+    def _instantiate(self):
+        sys_ = self.system
+        for name in sys_.order:
+            r = sys_.instances[name]
+            slave = Slave(r.spec.fmu, name, logger=_fmu_logger)
+            self.instances[name] = Instance(r, slave, sys_.base_ticks, self.start_time, self.base_step)
+        for c in sys_.scenario.connections:
+            src, dst = self.instances[c.src[0]], self.instances[c.dst[0]]
+            pos = dst.add_input(c.dst[1])
+            dst.linked.add(pos)
+            dst.links.append((pos, src.out.values, src.out_index[c.src[1]]))
+        for e in sys_.scenario.events:
+            inst = self.instances[e.instance]
+            var = inst.resolved.variables[e.variable]
+            if var.causality == "input":
+                pos = inst.add_input(e.variable)
+                if pos not in inst.linked:
+                    start = inst.resolved.spec.start.get(e.variable, (None,))[0]
+                    inst.fixed[pos] = float(start if start is not None else (var.start or 0.0))
+        for inst in self.instances.values():
+            inst.finish_setup()
+        # the links captured the output arrays, which exist now
+        self.algorithm = ALGORITHMS[sys_.scenario.coupling](list(self.instances.values()))
+        self._due = self._due_table()
+
+    def _due_table(self):
+        order = [self.instances[n] for n in self.system.order]
+        period = 1
+        for inst in order:
+            period = period * inst.n // math.gcd(period, inst.n)
+            if period > 100_000:
+                return None
+        return [[i for i in order if k % i.n == 0] for k in range(period)]
+
+    def due(self, tick):
+        """Instances due at ``tick`` (in order), not stepping past the stop time."""
+        if self._due is not None:
+            due = self._due[tick % len(self._due)]
+        else:
+            due = [self.instances[n] for n in self.system.order if tick % self.instances[n].n == 0]
+        if any(tick + i.n > self.stop_tick for i in due):
+            due = [i for i in due if tick + i.n <= self.stop_tick]
+        return due
+
+    def initialize(self):
+        """FMI 2.0 initialisation of every instance, initial outputs propagated.
+
+        setupExperiment, parameters and start values, enterInitializationMode;
+        then, twice in the Gauss-Seidel order, outputs read and connected
+        inputs set (in initialisation mode an FMU computes its initial
+        outputs from its inputs); exitInitializationMode; outputs read once
+        more, and the inputs set from them before the first step.
+        """
+        self._instantiate()
+        sc = self.system.scenario
+        for inst in self.instances.values():
+            spec = inst.resolved.spec
+            values = {k: v for k, (v, _w) in spec.parameters.items()}
+            values.update({k: v for k, (v, _w) in spec.start.items()})
+            try:
+                inst.slave.set_start_values(values)
+            except Exception as exc:
+                raise SlaveError(f"{inst.name}: setting start values failed: {exc}") from exc
+            inst.slave.setup(sc.start_time, sc.stop_time)
+        order = [self.instances[n] for n in self.system.order]
+        for _ in range(2):
+            for inst in order:
+                if inst.inp is not None:
+                    for pos, val in inst.fixed.items():
+                        inst.inp.values[pos] = val
+                    inst.pull()
+                    inst.push()
+                inst.slave.read(inst.out)
+        for inst in order:
+            inst.slave.exit_initialization()
+            inst.read(self.start_time)
+        for inst in order:
+            if inst.inp is not None:
+                inst.pull()
+                inst.push()
+
+    # ----------------------------------------------------------- running
+    def run(self):
+        """Initialise and run to the stop time; always terminates and frees.
+
+        Returns
+        -------
+        RunResult
+            ``status`` is ``completed``, ``failed`` (an FMI error or fatal
+            status, a discarded step, a NaN or Inf output; ``message`` names
+            instance, function or variable and time) or ``interrupted``
+            (Ctrl-C). Observers have seen everything up to the failure.
+        """
+        result = RunResult()
+        wall0 = time.perf_counter()
+        try:
+            self.initialize()
+            for obs in self.observers:
+                obs.started(self)
+            step = self.algorithm.step
+            observers, manipulators = self.observers, self.manipulators
+            time_of = self.time_of
+            for tick in range(self.stop_tick):
+                self.tick = tick
+                for m in manipulators:
+                    m.before_step(self, tick)
+                step(tick, time_of(tick), self.due(tick))
+                self.tick = tick + 1
+                for obs in observers:
+                    obs.stepped(self, tick + 1)
+            result.status = "completed"
+        except KeyboardInterrupt:
+            result.status = "interrupted"
+            result.message = f"interrupted (Ctrl-C) at t = {self.time:.6f} s"
+            result.error = RunInterrupted(result.message)
+        except GimbalCosimError as exc:
+            result.status = "failed"
+            result.message = str(exc)
+            result.error = exc
+        finally:
+            result.ticks = self.tick
+            result.simulated_time = self.tick * self.base_step
+            for inst in self.instances.values():
+                inst.slave.close()
+            result.wall_time = time.perf_counter() - wall0
+            for obs in self.observers:
+                try:
+                    obs.finished(self, result)
+                except Exception as exc:  # an observer must not hide the run's own error
+                    log.error("observer %s failed: %s", type(obs).__name__, exc)
+        return result
+
+
+_LEVELS = {0: logging.DEBUG, 1: logging.WARNING, 2: logging.WARNING, 3: logging.ERROR, 4: logging.CRITICAL}
+
+
+def _fmu_logger(instance, status, category, message):
+    log.log(_LEVELS.get(status, logging.INFO), "[%s] %s: %s", instance, category, message)
+
+
+class Observer:
+    """Base observer: ``started`` after initialisation, ``stepped`` after each
+    macro step (with the new tick), ``finished`` after the instances are freed."""
+
+    def started(self, execution):
+        pass
+
+    def stepped(self, execution, tick):
+        pass
+
+    def finished(self, execution, result):
+        pass
+
+
+class Manipulator:
+    """Base manipulator: ``before_step`` runs before the macro step at ``tick``."""
+
+    def before_step(self, execution, tick):
+        pass

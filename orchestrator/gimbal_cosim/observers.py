@@ -1,0 +1,125 @@
+"""Observers and manipulators of an execution: the recorder, the progress
+bar and the scenario's event player (libcosim's observer/manipulator roles)."""
+import sys
+import time
+
+from .execution import Manipulator, Observer
+
+
+class Recorder(Observer):
+    """Samples the recorded signals every ``interval`` base steps.
+
+    Rows are ``(tick, value, ...)`` in :attr:`names` order; the first row is
+    taken right after initialisation (t = start time), then one row after
+    every ``interval``-th macro step. A failed run keeps every row taken.
+    """
+
+    def __init__(self, signals, every):
+        self.signals = list(signals)     # [(instance, variable)]
+        self.every = every
+        self.rows = []
+        self.names = [f"{i}.{v}" for i, v in self.signals]
+        self._getters = None
+
+    def started(self, execution):
+        getters, live = [], []
+        for k, (inst_name, var) in enumerate(self.signals):
+            inst = execution.instances[inst_name]
+            if var in inst.out_index:
+                getters.append((inst.out.values, inst.out_index[var]))
+            elif var in inst.in_index:
+                getters.append((inst.inp.values, inst.in_index[var]))
+            else:  # an input nothing writes (it keeps its start value): read it
+                port = inst.slave.port([var])
+                getters.append((port.values, 0))
+                live.append((inst.slave, port))
+        self._getters, self._live = getters, live
+        self._sample(0)
+
+    def _sample(self, tick):
+        for slave, port in self._live:
+            slave.read(port)
+        self.rows.append([tick] + [arr[pos] for arr, pos in self._getters])
+
+    def stepped(self, execution, tick):
+        if tick % self.every == 0:
+            self._sample(tick)
+
+
+class ProgressBar(Observer):
+    """A progress bar on stderr for runs that last longer than ``after`` s (wall)."""
+
+    def __init__(self, after=1.0, stream=None):
+        self.after = after
+        self.stream = stream or sys.stderr
+        self._bar = None
+        self._t0 = None
+        self._last = 0
+
+    def started(self, execution):
+        self._t0 = time.perf_counter()
+        self._total = execution.stop_tick
+        self._check_every = max(1, self._total // 1000)
+
+    def stepped(self, execution, tick):
+        if tick % self._check_every:
+            return
+        if self._bar is None:
+            if time.perf_counter() - self._t0 < self.after:
+                return
+            from tqdm import tqdm
+            self._bar = tqdm(total=self._total, file=self.stream, unit="step", unit_scale=True,
+                             desc="simulating", leave=False, mininterval=0.2)
+        self._bar.update(tick - self._last)
+        self._last = tick
+
+    def finished(self, execution, result):
+        if self._bar is not None:
+            self._bar.close()
+
+
+class EventPlayer(Manipulator):
+    """Plays the scenario's time events (libcosim's scenario vocabulary).
+
+    ``override`` replaces a variable's value, ``bias`` adds to it, ``reset``
+    removes either. On an input the manipulated value is what the FMU is given
+    from the event's tick on (instead of, or added to, the connected or start
+    value); on an output it is what connections and the recorder see.
+    """
+
+    def __init__(self, events):
+        self.events = sorted(events, key=lambda e: e.tick)
+        self.next = 0
+
+    def before_step(self, execution, tick):
+        events = self.events
+        while self.next < len(events) and events[self.next].tick <= tick:
+            self._apply(execution, events[self.next])
+            self.next += 1
+
+    @staticmethod
+    def _apply(execution, e):
+        inst = execution.instances[e.instance]
+        if e.variable in inst.in_index and inst.resolved.variables[e.variable].causality == "input":
+            pos = inst.in_index[e.variable]
+            if e.action == "reset":
+                inst.in_mods.pop(pos, None)
+                if pos not in inst.linked:
+                    inst.inp.values[pos] = inst.fixed[pos]
+            else:
+                inst.in_mods[pos] = (e.action, float(e.value))
+                if pos not in inst.linked:
+                    inst.inp.values[pos] = (float(e.value) if e.action == "override"
+                                            else inst.fixed[pos] + float(e.value))
+        else:
+            pos = inst.out_index[e.variable]
+            vals = inst.out.values
+            if not inst.out_mods:
+                inst.raw_out = list(vals)  # nothing manipulated yet: these are raw
+            raw = inst.raw_out[pos]
+            if e.action == "reset":
+                inst.out_mods.pop(pos, None)
+                vals[pos] = raw
+            else:
+                inst.out_mods[pos] = (e.action, float(e.value))
+                vals[pos] = float(e.value) if e.action == "override" else raw + float(e.value)

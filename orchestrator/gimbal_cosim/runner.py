@@ -1,0 +1,180 @@
+"""Running a scenario end to end and judging its expectations.
+
+:func:`run_scenario` loads and validates the scenario (nothing runs if it is
+invalid), executes it, and writes results.csv, metrics.json, run.json and the
+plots, also when the run failed part way (what was recorded is kept).
+:func:`evaluate` computes the ``expect:`` metrics and compares reference
+traces with a tube.
+"""
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics as metrics_mod
+from . import tube
+from .execution import Execution
+from .observers import EventPlayer, ProgressBar, Recorder
+from .outputs import plot_results, read_results_csv, results_array, run_info, write_json, write_results_csv
+from .scenario import load_scenario, parse_signal
+from .system import resolve
+
+log = logging.getLogger("gimbal_cosim")
+
+
+@dataclass
+class Check:
+    """One judged expectation: a metric bound or a reference tube."""
+
+    label: str
+    value: float
+    unit: str
+    min: float
+    max: float
+    passed: bool
+    detail: str = ""
+
+
+@dataclass
+class Outcome:
+    system: object
+    result: object
+    names: list
+    data: object
+    checks: list = field(default_factory=list)
+    out_dir: Path = None
+
+    @property
+    def passed(self):
+        return self.result.ok and all(c.passed for c in self.checks)
+
+
+def metric_arguments():
+    """``{metric: set of keyword names}`` for the scenario checks."""
+    return {name: set(kw) for name, (_unit, kw) in metrics_mod.arguments().items()}
+
+
+def load(path, fmu_dir=None):
+    """Load and fully validate a scenario; returns the resolved System."""
+    scenario = load_scenario(path, metric_arguments())
+    return resolve(scenario, fmu_dir=fmu_dir)
+
+
+def run_system(system, quiet=True):
+    """Execute a resolved system; returns ``(result, recorder, execution)``."""
+    sc = system.scenario
+    execution = Execution(system)
+    every = round(sc.record_interval / execution.base_step)
+    recorder = Recorder(system.recorded, every)
+    execution.add_observer(recorder)
+    if not quiet:
+        execution.add_observer(ProgressBar())
+    if sc.events:
+        execution.add_manipulator(EventPlayer(sc.events))
+    result = execution.run()
+    return result, recorder, execution
+
+
+def _units(system):
+    units = {}
+    for name, r in system.instances.items():
+        for v in r.variables.values():
+            units[f"{name}.{v.name}"] = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+    return units
+
+
+def evaluate(system, names, data):
+    """Judge the scenario's expectations on recorded ``data``; list of :class:`Check`."""
+    sc = system.scenario
+    col = {n: i for i, n in enumerate(names)}
+    units = _units(system)
+    t = data[:, 0]
+    checks = []
+    info = metrics_mod.arguments()
+    for m in sc.metrics:
+        y = data[:, col[m.signal]]
+        if m.minus:
+            y = y - data[:, col[m.minus]]
+        kwargs = {k: (data[:, col[v]] if isinstance(v, str) else v) for k, v in m.kwargs.items()}
+        unit = info[m.metric][0].replace("[y]", units.get(m.signal) or "1")
+        try:
+            value = float(metrics_mod.compute(m.metric, t, y, **kwargs))
+        except metrics_mod.MetricError as exc:
+            checks.append(Check(m.label, float("nan"), unit, m.min, m.max, False, f"{m.where[0]}:{m.where[1]}: {exc}"))
+            continue
+        ok = (m.min is None or value >= m.min) and (m.max is None or value <= m.max) and np.isfinite(value)
+        checks.append(Check(m.label, value, unit, m.min, m.max, bool(ok)))
+    ref = sc.reference
+    if ref is not None:
+        if not ref.file.is_file():
+            for s in ref.signals:
+                checks.append(Check(f"reference {s}", float("nan"), "", None, None, False,
+                                    f"reference file {ref.file} missing (gimbal-cosim check --update-reference)"))
+        else:
+            rnames, rdata = read_results_csv(ref.file)
+            rcol = {n: i for i, n in enumerate(rnames)}
+            for s in ref.signals:
+                if s not in rcol:
+                    checks.append(Check(f"reference {s}", float("nan"), "", None, None, False,
+                                        f"{ref.file.name} has no column {s!r} (--update-reference)"))
+                    continue
+                res = tube.compare(t, data[:, col[s]], rdata[:, 0], rdata[:, rcol[s]],
+                                   time_tol=ref.time_tol, value_tol=ref.value_tol, rel_tol=ref.rel_tol)
+                detail = "" if res.passed else (f"{res.n_violations} samples outside, first at "
+                                                f"t = {res.first_violation_time:.6g} s")
+                checks.append(Check(f"tube {s}", res.max_excess, units.get(s) or "", None, 0.0,
+                                    bool(res.passed), detail))
+    return checks
+
+
+def metrics_json(checks):
+    return [{"name": c.label, "value": c.value, "unit": c.unit, "min": c.min, "max": c.max,
+             "pass": c.passed, **({"detail": c.detail} if c.detail else {})} for c in checks]
+
+
+def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True):
+    """Validate, run, judge and (with ``out_dir``) write everything.
+
+    Returns
+    -------
+    Outcome
+        Also when the run failed: ``outcome.result.status`` says so and the
+        data recorded until then are in ``outcome.data`` and the files.
+    """
+    system = load(path, fmu_dir=fmu_dir)
+    result, recorder, execution = run_system(system, quiet=quiet)
+    names, data = results_array(recorder, execution)
+    checks = evaluate(system, names, data) if result.ok else []
+    outcome = Outcome(system, result, names, data, checks)
+    if out_dir is not None:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        write_results_csv(out / "results.csv", names, data)
+        write_json(out / "metrics.json", metrics_json(checks))
+        write_json(out / "run.json", run_info(system, execution, result))
+        if plots and len(data):
+            plot_results(out, names, data, system.scenario.plots, _units(system),
+                         f"{system.scenario.path.name}: {system.scenario.description}"[:120])
+        outcome.out_dir = out
+    return outcome
+
+
+def update_reference(path, fmu_dir=None):
+    """Run a scenario and rewrite its reference CSV with the referenced signals."""
+    system = load(path, fmu_dir=fmu_dir)
+    ref = system.scenario.reference
+    if ref is None:
+        return None
+    result, recorder, execution = run_system(system)
+    if not result.ok:
+        raise result.error
+    names, data = results_array(recorder, execution)
+    col = {n: i for i, n in enumerate(names)}
+    keep = ["time"] + ref.signals
+    ref.file.parent.mkdir(parents=True, exist_ok=True)
+    write_results_csv(ref.file, keep, data[:, [col[k] for k in keep]])
+    return ref.file
+
+
+__all__ = ["run_scenario", "evaluate", "load", "update_reference", "Outcome", "Check", "parse_signal"]

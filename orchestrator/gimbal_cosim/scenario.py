@@ -1,0 +1,580 @@
+"""Scenario files: loading, ``include`` merging and the structural checks.
+
+A scenario is YAML (docs/SCENARIOS.md is the reference). It may ``include``
+system files (the standard wiring) and override them; the result is checked
+for unknown keys, wrong types and missing fields here, and against the FMUs'
+model descriptions in :mod:`gimbal_cosim.system`. Every problem is collected
+with its file, line and field, and all of them are raised at once as a
+:class:`ScenarioError`.
+
+Merging (an included file first, the including file on top): mappings merge
+key by key, recursively; ``connections`` lists are concatenated; a
+``disconnect`` list removes connections; every other value is replaced.
+Paths (``include``, ``fmu``, reference files) resolve relative to the file in
+which they are written.
+"""
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from gimbal_common.errors import GimbalCosimError
+
+from .yamlmarks import MarkedDict, MarkedList, load_marked
+
+#: Time resolution of the master: integer nanoseconds, as libcosim.
+TICKS_PER_SECOND = 1_000_000_000
+
+TOP_KEYS = ("include", "description", "start_time", "stop_time", "instances", "connections",
+            "disconnect", "algorithm", "events", "record", "expect", "plots")
+INSTANCE_KEYS = ("fmu", "step", "parameters", "start")
+ALGORITHM_KEYS = ("coupling", "order", "base_step")
+COUPLINGS = ("gauss-seidel", "jacobi")
+EVENT_KEYS = ("time", "instance", "variable", "action", "value")
+ACTIONS = ("override", "bias", "reset")
+RECORD_KEYS = ("interval", "signals")
+EXPECT_KEYS = ("metrics", "reference")
+METRIC_FIXED_KEYS = ("metric", "signal", "minus", "min", "max")
+REFERENCE_KEYS = ("file", "signals", "time_tol", "value_tol", "rel_tol")
+PLOT_KEYS = ("title", "signals", "ylabel", "file")
+
+
+class ScenarioError(GimbalCosimError, ValueError):
+    """One or more problems in a scenario; ``problems`` lists them all."""
+
+    def __init__(self, problems):
+        self.problems = list(problems)
+        lines = [str(p) for p in self.problems]
+        n = len(lines)
+        super().__init__(f"{n} problem{'s' if n != 1 else ''} in the scenario:\n  " + "\n  ".join(lines))
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A problem at ``file:line`` in ``field``."""
+
+    where: tuple
+    field: str
+    message: str
+
+    def __str__(self):
+        f, line = self.where if self.where else ("?", 0)
+        return f"{f}:{line}: {self.field}: {self.message}"
+
+
+class Problems:
+    """Collects problems; :meth:`raise_if_any` raises them together."""
+
+    def __init__(self):
+        self.items = []
+
+    def add(self, where, fld, message):
+        self.items.append(Problem(where, fld, message))
+
+    def raise_if_any(self):
+        if self.items:
+            raise ScenarioError(self.items)
+
+
+# ------------------------------------------------------------------ specs
+@dataclass
+class InstanceSpec:
+    name: str
+    fmu: Path
+    step: float
+    step_ticks: int
+    parameters: dict          # name -> (value, where)
+    start: dict               # name -> (value, where)
+    where: tuple
+
+
+@dataclass
+class ConnectionSpec:
+    src: tuple                # (instance, variable)
+    dst: tuple
+    where: tuple
+
+    def __str__(self):
+        return f"{self.src[0]}.{self.src[1]} -> {self.dst[0]}.{self.dst[1]}"
+
+
+@dataclass
+class EventSpec:
+    time: float
+    tick: int
+    instance: str
+    variable: str
+    action: str
+    value: object
+    where: tuple
+
+
+@dataclass
+class MetricSpec:
+    metric: str
+    signal: str
+    minus: object             # "inst.var" subtracted from signal, or None
+    kwargs: dict
+    min: float
+    max: float
+    where: tuple
+
+    @property
+    def label(self):
+        sig = self.signal + (f" - {self.minus}" if self.minus else "")
+        extra = ", ".join(f"{k}={v}" for k, v in sorted(self.kwargs.items()))
+        return f"{self.metric}({sig}{', ' + extra if extra else ''})"
+
+
+@dataclass
+class ReferenceSpec:
+    file: Path
+    signals: list
+    time_tol: float
+    value_tol: float
+    rel_tol: float
+    where: tuple
+
+
+@dataclass
+class PlotSpec:
+    title: str
+    signals: list
+    ylabel: str
+    file: str
+    where: tuple
+
+
+@dataclass
+class Scenario:
+    path: Path
+    description: str
+    start_time: float
+    stop_time: float
+    instances: dict
+    connections: list
+    coupling: str
+    order: list
+    base_step: float
+    events: list
+    record_interval: float
+    record_signals: object    # list of "inst.var" or None (every output)
+    metrics: list
+    reference: object
+    plots: list
+    data: dict = field(repr=False, default=None)  # merged document, for run.json
+
+
+# ------------------------------------------------------------------ loading
+def _load_file(path, problems, stack):
+    path = Path(path).resolve()
+    if path in stack:
+        problems.add(None, "include", f"include cycle: {' -> '.join(str(p) for p in stack + [path])}")
+        return MarkedDict(where=(str(path), 1))
+    try:
+        data, dups = load_marked(path)
+    except OSError as exc:
+        problems.add((str(path), 0), "file", f"cannot read: {exc.strerror or exc}")
+        return MarkedDict(where=(str(path), 0))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else 0
+        problems.add((str(path), line), "yaml", f"syntax error: {getattr(exc, 'problem', exc)}")
+        return MarkedDict(where=(str(path), line))
+    for where, key in dups:
+        problems.add(where, str(key), "duplicate key")
+    if data is None:
+        data = MarkedDict(where=(str(path), 1))
+    if not isinstance(data, MarkedDict):
+        problems.add((str(path), 1), "(top level)", "must be a mapping")
+        return MarkedDict(where=(str(path), 1))
+    includes = data.get("include", [])
+    if isinstance(includes, str):
+        includes = [includes]
+    merged = MarkedDict(where=data.where)
+    if not isinstance(includes, list):
+        problems.add(data.at("include"), "include", "must be a file name or a list of them")
+        includes = []
+    for inc in includes:
+        if not isinstance(inc, str):
+            problems.add(data.at("include"), "include", f"not a file name: {inc!r}")
+            continue
+        sub = _load_file(path.parent / inc, problems, stack + [path])
+        merged = _merge(merged, sub, problems)
+    own = MarkedDict(where=data.where)
+    for k, v in data.items():
+        if k != "include":
+            own[k] = v
+            own.key_where[k] = data.at(k)
+    return _merge(merged, own, problems)
+
+
+def _merge(base, top, problems, path=""):
+    out = MarkedDict(where=top.where or base.where)
+    for k, v in base.items():
+        out[k] = v
+        out.key_where[k] = base.at(k)
+    for k, v in top.items():
+        if k == "connections" and not path and isinstance(out.get(k), list) and isinstance(v, list):
+            merged = MarkedList(where=v.where)
+            for src in (out[k], v):
+                for i, item in enumerate(src):
+                    merged.append(item)
+                    merged.item_where.append(src.at(i) if isinstance(src, MarkedList) else src.where)
+            out[k] = merged
+        elif isinstance(out.get(k), MarkedDict) and isinstance(v, MarkedDict):
+            out[k] = _merge(out[k], v, problems, f"{path}{k}.")
+        else:
+            out[k] = v
+        out.key_where[k] = top.at(k)
+    return out
+
+
+# ------------------------------------------------------------------ checks
+def to_ticks(seconds):
+    """Integer nanoseconds for ``seconds``; None if not a whole number of ns."""
+    x = seconds * TICKS_PER_SECOND
+    n = round(x)
+    return n if abs(x - n) < 1e-3 else None
+
+
+def _number(d, key, problems, fld, required=False, positive=False, non_negative=False, default=None):
+    if key not in d:
+        if required:
+            problems.add(d.where, fld, "missing")
+        return default
+    v = d[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        problems.add(d.at(key), fld, f"must be a finite number, got {v!r}")
+        return default
+    if positive and not v > 0:
+        problems.add(d.at(key), fld, f"must be > 0, got {v!r}")
+        return default
+    if non_negative and v < 0:
+        problems.add(d.at(key), fld, f"must be >= 0, got {v!r}")
+        return default
+    return float(v)
+
+
+def _unknown_keys(d, allowed, problems, prefix):
+    for k in d:
+        if k not in allowed:
+            problems.add(d.at(k), f"{prefix}{k}", f"unknown key (allowed: {', '.join(allowed)})")
+
+
+def _mapping(d, key, problems, fld):
+    v = d.get(key)
+    if v is None:
+        return MarkedDict(where=d.at(key))
+    if not isinstance(v, MarkedDict):
+        problems.add(d.at(key), fld, "must be a mapping")
+        return MarkedDict(where=d.at(key))
+    return v
+
+
+def _list(d, key, problems, fld):
+    v = d.get(key)
+    if v is None:
+        return MarkedList(where=d.at(key))
+    if not isinstance(v, MarkedList):
+        problems.add(d.at(key), fld, "must be a list")
+        return MarkedList(where=d.at(key))
+    return v
+
+
+def parse_connection(text):
+    """``"a.x -> b.y"`` to ``(("a", "x"), ("b", "y"))``, or None if malformed."""
+    if not isinstance(text, str) or text.count("->") != 1:
+        return None
+    left, right = (s.strip() for s in text.split("->"))
+    ends = []
+    for side in (left, right):
+        inst, dot, var = side.partition(".")
+        if not dot or not inst or not var or " " in side:
+            return None
+        ends.append((inst, var))
+    return tuple(ends)
+
+
+def parse_signal(text):
+    """``"inst.var"`` to ``("inst", "var")``, or None."""
+    if not isinstance(text, str):
+        return None
+    inst, dot, var = text.partition(".")
+    return (inst, var) if dot and inst and var and " " not in text else None
+
+
+def load_scenario(path, metric_arguments=None):
+    """Load, merge and structurally check a scenario file.
+
+    Parameters
+    ----------
+    path : str or Path
+    metric_arguments : dict, optional
+        ``{metric name: set of keyword names}`` accepted in ``expect.metrics``
+        (from :func:`gimbal_cosim.metrics.describe`); unknown names are errors.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        With every problem found.
+    """
+    path = Path(path).resolve()
+    problems = Problems()
+    if not path.is_file():
+        problems.add((str(path), 0), "file", "no such scenario file")
+        problems.raise_if_any()
+    d = _load_file(path, problems, [])
+    _unknown_keys(d, TOP_KEYS, problems, "")
+
+    start_time = _number(d, "start_time", problems, "start_time", non_negative=True, default=0.0)
+    stop_time = _number(d, "stop_time", problems, "stop_time", required=True, positive=True)
+    if stop_time is not None and start_time is not None and stop_time <= start_time:
+        problems.add(d.at("stop_time"), "stop_time", f"must be after start_time ({start_time})")
+    description = d.get("description", "")
+    if not isinstance(description, str):
+        problems.add(d.at("description"), "description", "must be text")
+        description = ""
+
+    # instances
+    instances = {}
+    inst_map = _mapping(d, "instances", problems, "instances")
+    if not inst_map:
+        problems.add(d.at("instances") or d.where, "instances", "no instances")
+    for name, spec in inst_map.items():
+        fld = f"instances.{name}"
+        if not isinstance(name, str) or not name.isidentifier():
+            problems.add(inst_map.at(name), fld, "instance names must be identifiers (letters, digits, _)")
+            continue
+        if not isinstance(spec, MarkedDict):
+            problems.add(inst_map.at(name), fld, "must be a mapping with fmu and step")
+            continue
+        _unknown_keys(spec, INSTANCE_KEYS, problems, f"{fld}.")
+        fmu = spec.get("fmu")
+        fmu_path = None
+        if not isinstance(fmu, str):
+            problems.add(spec.at("fmu") if "fmu" in spec else spec.where, f"{fld}.fmu", "missing FMU path")
+        else:
+            fmu_path = (Path(spec.at("fmu")[0]).parent / fmu).resolve()
+            if not fmu_path.is_file():
+                problems.add(spec.at("fmu"), f"{fld}.fmu", f"FMU not found: {fmu_path}"
+                             + (" (run `make fmus`)" if "fmus" in fmu_path.parts else ""))
+        step = _number(spec, "step", problems, f"{fld}.step", required=True, positive=True)
+        ticks = None
+        if step is not None:
+            ticks = to_ticks(step)
+            if ticks is None:
+                problems.add(spec.at("step"), f"{fld}.step", f"{step!r} s is not a whole number of nanoseconds")
+        params = {}
+        for section, target in (("parameters", params), ("start", {})):
+            sec = _mapping(spec, section, problems, f"{fld}.{section}")
+            for k, v in sec.items():
+                if isinstance(v, (MarkedDict, MarkedList)) or v is None:
+                    problems.add(sec.at(k), f"{fld}.{section}.{k}", "must be a number, boolean or text")
+                    continue
+                target[k] = (v, sec.at(k))
+            if section == "start":
+                start = target
+        instances[name] = InstanceSpec(name, fmu_path, step, ticks, params, start, inst_map.at(name))
+
+    # connections
+    connections = []
+    conns = _list(d, "connections", problems, "connections")
+    for i, c in enumerate(conns):
+        parsed = parse_connection(c)
+        if parsed is None:
+            problems.add(conns.at(i), f"connections[{i}]", f"expected 'instance.variable -> instance.variable', got {c!r}")
+            continue
+        connections.append(ConnectionSpec(parsed[0], parsed[1], conns.at(i)))
+    disc = _list(d, "disconnect", problems, "disconnect")
+    for i, c in enumerate(disc):
+        parsed = parse_connection(c)
+        if parsed is None:
+            problems.add(disc.at(i), f"disconnect[{i}]", f"expected 'instance.variable -> instance.variable', got {c!r}")
+            continue
+        hit = [k for k, cs in enumerate(connections) if (cs.src, cs.dst) == parsed]
+        if not hit:
+            problems.add(disc.at(i), f"disconnect[{i}]", f"no such connection: {c}")
+        for k in reversed(hit):
+            del connections[k]
+
+    # algorithm
+    alg = _mapping(d, "algorithm", problems, "algorithm")
+    _unknown_keys(alg, ALGORITHM_KEYS, problems, "algorithm.")
+    coupling = alg.get("coupling", "gauss-seidel")
+    if coupling not in COUPLINGS:
+        problems.add(alg.at("coupling"), "algorithm.coupling", f"must be one of {', '.join(COUPLINGS)}, got {coupling!r}")
+    order = alg.get("order")
+    if order is not None:
+        if not isinstance(order, list) or not all(isinstance(o, str) for o in order):
+            problems.add(alg.at("order"), "algorithm.order", "must be a list of instance names")
+            order = None
+        else:
+            unknown = [o for o in order if o not in instances]
+            missing = [n for n in instances if n not in order]
+            if unknown:
+                problems.add(alg.at("order"), "algorithm.order", f"unknown instances {unknown}")
+            if missing:
+                problems.add(alg.at("order"), "algorithm.order", f"must list every instance; missing {missing}")
+            if len(set(order)) != len(order):
+                problems.add(alg.at("order"), "algorithm.order", "lists an instance twice")
+    base_step = _number(alg, "base_step", problems, "algorithm.base_step", positive=True)
+    steps = {n: s.step_ticks for n, s in instances.items() if s.step_ticks}
+    if base_step is not None:
+        base_ticks = to_ticks(base_step)
+        if base_ticks is None:
+            problems.add(alg.at("base_step"), "algorithm.base_step", "not a whole number of nanoseconds")
+        else:
+            for n, t in steps.items():
+                if t % base_ticks:
+                    problems.add(inst_map[n].at("step"), f"instances.{n}.step",
+                                 f"{instances[n].step} s is not an integer multiple of the base step {base_step} s")
+    else:
+        base_ticks = math.gcd(*steps.values()) if steps else None
+        base_step = base_ticks / TICKS_PER_SECOND if base_ticks else None
+
+    # events
+    events = []
+    ev_list = _list(d, "events", problems, "events")
+    for i, e in enumerate(ev_list):
+        fld = f"events[{i}]"
+        if not isinstance(e, MarkedDict):
+            problems.add(ev_list.at(i), fld, "must be a mapping (time, instance, variable, action, value)")
+            continue
+        _unknown_keys(e, EVENT_KEYS, problems, f"{fld}.")
+        t = _number(e, "time", problems, f"{fld}.time", required=True, non_negative=True)
+        action = e.get("action", "override")
+        if action not in ACTIONS:
+            problems.add(e.at("action"), f"{fld}.action", f"must be one of {', '.join(ACTIONS)}, got {action!r}")
+        for key in ("instance", "variable"):
+            if not isinstance(e.get(key), str):
+                problems.add(e.at(key) if key in e else e.where, f"{fld}.{key}", "missing or not a name")
+        if action != "reset" and "value" not in e:
+            problems.add(e.where, f"{fld}.value", f"missing (needed by {action})")
+        if action == "reset" and "value" in e:
+            problems.add(e.at("value"), f"{fld}.value", "reset takes no value")
+        if isinstance(e.get("instance"), str) and e["instance"] not in instances:
+            problems.add(e.at("instance"), f"{fld}.instance", f"unknown instance {e['instance']!r}")
+        tick = None
+        if t is not None and stop_time is not None and start_time is not None:
+            if t < start_time or t > stop_time:
+                problems.add(e.at("time"), f"{fld}.time", f"{t} s is outside the run [{start_time}, {stop_time}] s")
+            elif base_ticks:
+                rel = to_ticks(t - start_time)
+                if rel is None or rel % base_ticks:
+                    problems.add(e.at("time"), f"{fld}.time", f"{t} s is not on the base step grid ({base_step} s)")
+                else:
+                    tick = rel // base_ticks
+        events.append(EventSpec(t, tick, e.get("instance"), e.get("variable"), action, e.get("value"), ev_list.at(i)))
+
+    # record
+    rec = _mapping(d, "record", problems, "record")
+    _unknown_keys(rec, RECORD_KEYS, problems, "record.")
+    interval = _number(rec, "interval", problems, "record.interval", positive=True, default=base_step)
+    if interval is not None and base_ticks:
+        it = to_ticks(interval)
+        if it is None or it % base_ticks:
+            problems.add(rec.at("interval"), "record.interval",
+                         f"{interval} s is not an integer multiple of the base step {base_step} s")
+    signals = rec.get("signals")
+    if signals is not None:
+        if not isinstance(signals, list) or not all(parse_signal(s) for s in signals):
+            problems.add(rec.at("signals"), "record.signals", "must be a list of 'instance.variable'")
+            signals = None
+
+    # expect
+    metrics, reference = [], None
+    exp = _mapping(d, "expect", problems, "expect")
+    _unknown_keys(exp, EXPECT_KEYS, problems, "expect.")
+    mlist = _list(exp, "metrics", problems, "expect.metrics")
+    for i, m in enumerate(mlist):
+        fld = f"expect.metrics[{i}]"
+        if not isinstance(m, MarkedDict):
+            problems.add(mlist.at(i), fld, "must be a mapping (metric, signal, min/max, arguments)")
+            continue
+        name = m.get("metric")
+        if not isinstance(name, str):
+            problems.add(m.where, f"{fld}.metric", "missing metric name")
+            continue
+        if metric_arguments is not None and name not in metric_arguments:
+            problems.add(m.at("metric"), f"{fld}.metric", f"unknown metric {name!r} (known: {', '.join(sorted(metric_arguments))})")
+        sig = m.get("signal")
+        if parse_signal(sig) is None:
+            problems.add(m.at("signal") if "signal" in m else m.where, f"{fld}.signal", "missing or not 'instance.variable'")
+        minus = m.get("minus")
+        if minus is not None and parse_signal(minus) is None:
+            problems.add(m.at("minus"), f"{fld}.minus", "must be 'instance.variable'")
+            minus = None
+        lo = _number(m, "min", problems, f"{fld}.min")
+        hi = _number(m, "max", problems, f"{fld}.max")
+        if lo is None and hi is None:
+            problems.add(m.where, fld, "needs a min or a max bound")
+        if lo is not None and hi is not None and lo > hi:
+            problems.add(m.at("min"), f"{fld}.min", f"min {lo} > max {hi}")
+        kwargs = {}
+        for k, v in m.items():
+            if k in METRIC_FIXED_KEYS:
+                continue
+            if metric_arguments is not None and name in metric_arguments and k not in metric_arguments[name]:
+                problems.add(m.at(k), f"{fld}.{k}", f"{name} takes no argument {k!r} "
+                             f"(it takes: {', '.join(sorted(metric_arguments[name])) or 'none'})")
+                continue
+            if isinstance(v, str) and parse_signal(v) is None:
+                problems.add(m.at(k), f"{fld}.{k}", f"must be a number or 'instance.variable', got {v!r}")
+                continue
+            if not isinstance(v, (int, float, str)) or isinstance(v, bool):
+                problems.add(m.at(k), f"{fld}.{k}", f"must be a number or a signal, got {v!r}")
+                continue
+            kwargs[k] = v
+        metrics.append(MetricSpec(name, sig, minus, kwargs, lo, hi, mlist.at(i)))
+    ref = exp.get("reference")
+    if ref is not None:
+        if not isinstance(ref, MarkedDict):
+            problems.add(exp.at("reference"), "expect.reference", "must be a mapping (file, signals, tolerances)")
+        else:
+            _unknown_keys(ref, REFERENCE_KEYS, problems, "expect.reference.")
+            rfile = ref.get("file")
+            rpath = None
+            if not isinstance(rfile, str):
+                problems.add(ref.where, "expect.reference.file", "missing file name")
+            else:
+                rpath = (Path(ref.at("file")[0]).parent / rfile).resolve()
+            rsig = ref.get("signals")
+            if not isinstance(rsig, list) or not rsig or not all(parse_signal(s) for s in rsig):
+                problems.add(ref.at("signals") if "signals" in ref else ref.where, "expect.reference.signals",
+                             "must be a non-empty list of 'instance.variable'")
+                rsig = []
+            reference = ReferenceSpec(
+                rpath, list(rsig),
+                _number(ref, "time_tol", problems, "expect.reference.time_tol", non_negative=True, default=0.0),
+                _number(ref, "value_tol", problems, "expect.reference.value_tol", required=True, non_negative=True, default=0.0),
+                _number(ref, "rel_tol", problems, "expect.reference.rel_tol", non_negative=True, default=0.0),
+                exp.at("reference"))
+
+    # plots
+    plots = []
+    plist = _list(d, "plots", problems, "plots")
+    for i, p in enumerate(plist):
+        fld = f"plots[{i}]"
+        if not isinstance(p, MarkedDict):
+            problems.add(plist.at(i), fld, "must be a mapping (title, signals, ylabel)")
+            continue
+        _unknown_keys(p, PLOT_KEYS, problems, f"{fld}.")
+        sig = p.get("signals")
+        if not isinstance(sig, list) or not sig or not all(parse_signal(s) for s in sig):
+            problems.add(p.at("signals") if "signals" in p else p.where, f"{fld}.signals",
+                         "must be a non-empty list of 'instance.variable'")
+            sig = []
+        title = p.get("title", f"plot {i + 1}")
+        plots.append(PlotSpec(str(title), list(sig), str(p.get("ylabel", "")),
+                              str(p.get("file", f"plot_{i + 1}.png")), plist.at(i)))
+
+    problems.raise_if_any()
+    return Scenario(path, description, start_time, stop_time, instances, connections, coupling,
+                    list(order) if order else None, base_step, events, interval,
+                    list(signals) if signals is not None else None, metrics, reference, plots, data=d)

@@ -1,0 +1,29 @@
+"""pythonfmu script of the Environment FMU: registration only, physics in gimbal_environment."""
+from gimbal_common.fmu_slave import GimbalSlave
+from gimbal_environment import OUTPUTS, PARAMETERS, EnvironmentModel
+
+
+class Environment(GimbalSlave):
+    """FMU 2.0 co-simulation slave of the ship (gimbal base) motion, no inputs."""
+
+    description = ("Ship deck motion for the gimbal base: roll, pitch and yaw as sums of "
+                   "sinusoids with exact rates and accelerations, calm/rough presets within "
+                   "thesis Table 2.6, seeded random phases (gimbal-cosim)")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.start_time = 0.0
+        self.declare(PARAMETERS, (), OUTPUTS)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        """Remember the start time: the initial outputs are the motion there."""
+        self.start_time = float(start_time)
+
+    def build_model(self, params):
+        return EnvironmentModel(params)
+
+    def publish(self):
+        self.write_outputs(self.model.observe(self.start_time))
+
+    def step(self, current_time, step_size):
+        self.write_outputs(self.model.step(current_time, step_size))

@@ -1,0 +1,137 @@
+"""Environment parameters: the single source of defaults, units and descriptions.
+
+``preset`` chooses the motion: "rough" (default), "calm" or "zero" use the
+tables of :mod:`.motion` and **ignore** the per-component parameters;
+"custom" uses the per-component parameters ``<axis>_amp_<i>`` (rad),
+``<axis>_freq_<i>`` (Hz) and ``<axis>_phase_<i>`` (rad), axis in roll, pitch,
+yaw and i in 1..3, which default to zero (no motion). ``scale`` multiplies
+every amplitude and ``seed > 0`` redraws every phase (:mod:`.motion`), for
+either kind.
+
+Validation checks each value on its own; it does not enforce the Table 2.6
+bounds on custom components or ``scale`` (use
+:func:`gimbal_environment.motion.table_2_6_margins`).
+"""
+import math
+
+from gimbal_common.errors import ParameterError
+
+from .motion import AXES, N_COMPONENTS, PRESET_NAMES, PRESETS, realise
+
+_AXIS_LONG = {"roll": "roll (phi, about x)", "pitch": "pitch (theta, about y)",
+              "yaw": "yaw (psi, about z)"}
+
+
+def _build_parameters():
+    rows = [
+        ("preset", "rough", "1",
+         "base motion: 'rough', 'calm' or 'zero' (built-in tables, the per-component "
+         "parameters are ignored) or 'custom' (the per-component parameters)", "string"),
+        ("scale", 1.0, "1", "factor on every amplitude (preset or custom), >= 0", "real"),
+        ("seed", 0, "1",
+         "0 keeps the phases; > 0 replaces all nine with uniform draws in [0, 2 pi) from "
+         "random.Random(seed), order roll_1..3, pitch_1..3, yaw_1..3", "integer"),
+    ]
+    for axis in AXES:
+        for i in range(1, N_COMPONENTS + 1):
+            what = f"{_AXIS_LONG[axis]} component {i}"
+            rows += [
+                (f"{axis}_amp_{i}", 0.0, "rad", f"{what}: amplitude, >= 0 (preset 'custom' only)", "real"),
+                (f"{axis}_freq_{i}", 0.0, "Hz",
+                 f"{what}: frequency, >= 0; 0 gives the offset amp*sin(phase) (preset 'custom' only)", "real"),
+                (f"{axis}_phase_{i}", 0.0, "rad",
+                 f"{what}: phase at t = 0 (preset 'custom' only; replaced when seed > 0)", "real"),
+            ]
+    return tuple(rows)
+
+
+#: ``(name, default, unit, description, kind)``; kind is "real", "integer" or "string".
+PARAMETERS = _build_parameters()
+
+#: ``{name: default}``.
+DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
+
+_KIND = {row[0]: row[4] for row in PARAMETERS}
+
+_NON_NEGATIVE = ("scale",) + tuple(f"{axis}_{q}_{i}" for axis in AXES for q in ("amp", "freq")
+                                   for i in range(1, N_COMPONENTS + 1))
+
+
+def validate(params=None, where="Environment"):
+    """Merge ``params`` over :data:`DEFAULTS` and check every value.
+
+    Returns
+    -------
+    dict
+        All parameters: reals as ``float``, ``seed`` as ``int``, ``preset``
+        stripped and lower-case.
+
+    Raises
+    ------
+    gimbal_common.errors.ParameterError
+        Naming every problem at once: unknown names, wrong types, non-finite
+        numbers, negative amplitudes, frequencies, scale or seed, a preset
+        that is not one of :data:`.motion.PRESET_NAMES`.
+    """
+    params = {} if params is None else dict(params)
+    problems = []
+    out = dict(DEFAULTS)
+    for name, value in params.items():
+        kind = _KIND.get(name)
+        if kind is None:
+            problems.append((name, "unknown parameter"))
+            continue
+        out[name] = None
+        if kind == "string":
+            if isinstance(value, str):
+                out[name] = value.strip().lower()
+            else:
+                problems.append((name, f"must be a string, got {type(value).__name__}"))
+        elif kind == "integer":
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            if isinstance(value, int) and not isinstance(value, bool):
+                out[name] = value
+            else:
+                problems.append((name, f"must be an integer, got {value!r}"))
+        else:
+            try:
+                if isinstance(value, (bool, str)):
+                    raise TypeError
+                number = float(value)
+            except (TypeError, ValueError):
+                problems.append((name, f"must be a real number, got {value!r}"))
+                continue
+            if math.isfinite(number):
+                out[name] = number
+            else:
+                problems.append((name, f"must be finite, got {number!r}"))
+
+    for name in _NON_NEGATIVE:
+        if out[name] is not None and out[name] < 0.0:
+            problems.append((name, f"must be >= 0, got {out[name]!r}"))
+    if out["seed"] is not None and out["seed"] < 0:
+        problems.append(("seed", f"must be >= 0, got {out['seed']!r}"))
+    if out["preset"] is not None and out["preset"] not in PRESET_NAMES:
+        problems.append(("preset", f"must be one of {', '.join(PRESET_NAMES)}; "
+                                   f"got {params['preset']!r}"))
+    if problems:
+        raise ParameterError(problems, where=where)
+    return out
+
+
+def custom_components(p):
+    """The per-component parameters of ``p`` as ``{axis: ((A, f, phase), ...)}``."""
+    return {axis: tuple((p[f"{axis}_amp_{i}"], p[f"{axis}_freq_{i}"], p[f"{axis}_phase_{i}"])
+                        for i in range(1, N_COMPONENTS + 1))
+            for axis in AXES}
+
+
+def components(p):
+    """The realised components of the validated parameters ``p``.
+
+    The preset's table (or the custom parameters), amplitudes times
+    ``scale``, phases redrawn for ``seed > 0`` (:func:`.motion.realise`).
+    """
+    base = custom_components(p) if p["preset"] == "custom" else PRESETS[p["preset"]]
+    return realise(base, p["scale"], p["seed"])

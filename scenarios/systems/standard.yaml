@@ -1,0 +1,34 @@
+# The standard wiring of gimbal-cosim: every block at its standard rate.
+# Scenarios include this file and override what they need (a few lines).
+# So far: platform motion -> plant <-> actuators. The controller and the
+# tracker (issues 4 and 5) join here.
+description: standard system (environment, actuators, plant)
+instances:
+  environment:
+    fmu: ../../fmus/Environment.fmu
+    step: 0.001
+    parameters: {preset: rough}
+  actuators:
+    fmu: ../../fmus/Actuators.fmu
+    step: 0.001
+  plant:
+    fmu: ../../fmus/GimbalPlant.fmu
+    step: 0.001
+connections:
+  - environment.roll -> plant.roll
+  - environment.pitch -> plant.pitch
+  - environment.yaw -> plant.yaw
+  - environment.roll_rate -> plant.roll_rate
+  - environment.pitch_rate -> plant.pitch_rate
+  - environment.yaw_rate -> plant.yaw_rate
+  - environment.roll_acc -> plant.roll_acc
+  - environment.pitch_acc -> plant.pitch_acc
+  - environment.yaw_acc -> plant.yaw_acc
+  - actuators.tau_outer -> plant.tau_outer
+  - actuators.tau_inner -> plant.tau_inner
+  - plant.eta -> actuators.eta
+  - plant.eps -> actuators.eps
+  - plant.eta_dot -> actuators.eta_dot
+  - plant.eps_dot -> actuators.eps_dot
+algorithm:
+  coupling: gauss-seidel   # order from the connection graph: environment, actuators, plant

@@ -121,27 +121,42 @@ def plot_results(out_dir, names, data, plots, units, title):
 
     col = {n: i for i, n in enumerate(names)}
     t = data[:, 0]
-    if not plots:
-        by_inst = {}
-        for n in names[1:]:
-            by_inst.setdefault(n.split(".")[0], []).append(n)
-        plots = [(inst, sigs, "", f"{inst}.png") for inst, sigs in by_inst.items()]
-    else:
-        plots = [(p.title, p.signals, p.ylabel, p.file) for p in plots]
     written = []
-    for ptitle, sigs, ylabel, fname in plots:
-        fig, ax = plt.subplots(figsize=(9, 4.5))
-        for s in sigs:
-            unit = units.get(s)
-            ax.plot(t, data[:, col[s]], label=f"{s} [{unit}]" if unit else s)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(ylabel or ", ".join(sorted({units.get(s) or "-" for s in sigs})))
-        ax.set_title(ptitle)
-        ax.grid(True)
-        ax.legend(loc="best", fontsize=8)
-        fig.suptitle(title, fontsize=9)
+    if plots:
+        for p in plots:
+            fig, ax = plt.subplots(figsize=(9, 4.5))
+            for s in p.signals:
+                unit = units.get(s)
+                ax.plot(t, data[:, col[s]], label=f"{s} [{unit}]" if unit else s)
+            ax.set_xlabel("time [s]")
+            ax.set_ylabel(p.ylabel or ", ".join(sorted({units.get(s) or "-" for s in p.signals})))
+            ax.set_title(p.title)
+            ax.grid(True)
+            ax.legend(loc="best", fontsize=8)
+            fig.suptitle(title, fontsize=9)
+            fig.tight_layout()
+            fig.savefig(Path(out_dir) / p.file, dpi=110)
+            plt.close(fig)
+            written.append(p.file)
+        return written
+    # Default: a figure per instance, a panel per unit.
+    by_inst = {}
+    for n in names[1:]:
+        by_inst.setdefault(n.split(".")[0], {}).setdefault(units.get(n) or "-", []).append(n)
+    for inst, groups in by_inst.items():
+        fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.3 * len(groups) + 0.8), sharex=True,
+                                 squeeze=False)
+        for ax, (unit, sigs) in zip(axes[:, 0], groups.items()):
+            for s in sigs:
+                ax.plot(t, data[:, col[s]], label=s.split(".", 1)[1])
+            ax.set_ylabel(unit)
+            ax.grid(True)
+            ax.legend(loc="upper right", fontsize=7, ncol=2)
+        axes[-1, 0].set_xlabel("time [s]")
+        fig.suptitle(f"{inst} -- {title}", fontsize=9)
         fig.tight_layout()
-        fig.savefig(Path(out_dir) / fname, dpi=110)
+        fname = f"{inst}.png"
+        fig.savefig(Path(out_dir) / fname, dpi=100)
         plt.close(fig)
         written.append(fname)
     return written

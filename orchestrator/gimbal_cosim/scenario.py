@@ -438,6 +438,12 @@ def load_scenario(path, metric_arguments=None):
         base_ticks = math.gcd(*steps.values()) if steps else None
         base_step = base_ticks / TICKS_PER_SECOND if base_ticks else None
 
+    if base_ticks and stop_time is not None and start_time is not None:
+        span = to_ticks(stop_time - start_time)
+        if span is None or span % base_ticks:
+            problems.add(d.at("stop_time"), "stop_time",
+                         f"the run ({stop_time - start_time} s) is not a whole number of base steps ({base_step} s)")
+
     # events
     events = []
     ev_list = _list(d, "events", problems, "events")

@@ -1,0 +1,24 @@
+"""Every scenario under scenarios/ with an ``expect:`` block is a test case:
+it runs on the FMUs built for this session and must meet its bounds and
+reference tubes (``gimbal-cosim check`` does the same from the shell)."""
+import pytest
+
+from gimbal_cosim import REPO_ROOT
+from gimbal_cosim.commands import print_table, scenarios_with_expectations
+from gimbal_cosim.runner import run_scenario
+
+SCENARIOS = scenarios_with_expectations(REPO_ROOT / "scenarios")
+
+
+def test_there_are_scenarios_with_expectations():
+    assert len(SCENARIOS) >= 2
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_scenario_meets_expectations(path, fmu_dir):
+    outcome = run_scenario(path, fmu_dir=fmu_dir)
+    print_table(path.name, outcome)  # shown by pytest when the case fails
+    assert outcome.result.ok, outcome.result.message
+    failed = [f"{c.label} = {c.value} not in [{c.min}, {c.max}] {c.detail}" for c in outcome.checks if not c.passed]
+    assert not failed, "\n".join(failed)
+    assert outcome.checks  # an expect block that judges nothing is a defect

@@ -17,7 +17,7 @@ from . import tube
 from .execution import Execution
 from .observers import EventPlayer, ProgressBar, Recorder
 from .outputs import plot_results, read_results_csv, results_array, run_info, write_json, write_results_csv
-from .scenario import load_scenario, parse_signal
+from .scenario import Problems, load_scenario, parse_signal
 from .system import resolve
 
 log = logging.getLogger("gimbal_cosim")
@@ -57,8 +57,9 @@ def metric_arguments():
 
 def load(path, fmu_dir=None):
     """Load and fully validate a scenario; returns the resolved System."""
-    scenario = load_scenario(path, metric_arguments())
-    return resolve(scenario, fmu_dir=fmu_dir)
+    problems = Problems()
+    scenario = load_scenario(path, metric_arguments(), problems)
+    return resolve(scenario, fmu_dir=fmu_dir, problems=problems)
 
 
 def run_system(system, quiet=True):

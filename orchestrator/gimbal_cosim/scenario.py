@@ -305,7 +305,7 @@ def parse_signal(text):
     return (inst, var) if dot and inst and var and " " not in text else None
 
 
-def load_scenario(path, metric_arguments=None):
+def load_scenario(path, metric_arguments=None, problems=None):
     """Load, merge and structurally check a scenario file.
 
     Parameters
@@ -315,6 +315,10 @@ def load_scenario(path, metric_arguments=None):
         ``{metric name: set of keyword names}`` accepted in ``expect.metrics``
         (from :func:`gimbal_cosim.metrics.describe`); unknown names are errors.
 
+    problems : Problems, optional
+        Collect the problems here instead of raising them, so that the
+        checks against the FMUs can add theirs and all are reported at once.
+
     Returns
     -------
     Scenario
@@ -322,13 +326,14 @@ def load_scenario(path, metric_arguments=None):
     Raises
     ------
     ScenarioError
-        With every problem found.
+        With every problem found (unless ``problems`` is given).
     """
     path = Path(path).resolve()
-    problems = Problems()
+    collect = problems is not None
+    problems = problems if collect else Problems()
     if not path.is_file():
         problems.add((str(path), 0), "file", "no such scenario file")
-        problems.raise_if_any()
+        raise ScenarioError(problems.items)
     d = _load_file(path, problems, [])
     _unknown_keys(d, TOP_KEYS, problems, "")
 
@@ -460,7 +465,7 @@ def load_scenario(path, metric_arguments=None):
         for key in ("instance", "variable"):
             if not isinstance(e.get(key), str):
                 problems.add(e.at(key) if key in e else e.where, f"{fld}.{key}", "missing or not a name")
-        if action != "reset" and "value" not in e:
+        if action in ("override", "bias") and "value" not in e:
             problems.add(e.where, f"{fld}.value", f"missing (needed by {action})")
         if action == "reset" and "value" in e:
             problems.add(e.at("value"), f"{fld}.value", "reset takes no value")
@@ -580,7 +585,8 @@ def load_scenario(path, metric_arguments=None):
         plots.append(PlotSpec(str(title), list(sig), str(p.get("ylabel", "")),
                               str(p.get("file", f"plot_{i + 1}.png")), plist.at(i)))
 
-    problems.raise_if_any()
+    if not collect:
+        problems.raise_if_any()
     return Scenario(path, description, start_time, stop_time, instances, connections, coupling,
                     list(order) if order else None, base_step, events, interval,
                     list(signals) if signals is not None else None, metrics, reference, plots, data=d)

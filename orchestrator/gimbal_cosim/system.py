@@ -89,7 +89,7 @@ def gauss_seidel_order(names, connections):
     return order
 
 
-def resolve(scenario, fmu_dir=None):
+def resolve(scenario, fmu_dir=None, problems=None):
     """Check ``scenario`` against its FMUs; return a :class:`System`.
 
     Parameters
@@ -97,8 +97,11 @@ def resolve(scenario, fmu_dir=None):
     fmu_dir : Path, optional
         Take each FMU of that file name from this directory instead (tests
         run the scenarios on FMUs freshly built into a temporary directory).
+    problems : Problems, optional
+        Problems already found in the scenario's structure; reported with
+        these checks' own.
     """
-    problems = Problems()
+    problems = problems if problems is not None else Problems()
     instances = {}
     for name, spec in scenario.instances.items():
         if spec.fmu is None:
@@ -162,9 +165,11 @@ def resolve(scenario, fmu_dir=None):
             if a.unit and b.unit and a.unit != b.unit:
                 problems.add(c.where, fld, f"unit mismatch: {a.unit} -> {b.unit}")
         if c.dst in driven:
-            problems.add(c.where, fld, f"input {c.dst[0]}.{c.dst[1]} is already driven by {driven[c.dst]}")
+            first, (f, line) = driven[c.dst]
+            problems.add(c.where, fld, f"input {c.dst[0]}.{c.dst[1]} is already driven by {first} "
+                         f"({Path(f).name}:{line})")
         else:
-            driven[c.dst] = f"{c.src[0]}.{c.src[1]}"
+            driven[c.dst] = (f"{c.src[0]}.{c.src[1]}", c.where)
 
     for i, e in enumerate(scenario.events):
         fld = f"events[{i}]"
@@ -222,7 +227,7 @@ def resolve(scenario, fmu_dir=None):
     problems.raise_if_any()
     names = list(instances)
     order = scenario.order or gauss_seidel_order(names, scenario.connections)
-    base_ticks = round(scenario.base_step * 1_000_000_000)
+    base_ticks = round(scenario.base_step * 1_000_000_000)  # valid: no problems left
     return System(scenario, instances, order, base_ticks, recorded)
 
 

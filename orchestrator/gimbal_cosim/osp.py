@@ -1,0 +1,427 @@
+"""The same system in the Open Simulation Platform's libcosim (libcosimpy).
+
+:func:`write_osp_config` writes an ``OspSystemStructure.xml`` for a resolved
+:class:`gimbal_cosim.system.System`; :func:`run_libcosim` runs it in
+libcosim (``CosimExecution.from_osp_config_file``) to the scenario's stop
+time, plays the scenario's events with libcosim's override manipulator and
+returns the requested signals on the base-step grid. Both serve as a
+cross-check of our master and as a speed reference (``bench/bench_master.py``,
+``tests/test_libcosim.py``). libcosimpy is an optional dependency
+(``pip install -e '.[bench]'``); nothing here imports it at module level.
+
+libcosim's fixed-step algorithm (0.11, measured with these FMUs and read in
+its ``fixed_step_algorithm.cpp``) is exactly our ``coupling: jacobi``:
+
+* A macro step from base tick ``k`` steps every due simulator (``k`` a
+  multiple of its decimation factor ``stepSize / BaseStepSize``) from
+  ``t_k``, in a thread pool, all with the inputs they were given before the
+  step. Only then are the outputs of the simulators that finished a step
+  transferred to the connected inputs (where ``k + 1`` is a multiple of
+  the lcm of both decimation factors), and applied (``fmi2SetReal``) before
+  the target's next ``fmi2DoStep``. So every input over ``[t_k, t_k + h]``
+  is the source's output at ``t_k`` -- Jacobi; there is no Gauss-Seidel
+  option. A slow output seen by a fast input is held between the slow
+  steps (zero-order hold), as in our master.
+* Initialisation: start values in the instantiated state, setupExperiment
+  (with the ``EndTime``) and enterInitializationMode, then N = number of
+  simulators rounds of setReal/getReal with the connections transferred,
+  exitInitializationMode, outputs read and transferred. With these FMUs the
+  initial outputs equal ours (max deviation 0 at t = 0).
+* Sampling: the time-series observer stores one sample per simulator step
+  *after* that simulator's step (the values its ``fmi2GetReal`` returned),
+  tagged with the step number and time at the step's end, and one sample
+  after initialisation (step 0, t = start). That is what our Recorder
+  records at each base tick for same-rate instances (outputs at
+  ``t_{k+1}`` after the step from ``t_k``). A slower simulator has samples
+  only at its own steps; :func:`run_libcosim` holds them over the base
+  ticks in between (zero-order hold), which again matches our Recorder.
+  (The last-value observer gives the same values, but only the latest, so
+  it would need one Python call per base step.)
+* Manipulation: an override set between two ``execution.step`` calls acts
+  from the next macro step on (applied in the target's setReal before its
+  doStep; on an output, applied to what the connections and observers
+  read), as our EventPlayer's ``before_step``. :func:`run_libcosim` steps
+  to each event tick exactly (integer step counts, no float time targets).
+
+Result: with ``coupling: jacobi`` our master and libcosim give bit-identical
+results for the standard system (bench_master prints the deviation); with
+our default ``gauss-seidel`` the results differ by the one-step coupling
+delay (see bench_master and tests/test_libcosim.py for the tube).
+"""
+import ctypes
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from gimbal_common.errors import GimbalCosimError
+
+from .scenario import parse_signal
+
+OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
+
+#: FMI 2.0 variable type -> OSP InitialValue element (OSP has no Enumeration:
+#: an enumeration value is an integer in FMI 2.0's C API).
+_INITIAL_TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer",
+                  "Boolean": "Boolean", "String": "String"}
+
+
+class LibcosimError(GimbalCosimError, RuntimeError):
+    """libcosim refused the configuration or failed while running it."""
+
+
+class LibcosimUnavailable(LibcosimError, ImportError):
+    """libcosimpy is not installed (``pip install -e '.[bench]'``)."""
+
+
+def _import_libcosimpy():
+    try:
+        from libcosimpy import CosimExecution, CosimLogging, CosimManipulator, CosimObserver  # noqa: F401
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise LibcosimUnavailable(f"libcosimpy is not installed ({exc}); "
+                                  "install the bench extra: pip install -e '.[bench]'") from exc
+    import libcosimpy
+    return libcosimpy
+
+
+def _seconds(ticks):
+    """Seconds as the shortest decimal that gives back ``ticks`` ns."""
+    return repr(ticks / 1e9)
+
+
+def _value_text(var_type, value):
+    if var_type == "Real":
+        return repr(float(value))
+    if var_type in ("Integer", "Enumeration"):
+        return str(int(value))
+    if var_type == "Boolean":
+        return "true" if value else "false"
+    return str(value)
+
+
+def osp_config_xml(system):
+    """The ``OspSystemStructure.xml`` text of a resolved system (see :func:`write_osp_config`)."""
+    sc = system.scenario
+    ET.register_namespace("", OSP_NAMESPACE)
+    q = f"{{{OSP_NAMESPACE}}}"
+    root = ET.Element(f"{q}OspSystemStructure", version="0.1")
+    ET.SubElement(root, f"{q}StartTime").text = repr(float(sc.start_time))
+    ET.SubElement(root, f"{q}EndTime").text = repr(float(sc.stop_time))
+    ET.SubElement(root, f"{q}BaseStepSize").text = _seconds(system.base_ticks)
+    ET.SubElement(root, f"{q}Algorithm").text = "fixedStep"
+    sims = ET.SubElement(root, f"{q}Simulators")
+    for name, inst in system.instances.items():
+        spec = inst.spec
+        sim = ET.SubElement(sims, f"{q}Simulator", name=name, source=Path(spec.fmu).resolve().as_uri(),
+                            stepSize=_seconds(spec.step_ticks))
+        values = {k: v for k, (v, _w) in spec.parameters.items()}
+        values.update({k: v for k, (v, _w) in spec.start.items()})
+        if values:
+            ivs = ET.SubElement(sim, f"{q}InitialValues")
+            for var, value in values.items():
+                vtype = inst.variables[var].type
+                iv = ET.SubElement(ivs, f"{q}InitialValue", variable=var)
+                ET.SubElement(iv, f"{q}{_INITIAL_TYPES[vtype]}", value=_value_text(vtype, value))
+    if sc.connections:
+        conns = ET.SubElement(root, f"{q}Connections")
+        for c in sc.connections:
+            vc = ET.SubElement(conns, f"{q}VariableConnection")
+            ET.SubElement(vc, f"{q}Variable", simulator=c.src[0], name=c.src[1])
+            ET.SubElement(vc, f"{q}Variable", simulator=c.dst[0], name=c.dst[1])
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def osp_schema():
+    """The OspSystemStructure XSD that libcosim validates against, or None.
+
+    libcosim embeds its schema in the shared library (it validates every
+    configuration it loads with it); this reads it from there, so no schema
+    file has to be shipped or fetched. None when libcosimpy is missing.
+    """
+    try:
+        libcosimpy = _import_libcosimpy()
+    except LibcosimUnavailable:
+        return None
+    lib_dir = Path(libcosimpy.__file__).parent / "libcosimc"
+    for lib in sorted(lib_dir.glob("*cosimc*")):
+        data = lib.read_bytes()
+        start = 0
+        while (start := data.find(b"<xs:schema", start)) >= 0:
+            end = data.find(b"</xs:schema>", start)
+            if end < 0:
+                break
+            text = data[start:end + len(b"</xs:schema>")]
+            if f'targetNamespace="{OSP_NAMESPACE}"'.encode() in text:
+                return text.decode("utf-8")
+            start = end
+    return None
+
+
+def validate_osp_config(path):
+    """Validate ``path`` against libcosim's own OSP schema (:func:`osp_schema`).
+
+    Returns True when valid, None when no schema or no lxml is available
+    (libcosim still validates when it loads the file); raises
+    :class:`LibcosimError` naming the problems otherwise.
+    """
+    schema_text = osp_schema()
+    if schema_text is None:
+        return None
+    try:
+        from lxml import etree
+    except ImportError:  # pragma: no cover - lxml comes with fmpy
+        return None
+    schema = etree.XMLSchema(etree.fromstring(schema_text.encode()))
+    doc = etree.parse(str(path))
+    if not schema.validate(doc):
+        errors = "; ".join(f"line {e.line}: {e.message}" for e in schema.error_log)
+        raise LibcosimError(f"{path} does not conform to the OSP system structure schema: {errors}")
+    return True
+
+
+def write_osp_config(system, path):
+    """Write an ``OspSystemStructure.xml`` for a resolved system.
+
+    Simulators: one per instance, ``source`` the FMU's absolute ``file:``
+    URI, ``stepSize`` the instance's step in seconds; initial values for the
+    scenario's ``parameters`` and ``start`` values, typed from the model
+    description (Real / Integer / Boolean / String); a variable connection
+    for every scenario connection (source first); base step = the system's
+    base step; start and end time = the scenario's; algorithm ``fixedStep``.
+    Validated against libcosim's schema when available.
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+    path : str or Path
+        The file to write; a directory gets ``OspSystemStructure.xml`` in it.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "OspSystemStructure.xml"
+    path.write_text(osp_config_xml(system), encoding="utf-8")
+    validate_osp_config(path)
+    return path
+
+
+# ---------------------------------------------------------------- running
+def _real_samples_function(libcosimpy):
+    """``cosim_observer_slave_get_real_samples`` called directly.
+
+    libcosimpy's ``time_series_real_samples`` trims its result by counting
+    step numbers equal to 0, which drops a sample whenever the series
+    starts at step 0 (the sample after initialisation).
+    """
+    from libcosimpy._internal import libcosimc
+    f = libcosimc().cosim_observer_slave_get_real_samples
+    f.restype = ctypes.c_int64
+    f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_uint32, ctypes.c_int64, ctypes.c_size_t,
+                  ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int64)]
+    return f
+
+
+class LibcosimRun:
+    """What :func:`run_libcosim` measured besides the signals.
+
+    Attributes
+    ----------
+    setup_s : float
+        Wall time to create the execution (load and instantiate the FMUs).
+    first_step_s : float
+        Wall time of the first macro step, which includes libcosim's
+        initialisation.
+    step_s : float
+        Wall time of the remaining macro steps (``steps - 1``).
+    steps : int
+        Macro steps run.
+    config : Path
+        The OspSystemStructure.xml used (deleted with its temporary folder
+        unless ``config_dir`` was given).
+    """
+
+    def __init__(self):
+        self.setup_s = self.first_step_s = self.step_s = 0.0
+        self.steps = 0
+        self.config = None
+
+    @property
+    def per_step_s(self):
+        """Wall time per macro step after the first one, s."""
+        return self.step_s / (self.steps - 1) if self.steps > 1 else float("nan")
+
+
+def _event_plan(system, execution, index, vr):
+    """Events as ``(tick, slave, vr, action, value)``; only what libcosim's override manipulator can do."""
+    plan = []
+    connected = {c.dst for c in system.scenario.connections}
+    for e in sorted(system.scenario.events, key=lambda e: e.tick):
+        var = system.instances[e.instance].variables[e.variable]
+        value = None if e.action == "reset" else float(e.value)
+        action = e.action
+        if action == "bias":
+            if var.causality != "input" or (e.instance, e.variable) in connected:
+                raise LibcosimError(f"event at t = {e.time} s: a bias on {e.instance}.{e.variable} (a connected "
+                                    "input or an output) cannot be played with libcosim's override manipulator")
+            spec = system.instances[e.instance].spec
+            start = spec.start.get(e.variable, (None,))[0]
+            value += float(start if start is not None else (var.start or 0.0))
+            action = "override"
+        plan.append((e.tick, index[e.instance], vr(e.instance, e.variable), action, value))
+    return plan
+
+
+def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
+    """Run a resolved system in libcosim to the scenario's stop time.
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+    record : list of str
+        ``"instance.variable"`` signals (Real) to return.
+    config_dir : Path, optional
+        Keep the OspSystemStructure.xml there (default: a temporary folder).
+    log_level : str
+        libcosim's console log level (TRACE ... FATAL).
+
+    Returns
+    -------
+    t : numpy.ndarray
+        Times of the base-step grid, start to stop time, s.
+    signals : dict
+        ``{"instance.variable": numpy.ndarray}`` on that grid: after
+        initialisation, then after every base step, a slower instance's
+        values held between its steps (time-series observer, see the module
+        docstring). ``signals`` also carries the timing in
+        ``run_libcosim.last_run`` (a :class:`LibcosimRun`).
+
+    Raises
+    ------
+    LibcosimUnavailable
+        libcosimpy is not installed.
+    LibcosimError
+        libcosim refused the configuration or a step failed.
+    """
+    import time
+    libcosimpy = _import_libcosimpy()
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy._internal import get_last_error_message
+
+    log_output_level(getattr(CosimLogLevel, log_level.upper()))
+    sc = system.scenario
+    base = system.base_ticks
+    stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
+    info = LibcosimRun()
+    with tempfile.TemporaryDirectory(prefix="gimbal_osp_") as tmp:
+        folder = Path(config_dir) if config_dir is not None else Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
+        cfg = write_osp_config(system, folder / "OspSystemStructure.xml")
+        info.config = cfg
+        t0 = time.perf_counter()
+        try:
+            execution = CosimExecution.from_osp_config_file(str(cfg))
+        except AssertionError as exc:
+            raise LibcosimError(f"libcosim refused {cfg}: {exc}") from None
+        info.setup_s = time.perf_counter() - t0
+        index = {s.name.decode(): s.index for s in execution.slave_infos()}
+        refs = {}
+        for name, idx in index.items():
+            refs[name] = {v.name.decode(): v.reference for v in execution.slave_variables(idx)}
+
+        def vr(inst, var):
+            try:
+                return refs[inst][var]
+            except KeyError:
+                raise LibcosimError(f"libcosim has no variable {inst}.{var}") from None
+
+        signals = []
+        for s in record:
+            p = parse_signal(s)
+            if p is None or p[0] not in index:
+                raise LibcosimError(f"cannot record {s!r}: not 'instance.variable' of this system")
+            signals.append((s, index[p[0]], vr(*p), system.instances[p[0]].spec.step_ticks // base))
+        observer = CosimObserver.create_time_series(buffer_size=stop_tick + 1)
+        execution.add_observer(observer)
+        for _s, idx, ref, _n in signals:
+            if not observer.start_time_series(idx, ref, CosimVariableType.REAL):
+                raise LibcosimError(f"cannot observe {_s}: {get_last_error_message()}")
+        plan = _event_plan(system, execution, index, vr)
+        manipulator = None
+        if plan:
+            manipulator = CosimManipulator.create_override()
+            execution.add_manipulator(manipulator)
+
+        def apply(tick):
+            while plan and plan[0][0] <= tick:
+                _tick, idx, ref, action, value = plan.pop(0)
+                ok = (manipulator.reset_variables(idx, CosimVariableType.REAL, [ref]) if action == "reset"
+                      else manipulator.slave_real_values(idx, [ref], [value]))
+                if not ok:
+                    raise LibcosimError(f"event at tick {_tick}: {get_last_error_message()}")
+
+        def step(n):
+            if n > 0 and not execution.step(n):
+                raise LibcosimError(f"libcosim step failed near t = {execution.status().current_time / 1e9:.6f} s: "
+                                    f"{get_last_error_message()}")
+
+        tick = 0
+        apply(0)  # libcosim applies these before its initialisation (our master: after it)
+        t0 = time.perf_counter()
+        if stop_tick > 0:
+            step(1)
+            tick = 1
+        info.first_step_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        while tick < stop_tick:
+            nxt = min(plan[0][0], stop_tick) if plan else stop_tick
+            nxt = max(nxt, tick)
+            step(nxt - tick)
+            tick = nxt
+            apply(tick)
+        info.step_s = time.perf_counter() - t0
+        info.steps = stop_tick
+        state = execution.status()
+        if state.current_time != round(sc.start_time * 1e9) + stop_tick * base:
+            raise LibcosimError(f"libcosim stopped at {state.current_time} ns, not at the stop time")
+
+        get = _real_samples_function(libcosimpy)
+        out = {}
+        n_max = stop_tick + 1
+        values = (ctypes.c_double * n_max)()
+        steps = (ctypes.c_int64 * n_max)()
+        times = (ctypes.c_int64 * n_max)()
+        for name, idx, ref, n in signals:
+            got = get(observer.ptr(), idx, ref, 0, n_max, values, steps, times)
+            if got < 0:
+                raise LibcosimError(f"cannot read the samples of {name}: {get_last_error_message()}")
+            st = np.frombuffer(steps, dtype=np.int64, count=got).copy()
+            va = np.frombuffer(values, dtype=np.float64, count=got).copy()
+            # hold each sample until the next one (a slow instance's samples
+            # are only at its own steps); step numbers count base steps
+            pos = np.searchsorted(st, np.arange(stop_tick + 1), side="right") - 1
+            if got == 0 or pos[0] < 0:
+                raise LibcosimError(f"{name}: no sample after initialisation")
+            out[name] = va[pos]
+        del execution, observer, manipulator
+    t = sc.start_time + np.arange(stop_tick + 1) * (base / 1e9)
+    run_libcosim.last_run = info
+    return t, out
+
+
+run_libcosim.last_run = None
+
+
+__all__ = ["write_osp_config", "osp_config_xml", "osp_schema", "validate_osp_config", "run_libcosim",
+           "LibcosimRun", "LibcosimError", "LibcosimUnavailable", "OSP_NAMESPACE"]

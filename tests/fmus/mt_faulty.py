@@ -1,0 +1,41 @@
+"""Test slave MtFaulty: fails on purpose at given times, without raising."""
+import math
+
+from pythonfmu.enums import Fmi2Status
+
+from mt_base import MtSlave
+
+NEVER = 1e9
+
+
+class MtFaulty(MtSlave):
+    """``y = current_time + step_size`` (the time its outputs belong to).
+
+    From the step ending at ``t_nan`` on, ``y`` is NaN; the step starting at
+    ``t_discard`` is refused (doStep returns False: fmi2Discard) after an
+    fmi2Error log message; the step starting at ``t_warn`` logs an
+    fmi2Warning message and goes on.
+    """
+
+    description = "test slave failing on purpose: NaN output, refused step, warning"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.real_parameter("t_nan", NEVER, "first output time with y = NaN, s")
+        self.real_parameter("t_discard", NEVER, "start time of the refused step, s")
+        self.real_parameter("t_warn", NEVER, "start time of the step that logs a warning, s")
+        self.real_output("y", 0.0, "current_time + step_size, or NaN")
+
+    def initial_outputs(self):
+        self.y = self.start_time
+
+    def step(self, current_time, step_size):
+        tol = 1e-9 * step_size
+        if abs(current_time - self.t_discard) < tol:
+            self.log(f"step from t = {current_time:.6f} s refused on purpose", Fmi2Status.error)
+            return False
+        if abs(current_time - self.t_warn) < tol:
+            self.log(f"warning on purpose at t = {current_time:.6f} s", Fmi2Status.warning)
+        t_end = current_time + step_size
+        self.y = math.nan if t_end > self.t_nan - tol else t_end
+        return True

@@ -5,7 +5,7 @@ Prints microseconds per 1 ms communication step:
 * the plain model functions (``PlantModel.step``, ``ActuatorModel.step``);
 * each FMU alone through fmpy, with the raw ctypes calls the master uses
   (one setReal, doStep, one getReal per step) and with fmpy's FMU2Slave API;
-* plant + actuators coupled (the open-loop loop of ``gimbal-cosim openloop``).
+* the open-loop torque-step scenario run by the master (three FMUs).
 
 Best of several repeats, wall-clock ``time.perf_counter``; the machine's other
 load shows up in the figures, so read them as indicative.
@@ -16,7 +16,8 @@ from pathlib import Path
 
 from gimbal_actuators import ActuatorModel
 from gimbal_cosim import REPO_ROOT
-from gimbal_cosim.openloop import base_motion, run as run_openloop
+from gimbal_cosim.runner import load, run_system
+from gimbal_environment import EnvironmentModel
 from gimbal_cosim.slave import Slave
 from gimbal_plant import PlantModel
 
@@ -32,6 +33,13 @@ def best_us(fn, n=N, repeats=REPEATS):
         fn(n)
         best = min(best, time.perf_counter() - t0)
     return best / n * 1e6
+
+
+ROUGH_SEA = EnvironmentModel({"preset": "rough"})
+
+
+def base_motion(t):
+    return ROUGH_SEA.observe(t)
 
 
 def plant_inputs(k):
@@ -124,12 +132,12 @@ def main():
          bench_fmu(plant_fmu, p_in, p_out, plant_inputs, raw=False, params=IN_RANGE)),
         ("Actuators.fmu, fmpy FMU2Slave API", bench_fmu(act_fmu, a_in, a_out, act_inputs, raw=False)),
     ]
+    system = load(REPO_ROOT / "scenarios/open_loop_torque_steps.yaml", fmu_dir=fmus)
     best = float("inf")
     for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        run_openloop(fmus, stop_time=N * DT)
-        best = min(best, time.perf_counter() - t0)
-    rows.append(("openloop demo run (inner axis on its stop most of the time, incl. recording)", best / N * 1e6))
+        result, _rec, execution = run_system(system)
+        best = min(best, result.wall_time / execution.stop_tick)
+    rows.append(("master: open-loop scenario, 3 FMUs, 12 signals recorded, incl. set-up", best * 1e6))
     width = max(len(r[0]) for r in rows)
     print(f"microseconds per 1 ms communication step (best of {REPEATS} x {N} steps)")
     for name, us in rows:

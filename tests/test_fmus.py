@@ -14,7 +14,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from gimbal_actuators import ActuatorModel
-from gimbal_cosim.openloop import base_motion
+from gimbal_environment import EnvironmentModel
 from gimbal_cosim.slave import Slave, SlaveError
 from gimbal_plant import INPUT_NAMES as PLANT_IN, OUTPUT_NAMES as PLANT_OUT, PlantModel
 from gimbal_actuators import INPUTS as ACT_INPUTS, OUTPUT_NAMES as ACT_OUT
@@ -45,6 +45,14 @@ def test_fmpy_validate_and_metadata(fmu_dir, name):
     for v in md.modelVariables:
         if v.type == "Real" and v.name not in dimensionless:
             assert v.unit, f"{v.name} has no unit"
+
+
+ROUGH_SEA = EnvironmentModel({"preset": "rough"})
+
+
+def base_motion(t):
+    """Rough-sea base angles, rates and accelerations (plant input order) at t."""
+    return ROUGH_SEA.observe(t)
 
 
 def _plant_inputs(k, dt=1e-3):
@@ -216,24 +224,6 @@ def test_fmpy_simulate_cli_actuators_with_input_file(fmu_dir, tmp_path):
     # net torque = motor torque - friction; moving at +0.5 rad/s, friction is positive
     assert np.allclose(col["tau_outer"], col["motor_torque_outer"] - col["friction_outer"], atol=1e-9)
     assert col["friction_outer"][-1] > 18.1
-
-
-def test_both_fmus_coupled_match_the_plain_models(fmu_dir):
-    """Plant + actuators in one process (unique module names), Gauss-Seidel,
-    equal to the same coupling of the plain models."""
-    from gimbal_cosim.openloop import run, torque_command
-    header, rows = run(fmu_dir, stop_time=1.0)
-    col = {h: i for i, h in enumerate(header)}
-    act, plant = ActuatorModel(), PlantModel()
-    py = plant.y
-    for k in range(1000):
-        t = k * 1e-3
-        ay = act.step(1e-3, *torque_command(t), *py[:4])
-        py = plant.step(1e-3, (ay[0], ay[1]) + base_motion(t))
-    last = rows[-1]
-    assert last[col["eta"]] == py[0] and last[col["eps"]] == py[1]
-    assert last[col["gyro_outer"]] == py[4]
-    assert abs(last[col["eta"]]) > 0.1
 
 
 def test_fmpy_simulate_cli_bad_parameter_names_it(fmu_dir, tmp_path):

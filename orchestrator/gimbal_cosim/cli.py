@@ -8,10 +8,9 @@ from gimbal_common.errors import GimbalCosimError
 def make_parser():
     parser = argparse.ArgumentParser(prog="gimbal-cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    from . import build, commands, openloop
+    from . import build, commands
     build.add_parser(sub)
     commands.add_parsers(sub)
-    openloop.add_parser(sub)
     return parser
 
 

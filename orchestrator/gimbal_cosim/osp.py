@@ -49,9 +49,8 @@ our default ``gauss-seidel`` the results differ by the one-step coupling
 delay (see bench_master and tests/test_libcosim.py for the tube).
 """
 import ctypes
-import math
-import os
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -279,7 +278,7 @@ def _event_plan(system, execution, index, vr):
     return plan
 
 
-def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
+def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None):
     """Run a resolved system in libcosim to the scenario's stop time.
 
     Parameters
@@ -291,6 +290,8 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
         Keep the OspSystemStructure.xml there (default: a temporary folder).
     log_level : str
         libcosim's console log level (TRACE ... FATAL).
+    info : LibcosimRun, optional
+        Filled with the wall times of set-up and stepping.
 
     Returns
     -------
@@ -300,8 +301,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
         ``{"instance.variable": numpy.ndarray}`` on that grid: after
         initialisation, then after every base step, a slower instance's
         values held between its steps (time-series observer, see the module
-        docstring). ``signals`` also carries the timing in
-        ``run_libcosim.last_run`` (a :class:`LibcosimRun`).
+        docstring).
 
     Raises
     ------
@@ -310,7 +310,6 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
     LibcosimError
         libcosim refused the configuration or a step failed.
     """
-    import time
     libcosimpy = _import_libcosimpy()
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
@@ -323,7 +322,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
     sc = system.scenario
     base = system.base_ticks
     stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
-    info = LibcosimRun()
+    info = LibcosimRun() if info is None else info
     with tempfile.TemporaryDirectory(prefix="gimbal_osp_") as tmp:
         folder = Path(config_dir) if config_dir is not None else Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
@@ -416,11 +415,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING"):
             out[name] = va[pos]
         del execution, observer, manipulator
     t = sc.start_time + np.arange(stop_tick + 1) * (base / 1e9)
-    run_libcosim.last_run = info
     return t, out
-
-
-run_libcosim.last_run = None
 
 
 __all__ = ["write_osp_config", "osp_config_xml", "osp_schema", "validate_osp_config", "run_libcosim",

@@ -1,0 +1,146 @@
+"""The stepping controller model the Controller FMU wraps.
+
+Cascade PI per axis (thesis Section 3.1, Figure 3.1):
+
+    r --pre-filter--> r_f;  rate_cmd = PI_pos(r_f - angle) + rate_ref
+    torque_cmd = PI_rate(rate_cmd - gyro)
+
+The position loop acts on the encoder (relative) angle, the rate loop on the
+gyro (inertial) rate, so the rate loop also rejects base motion. In ``rate``
+mode the position loop is off and ``rate_cmd = rate_ref`` (zero holds zero
+inertial rate: stabilisation). In ``torque`` mode the ``torque_in`` inputs are
+passed through.
+
+Timing: the controller samples its inputs at the start of each step ``t_k``
+and its outputs after the step are the command for ``[t_k, t_k+1)``: a
+digital controller with zero computation delay when it runs before the
+actuators in a Gauss-Seidel step (the standard system's order). The
+pre-filter starts at the measured angle, so a reference that differs from
+the initial angle is filtered like a step.
+"""
+import math
+
+from .discrete import pi_step, prefilter_coefficient, prefilter_step
+from .params import validate
+
+#: (name, unit, description) of the FMU inputs, in ``step`` order.
+INPUTS = (
+    ("eta_ref", "rad", "outer (yaw) position reference"),
+    ("eps_ref", "rad", "inner (pitch) position reference"),
+    ("eta", "rad", "outer encoder angle, from the plant"),
+    ("eps", "rad", "inner encoder angle, from the plant"),
+    ("gyro_outer", "rad/s", "outer gyro rate (inertial, about the outer z axis), from the plant"),
+    ("gyro_inner", "rad/s", "inner gyro rate (inertial, about the inner y axis), from the plant"),
+    ("rate_ref_outer", "rad/s", "outer inertial rate reference: added to the position loop's command; "
+                                "the whole command in rate mode"),
+    ("rate_ref_inner", "rad/s", "inner inertial rate reference (as rate_ref_outer)"),
+    ("torque_in_outer", "N.m", "outer torque command passed through in torque mode"),
+    ("torque_in_inner", "N.m", "inner torque command passed through in torque mode"),
+)
+
+#: (name, unit, description) of the FMU outputs, in ``step`` order.
+OUTPUTS = (
+    ("torque_cmd_outer", "N.m", "outer motor torque command, to the actuators"),
+    ("torque_cmd_inner", "N.m", "inner motor torque command, to the actuators"),
+    ("rate_cmd_outer", "rad/s", "outer inertial rate command (position loop output)"),
+    ("rate_cmd_inner", "rad/s", "inner inertial rate command (position loop output)"),
+    ("eta_ref_filtered", "rad", "outer position reference after the pre-filter"),
+    ("eps_ref_filtered", "rad", "inner position reference after the pre-filter"),
+)
+
+INPUT_NAMES = tuple(v[0] for v in INPUTS)
+OUTPUT_NAMES = tuple(v[0] for v in OUTPUTS)
+
+
+class _Axis:
+    """State of one axis: pre-filter output and both PI integrators."""
+
+    __slots__ = ("rf", "x_pos", "e_pos", "x_rate", "e_rate", "started")
+
+    def __init__(self):
+        self.rf = 0.0
+        self.x_pos = self.e_pos = self.x_rate = self.e_rate = 0.0  # errors start from rest
+        self.started = False
+
+
+class ControllerModel:
+    """Cascade PI / rate / torque controller of both axes.
+
+    Parameters
+    ----------
+    params : dict, optional
+        Overrides of :data:`gimbal_controller.params.PARAMETERS`.
+    """
+
+    def __init__(self, params=None):
+        self.p = p = validate(params)
+        self.mode = p["mode"]
+        clamp = p["anti_windup"] == "clamp"
+        self._gains = tuple(
+            (p[f"Kp_pos_{a}"], p[f"Ki_pos_{a}"], p[f"Kp_rate_{a}"], p[f"Ki_rate_{a}"],
+             p[f"prefilter_hz_{a}"], p[f"torque_limit_{a}"] if clamp else math.inf)
+            for a in ("outer", "inner"))
+        self._axes = (_Axis(), _Axis())
+        self._coef = {}
+        self.y = (0.0,) * len(OUTPUTS)
+
+    def _a(self, dt):
+        coef = self._coef.get(dt)
+        if coef is None:
+            coef = self._coef[dt] = tuple(
+                prefilter_coefficient(g[4], dt) if g[4] > 0.0 else 0.0 for g in self._gains)
+        return coef
+
+    def _axis(self, k, dt, r, angle, gyro, rate_ref, torque_in):
+        ax, (kpp, kip, kpr, kir, _fc, u_max) = self._axes[k], self._gains[k]
+        if self.mode == "torque":
+            return torque_in, 0.0, r
+        if not ax.started:  # the pre-filter starts at the measured angle
+            ax.rf = angle
+            ax.started = True
+        rf = prefilter_step(ax.rf, r, self._a(dt)[k])
+        if self.mode == "cascade_pi":
+            e_pos = rf - angle
+            rate_pi, x_pos, _ = pi_step(ax.x_pos, ax.e_pos, e_pos, kpp, kip, dt)
+            rate_cmd = rate_pi + rate_ref
+        else:
+            e_pos, x_pos, rate_cmd = 0.0, 0.0, rate_ref
+        e_rate = rate_cmd - gyro
+        torque, x_rate, saturated = pi_step(ax.x_rate, ax.e_rate, e_rate, kpr, kir, dt, u_max)
+        if saturated and (x_pos - ax.x_pos) * torque > 0.0:
+            x_pos = ax.x_pos  # the rate loop is at its limit: the position integrator holds too
+        ax.rf, ax.x_pos, ax.e_pos, ax.x_rate, ax.e_rate = rf, x_pos, e_pos, x_rate, e_rate
+        return torque, rate_cmd, rf
+
+    def step(self, dt, eta_ref, eps_ref, eta, eps, gyro_outer, gyro_inner,
+             rate_ref_outer, rate_ref_inner, torque_in_outer, torque_in_inner):
+        """Sample the inputs at the start of the step; the outputs command the step.
+
+        Returns
+        -------
+        tuple of float
+            Outputs in :data:`OUTPUT_NAMES` order (also ``self.y``).
+        """
+        to, ro, fo = self._axis(0, dt, eta_ref, eta, gyro_outer, rate_ref_outer, torque_in_outer)
+        ti, ri, fi = self._axis(1, dt, eps_ref, eps, gyro_inner, rate_ref_inner, torque_in_inner)
+        self.y = (to, ti, ro, ri, fo, fi)
+        return self.y
+
+    def observe(self, *inputs):
+        """Outputs for ``inputs`` before the first step (initialisation).
+
+        The pre-filter output is the measured angle (where it will start), so
+        the position error is zero; the rate loop acts on ``rate_ref - gyro``
+        with its proportional gain.
+        """
+        eta_ref, eps_ref, eta, eps, g_o, g_i, rr_o, rr_i, t_o, t_i = inputs
+        if self.mode == "torque":
+            self.y = (t_o, t_i, 0.0, 0.0, eta_ref, eps_ref)
+            return self.y
+        out = []
+        for k, (angle, gyro, rr) in enumerate(((eta, g_o, rr_o), (eps, g_i, rr_i))):
+            kpr, u_max = self._gains[k][2], self._gains[k][5]
+            torque = kpr * (rr - gyro)
+            out.append((max(-u_max, min(u_max, torque)), rr, angle))
+        self.y = (out[0][0], out[1][0], out[0][1], out[1][1], out[0][2], out[1][2])
+        return self.y

@@ -1,0 +1,69 @@
+"""Controller parameters: the single source of defaults, units and descriptions.
+
+Cascade PI gains are the thesis's (Section 3.1, THESIS-NOTES.md): inner rate
+Kp 750 N m s/rad, Ki 50 N m/rad; inner position Kp 8 1/s, Ki 0.1 1/s^2; outer
+rate Kp 300, Ki 150; outer position Kp 5, Ki 0.05; first-order pre-filters on
+the position references with a 1 Hz cut-off. The torque limits used by the
+optional anti-windup are the motors' peak torques (Table 2.3, swapped columns).
+"""
+import math
+
+from gimbal_common.errors import ParameterError
+
+MODES = ("cascade_pi", "rate", "torque")
+ANTI_WINDUP = ("none", "clamp")
+
+#: (name, default, unit, description, kind)
+PARAMETERS = (
+    ("mode", "cascade_pi", "1",
+     "cascade_pi: position PI -> rate PI per axis; rate: rate loops only, following the rate_ref inputs "
+     "(stabilisation); torque: the torque_in inputs passed through (open-loop tests)", "string"),
+    ("Kp_pos_outer", 5.0, "Hz", "outer position PI proportional gain (rate command per rad of error)", "real"),
+    ("Ki_pos_outer", 0.05, "Hz", "outer position PI integral gain, 1/s^2 (declared per second)", "real"),
+    ("Kp_rate_outer", 300.0, "N.m.s/rad", "outer rate PI proportional gain", "real"),
+    ("Ki_rate_outer", 150.0, "N.m/rad", "outer rate PI integral gain", "real"),
+    ("Kp_pos_inner", 8.0, "Hz", "inner position PI proportional gain", "real"),
+    ("Ki_pos_inner", 0.1, "Hz", "inner position PI integral gain, 1/s^2 (declared per second)", "real"),
+    ("Kp_rate_inner", 750.0, "N.m.s/rad", "inner rate PI proportional gain", "real"),
+    ("Ki_rate_inner", 50.0, "N.m/rad", "inner rate PI integral gain", "real"),
+    ("prefilter_hz_outer", 1.0, "Hz", "cut-off of the outer position reference pre-filter; 0 = no pre-filter", "real"),
+    ("prefilter_hz_inner", 1.0, "Hz", "cut-off of the inner position reference pre-filter; 0 = no pre-filter", "real"),
+    ("anti_windup", "none", "1", "none (as the thesis) or clamp: integrators hold while the torque is at its limit", "string"),
+    ("torque_limit_outer", 203.0, "N.m", "outer torque limit for the clamping anti-windup (motor peak torque)", "real"),
+    ("torque_limit_inner", 35.3, "N.m", "inner torque limit for the clamping anti-windup (motor peak torque)", "real"),
+)
+
+DEFAULTS = {name: default for name, default, *_ in PARAMETERS}
+_NON_NEGATIVE = tuple(n for n, _d, _u, _t, k in PARAMETERS if k == "real")
+
+
+def validate(params=None, where="Controller"):
+    """Merge ``params`` over the defaults and check them; every problem at once."""
+    params = dict(params or {})
+    problems = [(n, "unknown parameter") for n in params if n not in DEFAULTS]
+    p = {}
+    for name, default, _unit, _text, kind in PARAMETERS:
+        value = params.get(name, default)
+        if kind == "string":
+            if not isinstance(value, str):
+                problems.append((name, f"must be text, got {value!r}"))
+                continue
+            p[name] = value.strip().lower()
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            problems.append((name, f"must be a finite number, got {value!r}"))
+            continue
+        p[name] = float(value)
+    for name in _NON_NEGATIVE:
+        if name in p and p[name] < 0.0:
+            problems.append((name, f"must be >= 0, got {p[name]!r}"))
+    for name in ("torque_limit_outer", "torque_limit_inner"):
+        if name in p and not p[name] > 0.0:
+            problems.append((name, f"must be > 0, got {p[name]!r}"))
+    if p.get("mode", "cascade_pi") not in MODES:
+        problems.append(("mode", f"must be one of {', '.join(MODES)}, got {p['mode']!r}"))
+    if p.get("anti_windup", "none") not in ANTI_WINDUP:
+        problems.append(("anti_windup", f"must be one of {', '.join(ANTI_WINDUP)}, got {p['anti_windup']!r}"))
+    if problems:
+        raise ParameterError(problems, where=where)
+    return p

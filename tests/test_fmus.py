@@ -18,11 +18,12 @@ from gimbal_environment import EnvironmentModel
 from gimbal_cosim.slave import Slave, SlaveError
 from gimbal_plant import INPUT_NAMES as PLANT_IN, OUTPUT_NAMES as PLANT_OUT, PlantModel
 from gimbal_actuators import INPUTS as ACT_INPUTS, OUTPUT_NAMES as ACT_OUT
+from gimbal_controller import ControllerModel, INPUT_NAMES as CTL_IN, OUTPUT_NAMES as CTL_OUT
 
 REPO = Path(__file__).resolve().parents[1]
 FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
 ACT_IN = tuple(v[0] for v in ACT_INPUTS)
-NAMES = ("GimbalPlant", "Actuators")
+NAMES = ("GimbalPlant", "Actuators", "Controller")
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -68,11 +69,19 @@ def _act_inputs(k, dt=1e-3):
             0.3 * math.cos(t), -0.4 * math.sin(2 * t))
 
 
+def _ctl_inputs(k, dt=1e-3):
+    t = k * dt
+    return (0.5 if t > 0.05 else 0.0, -0.3 if t > 0.1 else 0.0, 0.2 * math.sin(t), 0.1 * math.cos(2 * t),
+            0.05 * math.sin(9 * t), -0.04 * math.cos(7 * t), 0.0, 0.01, 3.0, -1.0)
+
+
 CASES = {
     "GimbalPlant": (PLANT_IN, PLANT_OUT, _plant_inputs, lambda p: PlantModel(p), lambda m, dt, u: m.step(dt, u),
                     {"gyro_arw": 1e-4, "seed": 3}),
     "Actuators": (ACT_IN, ACT_OUT, _act_inputs, lambda p: ActuatorModel(p), lambda m, dt, u: m.step(dt, *u),
                   {"friction_model": "lugre"}),
+    "Controller": (CTL_IN, CTL_OUT, _ctl_inputs, lambda p: ControllerModel(p), lambda m, dt, u: m.step(dt, *u),
+                   {"anti_windup": "clamp", "torque_limit_inner": 5.0}),
 }
 
 
@@ -123,7 +132,7 @@ def test_get_set_state_restores_everything_bit_for_bit(fmu_dir, name):
     f.setupExperiment(startTime=0.0)
     if name == "GimbalPlant":
         f.setReal([vr["gyro_arw"]], [1e-4])  # the RNG state must be restored too
-    else:
+    elif name == "Actuators":
         f.setString([vr["friction_model"]], ["lugre"])
     f.enterInitializationMode()
     f.exitInitializationMode()
@@ -162,6 +171,7 @@ def test_reset_and_reinstantiation_repeat_the_run(fmu_dir, name):
 
 
 @pytest.mark.parametrize("name,bad,expect", [
+    ("Controller", {"mode": "lqr", "Kp_rate_outer": -3.0}, ("mode", "Kp_rate_outer")),
     ("GimbalPlant", {"Ixx_inner": -1.0, "m_outer": 0.0}, ("Ixx_inner", "m_outer")),
     ("Actuators", {"friction_model": "coulomb", "R_outer": -0.5}, ("friction_model", "R_outer")),
 ])

@@ -37,6 +37,8 @@ UNIT_BASES = {
     "rad/sqrt(s)": {"rad": 1, "s": -1},  # noise density; FMI has no half powers
     "s": {"s": 1},
     "Hz": {"s": -1},
+    "1/s": {"s": -1},
+    "1/s2": {"s": -2},
     "m": {"m": 1},
     "m/s2": {"m": 1, "s": -2},
     "kg": {"kg": 1},

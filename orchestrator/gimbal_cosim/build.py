@@ -35,6 +35,9 @@ FMUS = (
     FmuSpec("Environment", REPO_ROOT / "plant_src/fmu_scripts/gimbal_environment_fmu.py",
             (REPO_ROOT / "plant_src/gimbal_environment", REPO_ROOT / "common_src/gimbal_common"),
             ()),
+    FmuSpec("Controller", REPO_ROOT / "controller_src/fmu_scripts/gimbal_controller_fmu.py",
+            (REPO_ROOT / "controller_src/gimbal_controller", REPO_ROOT / "common_src/gimbal_common"),
+            ()),
 )
 
 

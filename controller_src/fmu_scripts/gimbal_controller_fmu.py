@@ -1,0 +1,25 @@
+"""pythonfmu script of the Controller FMU: registration only, logic in gimbal_controller."""
+from gimbal_common.fmu_slave import GimbalSlave
+from gimbal_controller import INPUTS, OUTPUTS, PARAMETERS, ControllerModel
+
+
+class Controller(GimbalSlave):
+    """FMU 2.0 co-simulation slave of the gimbal controller (both axes)."""
+
+    description = ("Gimbal controller: cascade PI per axis (position PI on the encoder, rate PI on "
+                   "the gyro) with reference pre-filters and optional clamping anti-windup, a rate "
+                   "(stabilisation) mode and a torque pass-through; sample time = communication "
+                   "step (gimbal-cosim, thesis Ch. 3)")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.declare(PARAMETERS, INPUTS, OUTPUTS)
+
+    def build_model(self, params):
+        return ControllerModel(params)
+
+    def publish(self):
+        self.write_outputs(self.model.observe(*self.read_inputs(self)))
+
+    def step(self, current_time, step_size):
+        self.write_outputs(self.model.step(step_size, *self.read_inputs(self)))

@@ -82,7 +82,7 @@ class Instance:
     def push(self):
         self.slave.write(self.inp)
 
-    def read(self, t):
+    def read(self, t, after="fmi2DoStep"):
         vals = self.slave.read(self.out)
         if self.out_mods:
             self.raw_out = list(vals)
@@ -92,7 +92,7 @@ class Instance:
             bad = [self.out_names[i] for i, x in enumerate(vals) if not math.isfinite(x)]
             if bad:
                 raise NonFiniteError(f"{self.name}: output {', '.join(bad)} is {vals[self.out_index[bad[0]]]} "
-                                     f"at t = {t:.6f} s (after fmi2DoStep)")
+                                     f"at t = {t:.6f} s (after {after})")
 
 
 class GaussSeidel:
@@ -266,7 +266,8 @@ class Execution:
                 inst.slave.read(inst.out)
         for inst in order:
             inst.slave.exit_initialization()
-            inst.read(self.start_time)
+            # initial outputs: name the call they came from (was always "fmi2DoStep")
+            inst.read(self.start_time, "fmi2ExitInitializationMode")
         for inst in order:
             if inst.inp is not None:
                 inst.pull()

@@ -58,8 +58,8 @@ def metric_arguments():
 def load(path, fmu_dir=None):
     """Load and fully validate a scenario; returns the resolved System."""
     problems = Problems()
-    scenario = load_scenario(path, metric_arguments(), problems)
-    return resolve(scenario, fmu_dir=fmu_dir, problems=problems)
+    scenario = load_scenario(path, metric_arguments(), problems, fmu_dir=fmu_dir)
+    return resolve(scenario, problems=problems)
 
 
 def run_system(system, quiet=True):

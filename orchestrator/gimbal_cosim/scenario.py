@@ -305,7 +305,7 @@ def parse_signal(text):
     return (inst, var) if dot and inst and var and " " not in text else None
 
 
-def load_scenario(path, metric_arguments=None, problems=None):
+def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
     """Load, merge and structurally check a scenario file.
 
     Parameters
@@ -318,6 +318,9 @@ def load_scenario(path, metric_arguments=None, problems=None):
     problems : Problems, optional
         Collect the problems here instead of raising them, so that the
         checks against the FMUs can add theirs and all are reported at once.
+    fmu_dir : Path, optional
+        Take each FMU of that file name from this directory instead (tests
+        run the scenarios on FMUs freshly built into a temporary directory).
 
     Returns
     -------
@@ -366,6 +369,8 @@ def load_scenario(path, metric_arguments=None, problems=None):
             problems.add(spec.at("fmu") if "fmu" in spec else spec.where, f"{fld}.fmu", "missing FMU path")
         else:
             fmu_path = (Path(spec.at("fmu")[0]).parent / fmu).resolve()
+            if fmu_dir is not None and (Path(fmu_dir) / fmu_path.name).is_file():
+                fmu_path = Path(fmu_dir) / fmu_path.name
             if not fmu_path.is_file():
                 problems.add(spec.at("fmu"), f"{fld}.fmu", f"FMU not found: {fmu_path}"
                              + (" (run `make fmus`)" if "fmus" in fmu_path.parts else ""))

@@ -89,14 +89,11 @@ def gauss_seidel_order(names, connections):
     return order
 
 
-def resolve(scenario, fmu_dir=None, problems=None):
+def resolve(scenario, problems=None):
     """Check ``scenario`` against its FMUs; return a :class:`System`.
 
     Parameters
     ----------
-    fmu_dir : Path, optional
-        Take each FMU of that file name from this directory instead (tests
-        run the scenarios on FMUs freshly built into a temporary directory).
     problems : Problems, optional
         Problems already found in the scenario's structure; reported with
         these checks' own.
@@ -106,8 +103,6 @@ def resolve(scenario, fmu_dir=None, problems=None):
     for name, spec in scenario.instances.items():
         if spec.fmu is None:
             continue
-        if fmu_dir is not None and (Path(fmu_dir) / spec.fmu.name).is_file():
-            spec.fmu = Path(fmu_dir) / spec.fmu.name
         if not spec.fmu.is_file():
             continue  # already reported by load_scenario
         try:

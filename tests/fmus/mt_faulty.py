@@ -11,7 +11,8 @@ NEVER = 1e9
 class MtFaulty(MtSlave):
     """``y = current_time + step_size`` (the time its outputs belong to).
 
-    From the step ending at ``t_nan`` on, ``y`` is NaN; the step starting at
+    From the step ending at ``t_nan`` on (from initialisation if ``t_nan`` is
+    not after the start time), ``y`` is NaN; the step starting at
     ``t_discard`` is refused (doStep returns False: fmi2Discard) after an
     fmi2Error log message; the step starting at ``t_warn`` logs an
     fmi2Warning message and goes on.
@@ -27,7 +28,7 @@ class MtFaulty(MtSlave):
         self.real_output("y", 0.0, "current_time + step_size, or NaN")
 
     def initial_outputs(self):
-        self.y = self.start_time
+        self.y = math.nan if self.start_time >= self.t_nan else self.start_time
 
     def step(self, current_time, step_size):
         tol = 1e-9 * step_size

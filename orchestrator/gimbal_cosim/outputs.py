@@ -66,6 +66,11 @@ def run_info(system, execution, result):
         for var in r.variables.values():
             if var.causality == "parameter" and "seed" in var.name.lower():
                 value = spec.parameters.get(var.name, (var.start,))[0]
+                if isinstance(value, str):  # a start value from the model description
+                    try:
+                        value = int(value)
+                    except ValueError:
+                        pass
                 seeds[f"{name}.{var.name}"] = value
     return {
         "scenario": str(sc.path),

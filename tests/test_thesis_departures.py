@@ -72,3 +72,20 @@ def test_gyro_noise_density_versus_table_2_6_bound():
     sigma_1khz = P["gyro_arw"] / math.sqrt(1e-3)
     assert sigma_1khz == pytest.approx(1.196e-4, rel=1e-3)
     assert sigma_1khz / 1e-6 > 100
+
+
+def test_inner_gravity_slope_sign_and_size_against_the_loop_stiffness():
+    """z down puts the inner CG (r_z = -8.2 mm) above the pitch axis: dG/deps at
+    eps = 0 is +m g |r_z| = +6.64 N m/rad (destabilising); the thesis's eq. 2.56
+    gives -6.44 (restoring). Both are tiny against the cascade's position
+    stiffness Kp_pos * Kp_rate = 8 * 750 N m/rad."""
+    gb = kinematics.gravity_in_base(0.0, 0.0, P["g"])
+    h = 1e-6
+    g_plus = dynamics.static_unbalance_torques(C, 1.0, 0.0, math.cos(h), math.sin(h), gb)[1]
+    g_minus = dynamics.static_unbalance_torques(C, 1.0, 0.0, math.cos(-h), math.sin(-h), gb)[1]
+    slope = (g_plus - g_minus) / (2 * h)
+    assert slope == pytest.approx(-P["m_inner"] * P["g"] * P["rz_inner"], rel=1e-6)
+    assert slope == pytest.approx(6.64, abs=0.01)
+    thesis_slope = -6.44  # d/d eps of eq. 2.56 at eps = theta = 0
+    assert abs(slope) == pytest.approx(abs(thesis_slope), rel=0.04) and slope * thesis_slope < 0
+    assert abs(slope) / (8.0 * 750.0) < 2e-3

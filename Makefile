@@ -31,8 +31,17 @@ demo: fmus
 test: fmus
 	$(PY) -m pytest
 
-bench: fmus
+# The bench extra (libcosimpy, the reference master bench_master.py compares
+# against) on top of the test install; reinstalled when the packaging changes.
+BENCH_STAMP := $(VENV)/.installed-bench-stamp
+
+$(BENCH_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,bench]'
+	@touch $(BENCH_STAMP)
+
+bench: fmus $(BENCH_STAMP)
 	$(PY) bench/bench_steps.py
+	$(PY) bench/bench_master.py
 
 clean:
 	rm -rf fmus/*.fmu results build *.egg-info

@@ -19,7 +19,7 @@ from fmpy.validation import validate_fmu
 REPO = Path(__file__).resolve().parents[1]
 
 from gimbal_common.errors import ParameterError
-from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_cosim.slave import Slave, SlaveError, free_instance
 from gimbal_environment import EnvironmentModel, OUTPUT_NAMES, PARAMETERS, validate
 from gimbal_environment import motion
 from gimbal_environment.motion import peak_values, table_2_6_margins
@@ -290,7 +290,7 @@ def test_step_size_independence_through_fmu(fmu_dir):
             f.doStep(k * h, h)
         finals.append(np.array(f.getReal(out)))
         f.terminate()
-        f.fmi2FreeInstance(f.component)  # keep the library loaded (see Slave.close)
+        free_instance(f)
     np.testing.assert_allclose(finals[0], finals[1], rtol=0, atol=1e-12)
     want = EnvironmentModel({"seed": 5}).observe(1.0)
     np.testing.assert_allclose(finals[0], want, rtol=0, atol=1e-12)
@@ -322,7 +322,7 @@ def test_get_set_state_restores_bit_for_bit(fmu_dir):
     assert run(200, 300) == first
     f.freeFMUstate(state)
     f.terminate()
-    f.fmi2FreeInstance(f.component)
+    free_instance(f)
 
 
 def test_bad_preset_fails_initialisation_naming_it(fmu_dir):

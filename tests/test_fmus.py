@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 
 from gimbal_actuators import ActuatorModel
 from gimbal_environment import EnvironmentModel
-from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_cosim.slave import Slave, SlaveError, free_instance
 from gimbal_plant import INPUT_NAMES as PLANT_IN, OUTPUT_NAMES as PLANT_OUT, PlantModel
 from gimbal_actuators import INPUTS as ACT_INPUTS, OUTPUT_NAMES as ACT_OUT
 from gimbal_controller import ControllerModel, INPUT_NAMES as CTL_IN, OUTPUT_NAMES as CTL_OUT
@@ -148,7 +148,7 @@ def test_get_set_state_restores_everything_bit_for_bit(fmu_dir, name):
     assert first == third
     f.freeFMUstate(state)
     f.terminate()
-    f.fmi2FreeInstance(f.component)  # keep the library loaded (see Slave.close)
+    free_instance(f)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -166,7 +166,7 @@ def test_reset_and_reinstantiation_repeat_the_run(fmu_dir, name):
             f.exitInitializationMode()
             runs.append(_run(f, vr, ins, outs, inputs, 0, 150))
             f.reset()
-        f.fmi2FreeInstance(f.component)  # keep the library loaded (see Slave.close)
+        free_instance(f)
     assert all(r == runs[0] for r in runs[1:])
 
 

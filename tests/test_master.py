@@ -28,9 +28,9 @@ report for docs/SCENARIOS.md):
 coupling, order             slow clock -> fast hold     fast clock -> slow hold
                             (every k)                   (k = 0, 20, 40, ...)
 ==========================  ==========================  =========================
-gauss-seidel, clock first   20 * (k // 20 + 1)          k + 1
-gauss-seidel, hold first    20 * ceil(k / 20)           k
-jacobi, either order        20 * ceil(k / 20)           k
+gauss-seidel, clock first   20 * ((k + 1) // 20)        k + 1
+gauss-seidel, hold first    20 * ((k + 1) // 20)        k
+jacobi, either order        20 * (k // 20)              k
 ==========================  ==========================  =========================
 """
 import gc
@@ -131,11 +131,15 @@ def test_base_step_is_the_gcd_and_times_are_exact_products(tmp_path, mt_dir):
     k = np.arange(61)
     assert np.array_equal(col["time"], 0.5 + k / 512)
     for name, n in (("c3", 3), ("c2", 2)):
-        start = n * ((k[1:] - 1) // n)           # tick of the step taken last before row m
-        assert col[f"{name}.t_start"][0] == 0.5 and col[f"{name}.t_end"][0] == 0.5
-        assert np.array_equal(col[f"{name}.t_start"][1:], 0.5 + start / 512)
-        assert np.array_equal(col[f"{name}.t_end"][1:], 0.5 + (start + n) / 512)
-        assert np.array_equal(col[f"{name}.count"][1:], start // n + 1)
+        # row m shows the newest output that belongs to t_m or earlier: that
+        # of the step ending at e = n floor(m / n); before the first (e = 0)
+        # the initial outputs
+        e = n * (k // n)
+        started = e >= n
+        assert np.array_equal(col[f"{name}.t_start"][started], 0.5 + (e[started] - n) / 512)
+        assert np.array_equal(col[f"{name}.t_end"][started], 0.5 + e[started] / 512)
+        assert np.array_equal(col[f"{name}.count"], e // n)
+        assert np.all(col[f"{name}.t_end"][~started] == 0.5)
 
 
 def test_decimal_steps_gcd_and_no_step_past_the_stop_time(tmp_path, mt_dir):
@@ -151,12 +155,15 @@ def test_decimal_steps_gcd_and_no_step_past_the_stop_time(tmp_path, mt_dir):
     result, col, ex = run(path)
     assert result.status == "completed"
     assert ex.system.base_ticks == 1_000_000 and ex.base_step == 0.001
-    assert np.array_equal(col["time"], 0.0 + np.arange(11) * 0.001)
+    # times from integer nanoseconds, formed as libcosim forms them (ns * 1e-9)
+    assert np.array_equal(col["time"], np.arange(11) * 1_000_000 * 1e-9)
     base = 0.001
-    assert list(as_ticks(col["c3.t_start"][1:], base)) == [0, 0, 0, 3, 3, 3, 6, 6, 6, 6]
-    assert list(col["c3.count"]) == [0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 3]
+    # recorded at their own time: the 3 ms clock's output of the step 0 -> 3 ms
+    # appears from the 3 ms row on, and so on
+    assert list(as_ticks(col["c3.t_start"][1:], base)) == [0, 0, 0, 0, 0, 3, 3, 3, 6, 6]
+    assert list(col["c3.count"]) == [0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3]
     assert as_ticks(col["c3.t_end"][-1], base) == 9
-    assert list(as_ticks(col["c2.t_start"][1:], base)) == [0, 0, 2, 2, 4, 4, 6, 6, 8, 8]
+    assert list(as_ticks(col["c2.t_start"][1:], base)) == [0, 0, 0, 2, 2, 4, 4, 6, 6, 8]
     assert col["c2.count"][-1] == 5 and as_ticks(col["c2.t_end"][-1], base) == 10
 
 
@@ -177,7 +184,7 @@ def test_no_drift_after_100000_ticks(tmp_path, mt_dir):
     assert summed != 99_999 * 1e-4  # the test can tell a sum from a product
     assert col["time"][-1] == 100_000 * 1e-4 == 10.0
     assert col["clock.t_start"][-1] == 99_999 * 1e-4
-    assert np.array_equal(col["time"], np.arange(21) * 5000 * 1e-4)
+    assert np.array_equal(col["time"], np.arange(21) * 5000 * 100_000 * 1e-9)  # integer ns * 1e-9
     assert col["clock.count"][-1] == 100_000
 
 
@@ -188,10 +195,10 @@ def _ceil(k, n):
 
 SAMPLING = {
     # (clock step, hold step, coupling, order): what the hold sees for its step from tick k (ms)
-    ("slow->fast", "gauss-seidel", "clock,hold"): lambda k: 20 * (k // 20 + 1),
-    ("slow->fast", "gauss-seidel", "hold,clock"): lambda k: _ceil(k, 20),
-    ("slow->fast", "jacobi", "clock,hold"): lambda k: _ceil(k, 20),
-    ("slow->fast", "jacobi", "hold,clock"): lambda k: _ceil(k, 20),
+    ("slow->fast", "gauss-seidel", "clock,hold"): lambda k: 20 * ((k + 1) // 20),
+    ("slow->fast", "gauss-seidel", "hold,clock"): lambda k: 20 * ((k + 1) // 20),
+    ("slow->fast", "jacobi", "clock,hold"): lambda k: 20 * (k // 20),
+    ("slow->fast", "jacobi", "hold,clock"): lambda k: 20 * (k // 20),
     ("fast->slow", "gauss-seidel", "clock,hold"): lambda k: k + 1,
     ("fast->slow", "gauss-seidel", "hold,clock"): lambda k: k,
     ("fast->slow", "jacobi", "clock,hold"): lambda k: k,
@@ -203,14 +210,14 @@ SAMPLING = {
 def test_multirate_sampling(tmp_path, mt_dir, case, coupling, order):
     """A clock's ``t_end`` (the time its outputs belong to) sampled by a hold.
 
-    slow -> fast, Gauss-Seidel, clock first: at ticks 0, 20, 40 the clock
-    steps first, so the hold gets the clock's newest output, which belongs to
-    the *end* of the clock's current step: 20 for k = 0..19, 40 for
-    k = 20..39, ... Hold first, or Jacobi: at a tick where both are due the
-    hold reads before the clock steps and gets the previous output: 0 at
-    k = 0, 20 for k = 1..20, 40 for k = 21..40. fast -> slow (hold due at
-    k = 0, 20, 40): Gauss-Seidel clock first gives the output of the clock
-    step just taken (k + 1), otherwise the one from the end of tick k - 1 (k).
+    slow -> fast: the slow clock's output of the step 20j -> 20j + 20 reaches
+    the others at its time, 20j + 20 (Jacobi), or one base step earlier, for
+    the fast hold's step 20j + 19 -> 20j + 20 (Gauss-Seidel, either order):
+    Jacobi 20 floor(k / 20), Gauss-Seidel 20 floor((k + 1) / 20). fast ->
+    slow (hold due at k = 0, 20, 40): Gauss-Seidel clock first gives the
+    output of the clock step just taken (k + 1), otherwise the one from the
+    end of tick k - 1 (k). The slow hold's own outputs are recorded at their
+    time: row m shows its step that ended at 20 floor(m / 20).
     """
     clock_step, hold_step = (0.020, 0.001) if case == "slow->fast" else (0.001, 0.020)
     path = write_scenario(tmp_path, mt_dir, f"""
@@ -227,11 +234,13 @@ def test_multirate_sampling(tmp_path, mt_dir, case, coupling, order):
     assert result.status == "completed"
     seen = SAMPLING[(case, coupling, order)]
     n = round(hold_step / 0.001)
-    m = np.arange(1, 61)
-    last = n * ((m - 1) // n)                  # tick of the hold's step taken last before row m
-    assert col["hold.y"][0] == -1.0 and col["hold.count"][0] == 0  # no step yet
-    assert list(as_ticks(col["hold.t_in"][1:], 0.001)) == list(last)
-    assert list(as_ticks(col["hold.y"][1:], 0.001)) == [seen(k) for k in last]
+    m = np.arange(61)
+    e = n * (m // n)                           # end tick of the hold step shown in row m
+    shown = e >= n
+    last = e[shown] - n                        # ... and its start tick
+    assert np.all(col["hold.y"][~shown] == -1.0) and np.all(col["hold.count"][~shown] == 0)
+    assert list(as_ticks(col["hold.t_in"][shown], 0.001)) == list(last)
+    assert list(as_ticks(col["hold.y"][shown], 0.001)) == [seen(k) for k in last]
     assert col["hold.count"][-1] == 60 // n
 
 

@@ -144,22 +144,24 @@ class GimbalSlave(Fmi2Slave):
     # --------------------------------------------------- fast value access
     # pythonfmu's get_real/set_real call a getter/setter closure per variable
     # and type-check each one; these go straight to the instance dict, which
-    # is where every variable of this class lives (no nested names).
+    # is where every variable of this class lives (no nested names). The
+    # valueReference -> name table is built on first use (all variables are
+    # registered by then) and kept.
+    _real_by_vr = None
+
     def _real_names(self):
-        names = self.__dict__.get("_real_by_vr")
-        if names is None:
-            names = [v.name if isinstance(v, Real) else None for v in self.vars.values()]
-            self._real_by_vr = names
+        names = [v.name if isinstance(v, Real) else None for v in self.vars.values()]
+        self._real_by_vr = names
         return names
 
     def get_real(self, vrs):
         if self._initializing:
             self._evaluate_in_initialization()
-        d, names = self.__dict__, self._real_names()
-        return [float(d[names[vr]]) for vr in vrs]
+        d, names = self.__dict__, self._real_by_vr or self._real_names()
+        return [d[names[vr]] for vr in vrs]
 
     def set_real(self, vrs, values):
-        d, names = self.__dict__, self._real_names()
+        d, names = self.__dict__, self._real_by_vr or self._real_names()
         for vr, value in zip(vrs, values):
             d[names[vr]] = value
 

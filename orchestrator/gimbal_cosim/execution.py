@@ -2,19 +2,36 @@
 algorithm that decides who steps when, and observers / manipulators that
 plug in (libcosim's structure, shared/STYLE.md).
 
-Time is an integer count of base steps (``tick``); the simulation time of
-tick ``k`` is ``start_time + k * base_step``, computed, never accumulated.
-An instance with communication step ``n`` base steps is *due* at the ticks
-``0, n, 2n, ...`` and then steps from ``t_k`` to ``t_k + n * base_step``.
-Between its steps its outputs hold their last values (zero-order hold), so a
-slow output feeding a fast input is sampled and held. docs/SCENARIOS.md has
-the timing diagram.
+Time is an integer count of base steps (``tick``) over integer nanoseconds:
+the time of tick ``k`` is ``(start_ns + k * base_ns) * 1e-9``, computed, never
+accumulated, and a step from tick ``k`` to ``k + n`` is ``doStep(t_k, t_{k+n}
+- t_k)``, so ``t + h`` lands exactly on the next communication point (as in
+libcosim). An instance with communication step ``n`` base steps is *due* at
+the ticks ``0, n, 2n, ...`` and then steps from ``t_k`` to ``t_{k+n}``.
+
+Sampling: the outputs of a step belong to its end time ``t_e`` and are held
+until the instance steps again. They are given to the other instances
+
+* with ``coupling: jacobi``: for their steps that start at ``t_e`` or later
+  (what libcosim does);
+* with ``coupling: gauss-seidel``: one base step earlier, for steps that start
+  at ``t_e - base_step`` or later, provided the instance comes after the
+  producer in the order when both run in the same tick. For same-rate
+  instances this is the classical Gauss-Seidel sweep (each takes the others'
+  newest outputs); a fast instance sees a slow one's new output for its step
+  that ends at ``t_e``.
+
+The recorder shows at ``t_m`` the newest output that belongs to ``t_m`` or
+earlier. docs/SCENARIOS.md has the timing table.
 
 Per macro step no dictionaries or names are looked up: every instance has
-one preallocated ctypes input array and one output array, connections are
-``(destination index, source array, source index)`` triples, and the FMI
-calls are fmpy's raw functions (:mod:`gimbal_cosim.slave`).
+one preallocated ctypes input array and one output array (plus, for an
+instance slower than the base step, copies for what the others and the
+recorder see), connections are ``(destination index, source array, source
+index)`` triples, and the FMI calls are fmpy's raw functions
+(:mod:`gimbal_cosim.slave`).
 """
+import ctypes
 import logging
 import math
 import time
@@ -37,15 +54,25 @@ class RunInterrupted(GimbalCosimError):
 class Instance:
     """One running FMU instance and its preallocated exchange arrays."""
 
-    def __init__(self, resolved, slave, base_ticks, start_time, base_step):
+    def __init__(self, resolved, slave, base_ticks):
         spec = resolved.spec
         self.name = spec.name
         self.resolved = resolved
         self.slave = slave
         self.n = spec.step_ticks // base_ticks
-        self.h = self.n * base_step
         self.out_names = resolved.outputs()
         self.out = slave.port(self.out_names)
+        # What the others (coupled) and the recorder see. For a one-base-step
+        # instance that is the output array itself; a slower one publishes
+        # copies when time reaches the step's end (module docstring).
+        if self.n > 1:
+            m = len(self.out_names)
+            self.coupled = (ctypes.c_double * m)()
+            self.recorded = (ctypes.c_double * m)()
+        else:
+            self.coupled = self.recorded = self.out.values
+        self.coupled_at = 0      # tick at which the pending outputs reach ``coupled``
+        self.recorded_at = 0     # ... and ``recorded``
         self.out_index = {n: i for i, n in enumerate(self.out_names)}
         self.in_names = []
         self.in_index = {}
@@ -82,6 +109,14 @@ class Instance:
     def push(self):
         self.slave.write(self.inp)
 
+    def publish(self, coupled, recorded):
+        """Copy the pending outputs into the coupled and/or recorded views."""
+        size = ctypes.sizeof(self.coupled)
+        if coupled:
+            ctypes.memmove(self.coupled, self.out.values, size)
+        if recorded:
+            ctypes.memmove(self.recorded, self.out.values, size)
+
     def read(self, t, after="fmi2DoStep"):
         vals = self.slave.read(self.out)
         if self.out_mods:
@@ -96,41 +131,41 @@ class Instance:
 
 
 class GaussSeidel:
-    """Due instances step one after another in the system's order; each
-    takes the newest outputs of the instances before it."""
+    """Due instances step one after another in the system's order; each takes
+    the newest outputs visible to it (module docstring)."""
 
     name = "gauss-seidel"
+    lead = 1  # outputs are coupled one base step before their time
 
-    def __init__(self, instances):
-        self.instances = instances
-
-    def step(self, tick, t, due):
+    def step(self, tick, due, time_of):
+        t = time_of(tick)
         for inst in due:
             if inst.inp is not None:
                 inst.pull()
                 inst.push()
-            inst.slave.do_step(t, inst.h)
-            inst.read(t + inst.h)
+            t1 = time_of(tick + inst.n)
+            inst.slave.do_step(t, t1 - t)
+            inst.read(t1)
 
 
 class Jacobi:
-    """All due instances read their inputs first, then all step."""
+    """All due instances take their inputs first, then all step."""
 
     name = "jacobi"
+    lead = 0  # outputs are coupled at their time
 
-    def __init__(self, instances):
-        self.instances = instances
-
-    def step(self, tick, t, due):
+    def step(self, tick, due, time_of):
+        t = time_of(tick)
         for inst in due:
             if inst.inp is not None:
                 inst.pull()
         for inst in due:
             if inst.inp is not None:
                 inst.push()
-            inst.slave.do_step(t, inst.h)
+            t1 = time_of(tick + inst.n)
+            inst.slave.do_step(t, t1 - t)
         for inst in due:
-            inst.read(t + inst.h)
+            inst.read(time_of(tick + inst.n))
 
 
 ALGORITHMS = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}
@@ -169,6 +204,8 @@ class Execution:
         self.system = system
         sc = system.scenario
         self.start_time = sc.start_time
+        self.start_ns = round(sc.start_time * 1e9)
+        self.base_ns = system.base_ticks
         self.base_step = system.base_ticks / 1e9
         self.stop_tick = round((sc.stop_time - sc.start_time) / self.base_step)
         self.tick = 0
@@ -178,7 +215,9 @@ class Execution:
         self.algorithm = None
 
     def time_of(self, tick):
-        return self.start_time + tick * self.base_step
+        """Simulation time of ``tick`` (s) from integer nanoseconds, formed as
+        libcosim forms it (``ns * 1e-9``), so both pass the same doubles."""
+        return (self.start_ns + tick * self.base_ns) * 1e-9
 
     @property
     def time(self):
@@ -196,12 +235,12 @@ class Execution:
         for name in sys_.order:
             r = sys_.instances[name]
             slave = Slave(r.spec.fmu, name, logger=_fmu_logger)
-            self.instances[name] = Instance(r, slave, sys_.base_ticks, self.start_time, self.base_step)
+            self.instances[name] = Instance(r, slave, sys_.base_ticks)
         for c in sys_.scenario.connections:
             src, dst = self.instances[c.src[0]], self.instances[c.dst[0]]
             pos = dst.add_input(c.dst[1])
             dst.linked.add(pos)
-            dst.links.append((pos, src.out.values, src.out_index[c.src[1]]))
+            dst.links.append((pos, src.coupled, src.out_index[c.src[1]]))
         for e in sys_.scenario.events:
             inst = self.instances[e.instance]
             var = inst.resolved.variables[e.variable]
@@ -212,8 +251,8 @@ class Execution:
                     inst.fixed[pos] = float(start if start is not None else (var.start or 0.0))
         for inst in self.instances.values():
             inst.finish_setup()
-        # the links captured the output arrays, which exist now
-        self.algorithm = ALGORITHMS[sys_.scenario.coupling](list(self.instances.values()))
+        self.algorithm = ALGORITHMS[sys_.scenario.coupling]()
+        self.slow = [i for i in self.instances.values() if i.n > 1]
         self._due = self._due_table()
 
     def _due_table(self):
@@ -264,6 +303,8 @@ class Execution:
                     inst.pull()
                     inst.push()
                 inst.slave.read(inst.out)
+                if inst.n > 1:
+                    inst.publish(True, True)
         for inst in order:
             inst.slave.exit_initialization()
             # initial outputs: name the call they came from (was always "fmi2DoStep")
@@ -292,14 +333,26 @@ class Execution:
             for obs in self.observers:
                 obs.started(self)
             step = self.algorithm.step
-            observers, manipulators = self.observers, self.manipulators
+            lead = self.algorithm.lead
+            observers, manipulators, slow = self.observers, self.manipulators, self.slow
             time_of = self.time_of
             for tick in range(self.stop_tick):
                 self.tick = tick
+                for inst in slow:  # a slow instance's outputs reach the others
+                    if inst.coupled_at == tick:
+                        inst.publish(True, False)
                 for m in manipulators:
                     m.before_step(self, tick)
-                step(tick, time_of(tick), self.due(tick))
+                due = self.due(tick)
+                step(tick, due, time_of)
+                for inst in due:
+                    if inst.n > 1:
+                        inst.coupled_at = tick + inst.n - lead
+                        inst.recorded_at = tick + inst.n
                 self.tick = tick + 1
+                for inst in slow:  # ... and the recorder, at their time
+                    if inst.recorded_at == tick + 1:
+                        inst.publish(False, True)
                 for obs in observers:
                     obs.stepped(self, tick + 1)
             result.status = "completed"

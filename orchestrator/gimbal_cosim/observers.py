@@ -25,8 +25,8 @@ class Recorder(Observer):
         getters, live = [], []
         for k, (inst_name, var) in enumerate(self.signals):
             inst = execution.instances[inst_name]
-            if var in inst.out_index:
-                getters.append((inst.out.values, inst.out_index[var]))
+            if var in inst.out_index:  # the newest output that belongs to now or earlier
+                getters.append((inst.recorded, inst.out_index[var]))
             elif var in inst.in_index:
                 getters.append((inst.inp.values, inst.in_index[var]))
             else:  # an input nothing writes (it keeps its start value): read it
@@ -84,7 +84,9 @@ class EventPlayer(Manipulator):
     ``override`` replaces a variable's value, ``bias`` adds to it, ``reset``
     removes either. On an input the manipulated value is what the FMU is given
     from the event's tick on (instead of, or added to, the connected or start
-    value); on an output it is what connections and the recorder see.
+    value); on an output it is what connections and the recorder see, from
+    the event's tick on (for an instance slower than the base step: from its
+    next output on).
     """
 
     def __init__(self, events):
@@ -111,6 +113,14 @@ class EventPlayer(Manipulator):
                 if pos not in inst.linked:
                     inst.inp.values[pos] = (float(e.value) if e.action == "override"
                                             else inst.fixed[pos] + float(e.value))
+        elif inst.n > 1:
+            # a slower instance's outputs are published at their own time:
+            # the manipulation applies from its next output on
+            pos = inst.out_index[e.variable]
+            if e.action == "reset":
+                inst.out_mods.pop(pos, None)
+            else:
+                inst.out_mods[pos] = (e.action, float(e.value))
         else:
             pos = inst.out_index[e.variable]
             vals = inst.out.values

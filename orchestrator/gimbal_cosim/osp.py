@@ -1,52 +1,66 @@
 """The same system in the Open Simulation Platform's libcosim (libcosimpy).
 
 :func:`write_osp_config` writes an ``OspSystemStructure.xml`` for a resolved
-:class:`gimbal_cosim.system.System`; :func:`run_libcosim` runs it in
-libcosim (``CosimExecution.from_osp_config_file``) to the scenario's stop
-time, plays the scenario's events with libcosim's override manipulator and
-returns the requested signals on the base-step grid. Both serve as a
-cross-check of our master and as a speed reference (``bench/bench_master.py``,
+:class:`gimbal_cosim.system.System` and validates it against the schema that
+libcosim itself embeds; :func:`run_libcosim` runs the system in libcosim
+(``CosimExecution.from_osp_config_file``) to the scenario's stop time, plays
+the scenario's events with libcosim's override manipulator and returns the
+requested signals on the base-step grid. Both serve as a cross-check of our
+master and as a speed reference (``bench/bench_master.py``,
 ``tests/test_libcosim.py``). libcosimpy is an optional dependency
 (``pip install -e '.[bench]'``); nothing here imports it at module level.
 
-libcosim's fixed-step algorithm (0.11, measured with these FMUs and read in
-its ``fixed_step_algorithm.cpp``) is exactly our ``coupling: jacobi``:
+libcosim's fixed-step algorithm (libcosim 0.11.2 in libcosimpy 0.0.6, read in
+its ``fixed_step_algorithm.cpp`` and measured with our FMUs):
 
-* A macro step from base tick ``k`` steps every due simulator (``k`` a
-  multiple of its decimation factor ``stepSize / BaseStepSize``) from
-  ``t_k``, in a thread pool, all with the inputs they were given before the
-  step. Only then are the outputs of the simulators that finished a step
-  transferred to the connected inputs (where ``k + 1`` is a multiple of
-  the lcm of both decimation factors), and applied (``fmi2SetReal``) before
-  the target's next ``fmi2DoStep``. So every input over ``[t_k, t_k + h]``
-  is the source's output at ``t_k`` -- Jacobi; there is no Gauss-Seidel
-  option. A slow output seen by a fast input is held between the slow
-  steps (zero-order hold), as in our master.
-* Initialisation: start values in the instantiated state, setupExperiment
-  (with the ``EndTime``) and enterInitializationMode, then N = number of
-  simulators rounds of setReal/getReal with the connections transferred,
-  exitInitializationMode, outputs read and transferred. With these FMUs the
-  initial outputs equal ours (max deviation 0 at t = 0).
-* Sampling: the time-series observer stores one sample per simulator step
-  *after* that simulator's step (the values its ``fmi2GetReal`` returned),
-  tagged with the step number and time at the step's end, and one sample
-  after initialisation (step 0, t = start). That is what our Recorder
-  records at each base tick for same-rate instances (outputs at
-  ``t_{k+1}`` after the step from ``t_k``). A slower simulator has samples
-  only at its own steps; :func:`run_libcosim` holds them over the base
-  ticks in between (zero-order hold), which again matches our Recorder.
-  (The last-value observer gives the same values, but only the latest, so
-  it would need one Python call per base step.)
-* Manipulation: an override set between two ``execution.step`` calls acts
-  from the next macro step on (applied in the target's setReal before its
-  doStep; on an output, applied to what the connections and observers
-  read), as our EventPlayer's ``before_step``. :func:`run_libcosim` steps
-  to each event tick exactly (integer step counts, no float time targets).
-
-Result: with ``coupling: jacobi`` our master and libcosim give bit-identical
-results for the standard system (bench_master prints the deviation); with
-our default ``gauss-seidel`` the results differ by the one-step coupling
-delay (see bench_master and tests/test_libcosim.py for the tube).
+* **Coupling: Jacobi.** A macro step from base tick ``k`` steps every due
+  simulator (``k`` a multiple of its decimation factor ``stepSize /
+  BaseStepSize``) from ``t_k``, in a thread pool, all with the inputs set
+  before the step. Then the outputs of the simulators that *finished* a
+  step are copied to the connected inputs (only where ``k + 1`` is a
+  multiple of the lcm of both decimation factors), to be applied before the
+  target's next ``fmi2DoStep``. There is no Gauss-Seidel option. For
+  same-rate instances this is exactly our ``coupling: jacobi``: on the
+  standard system the two agree to 4e-14 rad over 5 s, and bit for bit once
+  our master forms its times as libcosim does (next point).
+* **Times.** libcosim keeps integer nanoseconds and calls
+  ``fmi2DoStep(t_k, t_{k+n} - t_k)`` with ``t = ns * 1e-9`` in double, so
+  ``t + h`` is exactly the next communication point. Our master now forms
+  its times the same way (``Execution.time_of``); with ``start + k *
+  base_step`` and a constant ``n * base_step`` the sum missed ``t_{k+1}`` by
+  an ulp in about 28 % of the steps, which, amplified by the dynamics, was a
+  4e-14 rad difference.
+* **Multi-rate.** A slow simulator's outputs become visible (to the
+  connections and the observers) when the time reaches the end of its step,
+  ``t_k + n h``; between its steps they hold the value of its last step end.
+  Our master does the same with ``coupling: jacobi`` (and records them at
+  their time with either coupling; Gauss-Seidel couples them one base step
+  earlier). Before it did, it made them visible right after the
+  ``fmi2DoStep`` at ``t_k``, ``n - 1`` base steps early, which cost 2.5e-3
+  rad in eta over 2 s with the environment at 4 ms and the plant at 2 ms;
+  with the outputs visible at the step end, our Jacobi matched libcosim bit
+  for bit there too.
+* **Initialisation.** Start values in the instantiated state, then
+  setupExperiment (start, ``EndTime``) and enterInitializationMode, N =
+  number of simulators rounds of setReal/getReal with the connections
+  transferred, exitInitializationMode, outputs read and transferred -- the
+  same initial outputs as ours (deviation 0 at t = 0).
+* **Sampling.** The time-series observer (used here; the last-value
+  observer would need a Python call per base step) stores one sample after
+  initialisation (step 0) and one after each of a simulator's own steps,
+  tagged with the step number and the time at its end: outputs are the
+  values at that time, inputs the values the simulator used over the step
+  that ended there. For same-rate instances that is what our Recorder
+  records at every base tick. For slower instances :func:`run_libcosim`
+  fills the base ticks between two samples from the earlier sample for
+  outputs (zero-order hold) and from the later one for inputs (the value in
+  use over the step), which is our Recorder's convention.
+* **Manipulation.** An override set between two ``execution.step`` calls
+  acts from the next macro step on (applied in the target's setReal before
+  its doStep; on an output, to what the connections and observers read),
+  as our EventPlayer's ``before_step``; :func:`run_libcosim` steps to each
+  event tick with integer step counts. One difference: an event at tick 0
+  is applied before libcosim's initialisation (ours: after it).
 """
 import ctypes
 import tempfile
@@ -258,7 +272,7 @@ class LibcosimRun:
         return self.step_s / (self.steps - 1) if self.steps > 1 else float("nan")
 
 
-def _event_plan(system, execution, index, vr):
+def _event_plan(system, index, vr):
     """Events as ``(tick, slave, vr, action, value)``; only what libcosim's override manipulator can do."""
     plan = []
     connected = {c.dst for c in system.scenario.connections}
@@ -299,9 +313,9 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
         Times of the base-step grid, start to stop time, s.
     signals : dict
         ``{"instance.variable": numpy.ndarray}`` on that grid: after
-        initialisation, then after every base step, a slower instance's
-        values held between its steps (time-series observer, see the module
-        docstring).
+        initialisation, then after every base step; a slower instance's
+        values filled in between its steps as our Recorder does
+        (time-series observer, see the module docstring).
 
     Raises
     ------
@@ -334,7 +348,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
         except AssertionError as exc:
             raise LibcosimError(f"libcosim refused {cfg}: {exc}") from None
         info.setup_s = time.perf_counter() - t0
-        index = {s.name.decode(): s.index for s in execution.slave_infos()}
+        index = {si.name.decode(): si.index for si in execution.slave_infos()}
         refs = {}
         for name, idx in index.items():
             refs[name] = {v.name.decode(): v.reference for v in execution.slave_variables(idx)}
@@ -346,17 +360,20 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
                 raise LibcosimError(f"libcosim has no variable {inst}.{var}") from None
 
         signals = []
-        for s in record:
-            p = parse_signal(s)
+        for sig in record:
+            p = parse_signal(sig)
             if p is None or p[0] not in index:
-                raise LibcosimError(f"cannot record {s!r}: not 'instance.variable' of this system")
-            signals.append((s, index[p[0]], vr(*p), system.instances[p[0]].spec.step_ticks // base))
+                raise LibcosimError(f"cannot record {sig!r}: not 'instance.variable' of this system")
+            var = system.instances[p[0]].variables.get(p[1])
+            if var is None or var.type != "Real":
+                raise LibcosimError(f"cannot record {sig!r}: {p[0]} has no Real variable {p[1]!r}")
+            signals.append((sig, index[p[0]], vr(*p), var.causality == "input"))
         observer = CosimObserver.create_time_series(buffer_size=stop_tick + 1)
         execution.add_observer(observer)
-        for _s, idx, ref, _n in signals:
+        for sig, idx, ref, _input in signals:
             if not observer.start_time_series(idx, ref, CosimVariableType.REAL):
-                raise LibcosimError(f"cannot observe {_s}: {get_last_error_message()}")
-        plan = _event_plan(system, execution, index, vr)
+                raise LibcosimError(f"cannot observe {sig}: {get_last_error_message()}")
+        plan = _event_plan(system, index, vr)
         manipulator = None
         if plan:
             manipulator = CosimManipulator.create_override()
@@ -401,20 +418,26 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
         values = (ctypes.c_double * n_max)()
         steps = (ctypes.c_int64 * n_max)()
         times = (ctypes.c_int64 * n_max)()
-        for name, idx, ref, n in signals:
+        ticks = np.arange(stop_tick + 1)
+        for name, idx, ref, is_input in signals:
             got = get(observer.ptr(), idx, ref, 0, n_max, values, steps, times)
             if got < 0:
                 raise LibcosimError(f"cannot read the samples of {name}: {get_last_error_message()}")
             st = np.frombuffer(steps, dtype=np.int64, count=got).copy()
             va = np.frombuffer(values, dtype=np.float64, count=got).copy()
-            # hold each sample until the next one (a slow instance's samples
-            # are only at its own steps); step numbers count base steps
-            pos = np.searchsorted(st, np.arange(stop_tick + 1), side="right") - 1
-            if got == 0 or pos[0] < 0:
-                raise LibcosimError(f"{name}: no sample after initialisation")
+            if got == 0 or st[0] != 0:
+                raise LibcosimError(f"{name}: no sample after initialisation (step 0)")
+            # a slow instance has samples only at its own step ends (step
+            # numbers count base steps): an output holds its value until the
+            # next sample, an input sample stands for the step it ends
+            if is_input:
+                pos = np.minimum(np.searchsorted(st, ticks, side="left"), got - 1)
+            else:
+                pos = np.searchsorted(st, ticks, side="right") - 1
             out[name] = va[pos]
         del execution, observer, manipulator
-    t = sc.start_time + np.arange(stop_tick + 1) * (base / 1e9)
+    t0 = round(sc.start_time * 1e9)
+    t = np.array([(t0 + k * base) * 1e-9 for k in range(stop_tick + 1)])  # as our master's time_of
     return t, out
 
 

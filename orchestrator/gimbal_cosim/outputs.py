@@ -18,7 +18,7 @@ def results_array(recorder, execution):
     """``(names, data)``: column names with time first and an (n, m) float array."""
     rows = np.asarray(recorder.rows, dtype=float).reshape(-1, len(recorder.names) + 1)
     data = rows.copy()
-    data[:, 0] = execution.start_time + rows[:, 0] * execution.base_step
+    data[:, 0] = [execution.time_of(int(k)) for k in rows[:, 0]]
     return ["time"] + recorder.names, data
 
 

@@ -21,6 +21,26 @@ class SlaveError(GimbalCosimError, RuntimeError):
     """An FMU returned error/fatal (or discard) from an FMI call."""
 
 
+def free_instance(fmu):
+    """``fmi2FreeInstance`` of an fmpy ``FMU2Slave``, keeping its library loaded.
+
+    fmpy's ``freeInstance()`` also unloads the shared library; unloading
+    pythonfmu's library while the interpreter still holds objects it created
+    crashes later, at garbage collection. A pythonfmu 0.7.0 library left
+    loaded, on the other hand, destroys its static interpreter state only at
+    process exit, after parts of it are gone (heap corruption, seen as
+    "corrupted double-linked list" at exit), so its exported
+    ``finalizePythonInterpreter`` is called here, once its instance is
+    freed: with a host interpreter it only releases that state (each Slave
+    extracts its own copy of the library, so no other instance shares it).
+    """
+    fmu.fmi2FreeInstance(fmu.component)
+    finalize = getattr(fmu.dll, "finalizePythonInterpreter", None)
+    if finalize is not None:
+        finalize.restype = None
+        finalize()
+
+
 class Port:
     """A fixed list of real variables read or written together."""
 
@@ -166,11 +186,7 @@ class Slave:
             pass
         finally:
             try:
-                # fmi2FreeInstance only: fmpy's freeInstance() also unloads the
-                # shared library, and unloading pythonfmu's library while the
-                # interpreter still holds objects it created crashes later at
-                # garbage collection.
-                self._fmu.fmi2FreeInstance(self._fmu.component)
+                free_instance(self._fmu)
             except Exception:
                 pass
             shutil.rmtree(self._dir, ignore_errors=True)

@@ -21,15 +21,14 @@ its ``fixed_step_algorithm.cpp`` and measured with our FMUs):
   multiple of the lcm of both decimation factors), to be applied before the
   target's next ``fmi2DoStep``. There is no Gauss-Seidel option. For
   same-rate instances this is exactly our ``coupling: jacobi``: on the
-  standard system the two agree to 4e-14 rad over 5 s, and bit for bit once
-  our master forms its times as libcosim does (next point).
+  standard system the two agree to about 5e-14 rad over 5 s (the doubles
+  passed as doStep's t and h differ in the last bit now and then).
 * **Times.** libcosim keeps integer nanoseconds and calls
   ``fmi2DoStep(t_k, t_{k+n} - t_k)`` with ``t = ns * 1e-9`` in double, so
-  ``t + h`` is exactly the next communication point. Our master now forms
-  its times the same way (``Execution.time_of``); with ``start + k *
-  base_step`` and a constant ``n * base_step`` the sum missed ``t_{k+1}`` by
-  an ulp in about 28 % of the steps, which, amplified by the dynamics, was a
-  4e-14 rad difference.
+  ``t + h`` is exactly the next communication point. Our master forms its
+  times from integer nanoseconds too (``Execution.time_of``, ``ns * 1e-9``,
+  ``h = t_{k+n} - t_k``); the last-bit differences that remain between the
+  two (about 5e-14 rad in eta over 5 s) were not chased further.
 * **Multi-rate.** A slow simulator's outputs become visible (to the
   connections and the observers) when the time reaches the end of its step,
   ``t_k + n h``; between its steps they hold the value of its last step end.

@@ -1,6 +1,10 @@
 """pythonfmu script of the Controller FMU: registration only, logic in gimbal_controller."""
+from pathlib import Path
+
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_controller import INPUTS, OUTPUTS, PARAMETERS, ControllerModel
+from gimbal_controller.gains import load_gains
+from gimbal_controller.params import LQI_MODES, validate
 
 
 class Controller(GimbalSlave):
@@ -16,7 +20,14 @@ class Controller(GimbalSlave):
         self.declare(PARAMETERS, INPUTS, OUTPUTS)
 
     def build_model(self, params):
-        return ControllerModel(params)
+        p = validate(params)
+        gains = None
+        if p["mode"] in LQI_MODES:
+            path = Path(params["gains_file"])
+            if not path.is_absolute():
+                path = Path(self.resources or ".") / "gains" / path
+            gains = load_gains(path)
+        return ControllerModel(params, gains)
 
     def publish(self):
         self.write_outputs(self.model.observe(*self.read_inputs(self)))

@@ -11,6 +11,15 @@ mode the position loop is off and ``rate_cmd = rate_ref`` (zero holds zero
 inertial rate: stabilisation). In ``torque`` mode the ``torque_in`` inputs are
 passed through.
 
+LQI modes (thesis Section 3.2): the state of the design model is built from
+the encoders (angles; relative rates as backward differences of the encoder
+angles over the sample time, the thesis's "derivative of the encoder") and
+the friction estimate (params.py); the integrated errors of the pre-filtered
+references, ``xi += h (r_f - angle)`` (forward Euler: the command at t_k uses
+the integral up to t_k), enter ``u = sum_i w_i (u_e,i - K_i (x - x_e,i) +
+K_xi,i xi)`` (eqs 3.8, 3.11, 3.12). ``global_lqi`` uses the coupled model's
+subsystems for both torques, ``local_lqi`` one model per axis.
+
 Timing: the controller samples its inputs at the start of each step ``t_k``
 and its outputs after the step are the command for ``[t_k, t_k+1)``: a
 digital controller with zero computation delay when it runs before the
@@ -20,8 +29,12 @@ the initial angle is filtered like a step.
 """
 import math
 
+from gimbal_actuators.friction import dahl_update
+
 from .discrete import pi_step, prefilter_coefficient, prefilter_step
-from .params import validate
+from .gains import GainsError
+from .lqi import scheduled_command
+from .params import LQI_MODES, validate
 
 #: (name, unit, description) of the FMU inputs, in ``step`` order.
 INPUTS = (
@@ -42,8 +55,9 @@ INPUTS = (
 OUTPUTS = (
     ("torque_cmd_outer", "N.m", "outer motor torque command, to the actuators"),
     ("torque_cmd_inner", "N.m", "inner motor torque command, to the actuators"),
-    ("rate_cmd_outer", "rad/s", "outer inertial rate command (position loop output)"),
-    ("rate_cmd_inner", "rad/s", "inner inertial rate command (position loop output)"),
+    ("rate_cmd_outer", "rad/s", "outer inertial rate command (position loop output); in the LQI modes "
+                                "the relative rate estimated from the encoder"),
+    ("rate_cmd_inner", "rad/s", "inner inertial rate command (position loop output); LQI: estimated relative rate"),
     ("eta_ref_filtered", "rad", "outer position reference after the pre-filter"),
     ("eps_ref_filtered", "rad", "inner position reference after the pre-filter"),
 )
@@ -72,9 +86,22 @@ class ControllerModel:
         Overrides of :data:`gimbal_controller.params.PARAMETERS`.
     """
 
-    def __init__(self, params=None):
+    def __init__(self, params=None, gains=None):
         self.p = p = validate(params)
         self.mode = p["mode"]
+        if self.mode in LQI_MODES and gains is None:
+            raise GainsError(f"mode {self.mode} needs a gains file (parameter gains_file)")
+        self.gains = gains
+        self._lqi = None
+        if self.mode in LQI_MODES:
+            models = gains["models"]
+            self._lqi = ([models["global"]] if self.mode == "global_lqi"
+                         else [models["local_outer"], models["local_inner"]])
+            self._friction = ((p["sigma0_friction_outer"], p["Tc_friction_outer"]),
+                              (p["sigma0_friction_inner"], p["Tc_friction_inner"]))
+            self._xi = [0.0, 0.0]
+            self._z = [0.0, 0.0]
+            self._prev = None
         clamp = p["anti_windup"] == "clamp"
         self._gains = tuple(
             (p[f"Kp_pos_{a}"], p[f"Ki_pos_{a}"], p[f"Kp_rate_{a}"], p[f"Ki_rate_{a}"],
@@ -121,9 +148,49 @@ class ControllerModel:
         tuple of float
             Outputs in :data:`OUTPUT_NAMES` order (also ``self.y``).
         """
+        if self._lqi is not None:
+            return self._lqi_step(dt, eta_ref, eps_ref, eta, eps)
         to, ro, fo = self._axis(0, dt, eta_ref, eta, gyro_outer, rate_ref_outer, torque_in_outer)
         ti, ri, fi = self._axis(1, dt, eps_ref, eps, gyro_inner, rate_ref_inner, torque_in_inner)
         self.y = (to, ti, ro, ri, fo, fi)
+        return self.y
+
+    def _lqi_step(self, dt, eta_ref, eps_ref, eta, eps):
+        angles = (eta, eps)
+        rf = []
+        for k, r in enumerate((eta_ref, eps_ref)):
+            ax = self._axes[k]
+            if not ax.started:
+                ax.rf, ax.started = angles[k], True
+            ax.rf = prefilter_step(ax.rf, r, self._a(dt)[k])
+            rf.append(ax.rf)
+        prev = self._prev if self._prev is not None else angles
+        rates = ((eta - prev[0]) / dt, (eps - prev[1]) / dt)
+        self._prev = angles
+        z = self._z
+        for k in (0, 1):
+            sigma0, tc = self._friction[k]
+            z[k] = dahl_update(z[k], rates[k], dt, sigma0, tc)
+        xi = self._xi
+        if self.mode == "global_lqi":
+            u, _w = scheduled_command(self._lqi[0], [eta, eps, rates[0], rates[1], z[0], z[1]], xi)
+            torque = (u[0], u[1])
+        else:
+            uo, _w = scheduled_command(self._lqi[0], [eta, rates[0], z[0]], [xi[0]])
+            ui, _w = scheduled_command(self._lqi[1], [eps, rates[1], z[1]], [xi[1]])
+            torque = (uo[0], ui[0])
+        out = []
+        for k in (0, 1):
+            u_max = self._gains[k][5]
+            t = torque[k]
+            saturated = t > u_max or t < -u_max
+            if saturated:
+                t = u_max if t > 0.0 else -u_max
+            e = rf[k] - angles[k]
+            if not (saturated and e * t > 0.0):  # clamping: hold the integral into the limit
+                xi[k] += dt * e
+            out.append(t)
+        self.y = (out[0], out[1], rates[0], rates[1], rf[0], rf[1])
         return self.y
 
     def observe(self, *inputs):
@@ -134,6 +201,13 @@ class ControllerModel:
         with its proportional gain.
         """
         eta_ref, eps_ref, eta, eps, g_o, g_i, rr_o, rr_i, t_o, t_i = inputs
+        if self._lqi is not None:  # the first step's command from the initial state
+            saved = (list(self._xi), list(self._z), self._prev, [(a.rf, a.started) for a in self._axes])
+            y = self._lqi_step(1e-3, eta_ref, eps_ref, eta, eps)
+            self._xi, self._z, self._prev = saved[0], saved[1], saved[2]
+            for a, (rf, started) in zip(self._axes, saved[3]):
+                a.rf, a.started = rf, started
+            return y
         if self.mode == "torque":
             self.y = (t_o, t_i, 0.0, 0.0, eta_ref, eps_ref)
             return self.y

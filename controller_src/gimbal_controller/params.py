@@ -5,19 +5,37 @@ Kp 750 N m s/rad, Ki 50 N m/rad; inner position Kp 8 1/s, Ki 0.1 1/s^2; outer
 rate Kp 300, Ki 150; outer position Kp 5, Ki 0.05; first-order pre-filters on
 the position references with a 1 Hz cut-off. The torque limits used by the
 optional anti-windup are the motors' peak torques (Table 2.3, swapped columns).
+
+The LQI modes feed back the friction states of their design model, which no
+sensor measures: the controller estimates them with the same Dahl equation
+(gimbal_actuators.friction.dahl_update, bearing and motor friction combined:
+with the default parameters both elements have the same pre-sliding angle,
+so they act as one Dahl element with the summed Coulomb level and
+stiffness), driven by the relative rate it takes from the encoder. That is
+an open-loop observer: exact when the model is, and bounded (|z| <= Tc /
+sigma0) when it is not.
 """
 import math
 
 from gimbal_common.errors import ParameterError
 
-MODES = ("cascade_pi", "rate", "torque")
+MODES = ("cascade_pi", "rate", "torque", "global_lqi", "local_lqi")
+LQI_MODES = ("global_lqi", "local_lqi")
 ANTI_WINDUP = ("none", "clamp")
 
 #: (name, default, unit, description, kind)
 PARAMETERS = (
     ("mode", "cascade_pi", "1",
      "cascade_pi: position PI -> rate PI per axis; rate: rate loops only, following the rate_ref inputs "
-     "(stabilisation); torque: the torque_in inputs passed through (open-loop tests)", "string"),
+     "(stabilisation); torque: the torque_in inputs passed through (open-loop tests); global_lqi: "
+     "gain-scheduled LQI on the coupled model; local_lqi: one gain-scheduled LQI per axis", "string"),
+    ("gains_file", "default_gains.json", "1",
+     "LQI gains file (gimbal-cosim design), relative to the FMU's resources/gains/ or absolute", "string"),
+    ("Tc_friction_outer", 20.81, "N.m",
+     "Coulomb level of the outer friction estimate the LQI modes feed back (bearing 18.1 + motor 2.71)", "real"),
+    ("sigma0_friction_outer", 91.978, "N.m/rad", "stiffness of the outer friction estimate (80 + 11.978)", "real"),
+    ("Tc_friction_inner", 3.24, "N.m", "Coulomb level of the inner friction estimate (2.7 + 0.54)", "real"),
+    ("sigma0_friction_inner", 108.0, "N.m/rad", "stiffness of the inner friction estimate (90 + 18)", "real"),
     ("Kp_pos_outer", 5.0, "1/s", "outer position PI proportional gain (rate command per rad of error)", "real"),
     ("Ki_pos_outer", 0.05, "1/s2", "outer position PI integral gain", "real"),
     ("Kp_rate_outer", 300.0, "N.m.s/rad", "outer rate PI proportional gain", "real"),
@@ -57,7 +75,8 @@ def validate(params=None, where="Controller"):
     for name in _NON_NEGATIVE:
         if name in p and p[name] < 0.0:
             problems.append((name, f"must be >= 0, got {p[name]!r}"))
-    for name in ("torque_limit_outer", "torque_limit_inner"):
+    for name in ("torque_limit_outer", "torque_limit_inner", "Tc_friction_outer", "Tc_friction_inner",
+                 "sigma0_friction_outer", "sigma0_friction_inner"):
         if name in p and not p[name] > 0.0:
             problems.append((name, f"must be > 0, got {p[name]!r}"))
     if p.get("mode", "cascade_pi") not in MODES:

@@ -36,7 +36,8 @@ FMUS = (
             (REPO_ROOT / "plant_src/gimbal_environment", REPO_ROOT / "common_src/gimbal_common"),
             ()),
     FmuSpec("Controller", REPO_ROOT / "controller_src/fmu_scripts/gimbal_controller_fmu.py",
-            (REPO_ROOT / "controller_src/gimbal_controller", REPO_ROOT / "common_src/gimbal_common"),
+            (REPO_ROOT / "controller_src/gimbal_controller", REPO_ROOT / "plant_src/gimbal_actuators",
+             REPO_ROOT / "common_src/gimbal_common", REPO_ROOT / "controller_src/gains"),
             ()),
 )
 
@@ -52,7 +53,7 @@ def build_fmu(spec, dest):
         req.write_text("".join(r + "\n" for r in spec.requirements))
         return FmuBuilder.build_FMU(
             spec.script, dest=dest / f"{spec.name}.fmu",
-            project_files=[*spec.packages, req],
+            project_files=[*(p for p in spec.packages if p.exists()), req],
             canGetAndSetFMUstate=True, canSerializeFMUstate=True,
             canHandleVariableCommunicationStepSize=True)
 

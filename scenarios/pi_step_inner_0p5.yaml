@@ -1,0 +1,22 @@
+description: cascade PI, 0.5 rad step on the inner axis with the 1 Hz pre-filter (thesis Table 3.5, first row)
+# Assumed conditions (the thesis does not state them for its step tables): level base, the
+# gyro noise of Section 2.5 on (seeded), Dahl friction, no anti-windup, 1 kHz.
+include: systems/closed_loop.yaml
+stop_time: 4.0
+instances:
+  environment: {parameters: {preset: zero}}
+events:
+  - {time: 0.0, instance: controller, variable: eps_ref, action: override, value: 0.5}
+record:
+  signals: [plant.eps, controller.eps_ref_filtered, controller.torque_cmd_inner, actuators.motor_torque_inner]
+expect:
+  metrics:
+    # The thesis's design criteria (Chapter 3 intro), which its cascade PI meets here
+    # (Table 3.5: 4.0 % / 2.1 s).
+    - {metric: overshoot, signal: plant.eps, r: 0.5, y0: 0.0, max: 10.0}
+    - {metric: settling_time, signal: plant.eps, r: 0.5, y0: 0.0, band: 0.02, max: 2.0}
+    # The motor saturates at its peak torque (35.3 N m) whatever the command.
+    - {metric: peak, signal: actuators.motor_torque_inner, max: 35.3}
+plots:
+  - {title: "inner axis: 0.5 rad step", signals: [plant.eps, controller.eps_ref_filtered], file: position.png}
+  - {title: "inner axis: torques", signals: [controller.torque_cmd_inner, actuators.motor_torque_inner], file: torque.png}

@@ -25,6 +25,8 @@ import numpy as np
 
 from gimbal_common.errors import GimbalCosimError
 
+from .arrays import as_signal, as_time
+
 
 class MetricError(GimbalCosimError, ValueError):
     """A metric was asked for by an unknown name or with bad arguments.
@@ -48,43 +50,12 @@ class MetricError(GimbalCosimError, ValueError):
 # ------------------------------------------------------------------ validation
 def _time(t, name="t"):
     """``t`` as a float array: 1-D, >= 2 samples, finite, strictly increasing."""
-    try:
-        a = np.asarray(t, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise MetricError(f"argument {name!r} is not numeric: {exc}", argument=name) from None
-    if a.ndim != 1 or a.size < 2:
-        raise MetricError(f"argument {name!r} must be 1-D with at least 2 samples, "
-                          f"got shape {a.shape}", argument=name)
-    _finite(a, name)
-    bad = np.nonzero(np.diff(a) <= 0.0)[0]
-    if bad.size:
-        i = int(bad[0])
-        raise MetricError(f"argument {name!r} must be strictly increasing: {name}[{i + 1}] = "
-                          f"{float(a[i + 1])!r} <= {name}[{i}] = {float(a[i])!r}", argument=name)
-    return a
+    return as_time(t, name, MetricError, min_size=2)
 
 
 def _signal(y, n, name="y"):
     """``y`` as a finite 1-D float array of length ``n`` (the length of ``t``)."""
-    try:
-        a = np.asarray(y, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise MetricError(f"argument {name!r} is not numeric: {exc}", argument=name) from None
-    if a.ndim != 1:
-        raise MetricError(f"argument {name!r} must be 1-D, got shape {a.shape}", argument=name)
-    if a.size != n:
-        raise MetricError(f"argument {name!r} has {a.size} samples but 't' has {n}", argument=name)
-    _finite(a, name)
-    return a
-
-
-def _finite(a, name):
-    bad = np.nonzero(~np.isfinite(a))[0]
-    if bad.size:
-        i = int(bad[0])
-        what = "NaN" if np.isnan(a[i]) else "a non-finite value"
-        raise MetricError(f"argument {name!r} contains {what} at index {i} "
-                          f"({bad.size} non-finite sample(s))", argument=name)
+    return as_signal(y, n, name, MetricError)
 
 
 def _scalar(value, name, low=None, high=None, low_open=False):

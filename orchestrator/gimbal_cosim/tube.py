@@ -24,9 +24,15 @@ import numpy as np
 
 from gimbal_common.errors import GimbalCosimError
 
+from .arrays import as_signal, as_time
+
 
 class TubeError(GimbalCosimError, ValueError):
     """Bad input to a tube comparison; the message names the argument."""
+
+    def __init__(self, message, argument=None):
+        self.argument = argument
+        super().__init__(message)
 
 
 @dataclass(frozen=True)
@@ -67,38 +73,11 @@ class TubeResult:
 
 
 def _time(t, name):
-    try:
-        a = np.asarray(t, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TubeError(f"argument {name!r} is not numeric: {exc}") from None
-    if a.ndim != 1 or a.size < 1:
-        raise TubeError(f"argument {name!r} must be 1-D and non-empty, got shape {a.shape}")
-    _finite(a, name)
-    bad = np.nonzero(np.diff(a) <= 0.0)[0]
-    if bad.size:
-        i = int(bad[0])
-        raise TubeError(f"argument {name!r} must be strictly increasing: "
-                        f"{name}[{i + 1}] = {float(a[i + 1])!r} <= {name}[{i}] = {float(a[i])!r}")
-    return a
+    return as_time(t, name, TubeError, min_size=1)
 
 
 def _signal(y, n, name, t_name):
-    try:
-        a = np.asarray(y, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TubeError(f"argument {name!r} is not numeric: {exc}") from None
-    if a.ndim != 1 or a.size != n:
-        raise TubeError(f"argument {name!r} has shape {a.shape} but {t_name!r} has {n} samples")
-    _finite(a, name)
-    return a
-
-
-def _finite(a, name):
-    bad = np.nonzero(~np.isfinite(a))[0]
-    if bad.size:
-        i = int(bad[0])
-        what = "NaN" if np.isnan(a[i]) else "a non-finite value"
-        raise TubeError(f"argument {name!r} contains {what} at index {i}")
+    return as_signal(y, n, name, TubeError, t_name)
 
 
 def _tolerance(value, name):

@@ -42,6 +42,7 @@ $(BENCH_STAMP): $(STAMP)
 bench: fmus $(BENCH_STAMP)
 	$(PY) bench/bench_steps.py
 	$(PY) bench/bench_master.py
+	$(PY) bench/bench_design.py
 
 clean:
 	rm -rf fmus/*.fmu results build *.egg-info

@@ -14,11 +14,13 @@ passed through.
 LQI modes (thesis Section 3.2): the state of the design model is built from
 the encoders (angles; relative rates as backward differences of the encoder
 angles over the sample time, the thesis's "derivative of the encoder") and
-the friction estimate (params.py); the integrated errors of the pre-filtered
-references, ``xi += h (r_f - angle)`` (forward Euler: the command at t_k uses
-the integral up to t_k), enter ``u = sum_i w_i (u_e,i - K_i (x - x_e,i) +
-K_xi,i xi)`` (eqs 3.8, 3.11, 3.12). ``global_lqi`` uses the coupled model's
-subsystems for both torques, ``local_lqi`` one model per axis.
+the friction estimate (params.py); the errors of the pre-filtered
+references ``r_f - angle`` are integrated (forward Euler: the command at
+t_k uses the errors up to t_{k-1}). The gain-scheduled law of eqs 3.8,
+3.11, 3.12 is applied in velocity form (lqi.py says why), and the command is
+held within the torque limits (the motors' peak torques). ``global_lqi``
+uses the coupled model's subsystems for both torques, ``local_lqi`` one
+model per axis.
 
 Timing: the controller samples its inputs at the start of each step ``t_k``
 and its outputs after the step are the command for ``[t_k, t_k+1)``: a
@@ -33,7 +35,7 @@ from gimbal_actuators.friction import dahl_update
 
 from .discrete import pi_step, prefilter_coefficient, prefilter_step
 from .gains import GainsError
-from .lqi import scheduled_command
+from .lqi import scheduled_command, scheduled_increment
 from .params import LQI_MODES, validate
 
 #: (name, unit, description) of the FMU inputs, in ``step`` order.
@@ -99,9 +101,12 @@ class ControllerModel:
                          else [models["local_outer"], models["local_inner"]])
             self._friction = ((p["sigma0_friction_outer"], p["Tc_friction_outer"]),
                               (p["sigma0_friction_inner"], p["Tc_friction_inner"]))
-            self._xi = [0.0, 0.0]
+            self._limits = (p["torque_limit_outer"], p["torque_limit_inner"])
             self._z = [0.0, 0.0]
             self._prev = None
+            self._x_prev = {}
+            self._u = [0.0, 0.0]
+            self._e_prev = [0.0, 0.0]
         clamp = p["anti_windup"] == "clamp"
         self._gains = tuple(
             (p[f"Kp_pos_{a}"], p[f"Ki_pos_{a}"], p[f"Kp_rate_{a}"], p[f"Ki_rate_{a}"],
@@ -166,31 +171,33 @@ class ControllerModel:
             rf.append(ax.rf)
         prev = self._prev if self._prev is not None else angles
         rates = ((eta - prev[0]) / dt, (eps - prev[1]) / dt)
-        self._prev = angles
         z = self._z
         for k in (0, 1):
             sigma0, tc = self._friction[k]
             z[k] = dahl_update(z[k], rates[k], dt, sigma0, tc)
-        xi = self._xi
         if self.mode == "global_lqi":
-            u, _w = scheduled_command(self._lqi[0], [eta, eps, rates[0], rates[1], z[0], z[1]], xi)
-            torque = (u[0], u[1])
+            parts = ((self._lqi[0], (eta, eps, rates[0], rates[1], z[0], z[1]), (0, 1)),)
         else:
-            uo, _w = scheduled_command(self._lqi[0], [eta, rates[0], z[0]], [xi[0]])
-            ui, _w = scheduled_command(self._lqi[1], [eps, rates[1], z[1]], [xi[1]])
-            torque = (uo[0], ui[0])
-        out = []
+            parts = ((self._lqi[0], (eta, rates[0], z[0]), (0,)), (self._lqi[1], (eps, rates[1], z[1]), (1,)))
+        torque = [0.0, 0.0]
+        for model, x, axes in parts:
+            if self._x_prev.get(id(model)) is None:  # first sample: eq. 3.8 with xi = 0
+                u, _w = scheduled_command(model, list(x), [0.0] * len(axes))
+            else:
+                dx = [a - b for a, b in zip(x, self._x_prev[id(model)])]
+                e_h = [self._e_prev[k] * dt for k in axes]
+                du, _w = scheduled_increment(model, list(x), dx, e_h)
+                u = [self._u[k] + d for k, d in zip(axes, du)]
+            self._x_prev[id(model)] = x
+            for k, uk in zip(axes, u):
+                torque[k] = uk
         for k in (0, 1):
-            u_max = self._gains[k][5]
-            t = torque[k]
-            saturated = t > u_max or t < -u_max
-            if saturated:
-                t = u_max if t > 0.0 else -u_max
-            e = rf[k] - angles[k]
-            if not (saturated and e * t > 0.0):  # clamping: hold the integral into the limit
-                xi[k] += dt * e
-            out.append(t)
-        self.y = (out[0], out[1], rates[0], rates[1], rf[0], rf[1])
+            u_max = self._limits[k]  # the velocity form integrates: it must be bounded
+            torque[k] = u_max if torque[k] > u_max else -u_max if torque[k] < -u_max else torque[k]
+        self._u = list(torque)
+        self._e_prev = [rf[0] - eta, rf[1] - eps]
+        self._prev = angles
+        self.y = (torque[0], torque[1], rates[0], rates[1], rf[0], rf[1])
         return self.y
 
     def observe(self, *inputs):
@@ -202,10 +209,12 @@ class ControllerModel:
         """
         eta_ref, eps_ref, eta, eps, g_o, g_i, rr_o, rr_i, t_o, t_i = inputs
         if self._lqi is not None:  # the first step's command from the initial state
-            saved = (list(self._xi), list(self._z), self._prev, [(a.rf, a.started) for a in self._axes])
+            saved = (list(self._z), self._prev, [(a.rf, a.started) for a in self._axes],
+                     dict(self._x_prev), list(self._u), list(self._e_prev))
             y = self._lqi_step(1e-3, eta_ref, eps_ref, eta, eps)
-            self._xi, self._z, self._prev = saved[0], saved[1], saved[2]
-            for a, (rf, started) in zip(self._axes, saved[3]):
+            self._z, self._prev = saved[0], saved[1]
+            self._x_prev, self._u, self._e_prev = saved[3], saved[4], saved[5]
+            for a, (rf, started) in zip(self._axes, saved[2]):
                 a.rf, a.started = rf, started
             return y
         if self.mode == "torque":

@@ -8,9 +8,12 @@ from gimbal_common.errors import GimbalCosimError
 def make_parser():
     parser = argparse.ArgumentParser(prog="gimbal-cosim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    from gimbal_design import cli as design_cli
+
     from . import build, commands
     build.add_parser(sub)
     commands.add_parsers(sub)
+    design_cli.add_parser(sub)
     return parser
 
 

@@ -74,6 +74,30 @@ def dahl_update(z, v, dt, sigma0, s):
     return z_ss + (z - z_ss) * math.exp(-sigma0 * abs(v) * dt / s)
 
 
+def dahl_rate(z, v, sigma0, s):
+    """Bristle rate ``dz/dt = v - sigma0 * |v| * z / s`` (eqs 2.24, 2.25), rad/s.
+
+    The right-hand side that :func:`dahl_update` integrates exactly, for the
+    design tools: plain arithmetic, so it broadcasts over NumPy arrays, and
+    ``|v|`` is written ``v * sign(Re v)`` so that complex-step
+    differentiation gives the derivative ``sign(v)`` (0 at rest: there the
+    bristle is a spring, ``dz/dt = v``).
+
+    Parameters
+    ----------
+    z : float or array
+        Bristle deflection, rad.
+    v : float or array
+        Relative velocity, rad/s.
+    sigma0 : float or array
+        Bristle stiffness, N m/rad (> 0).
+    s : float or array
+        Sliding friction level, N m (> 0): ``Tc`` for Dahl.
+    """
+    sign = (v.real > 0.0) * 1.0 - (v.real < 0.0) * 1.0
+    return v - sigma0 * (v * sign) * z / s
+
+
 def dahl_torque(z, sigma0):
     """Dahl friction torque ``F = sigma0 * z`` (eq 2.23), N m."""
     return sigma0 * z

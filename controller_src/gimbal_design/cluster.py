@@ -1,0 +1,94 @@
+"""K-means clustering of trimmed conditions with the Calinski-Harabasz index (thesis 2.8.3.2).
+
+scikit-learn's :class:`~sklearn.cluster.KMeans` (Lloyd, squared Euclidean
+distance: eq 2.78) and :func:`~sklearn.metrics.calinski_harabasz_score`
+(eqs 2.75-2.77) instead of hand-written versions; seeded (``random_state``)
+with ``n_init`` restarts, so results are repeatable.
+
+Feature scaling. The thesis does not say how ``Gamma = [x_e | u_e | w_e]`` is
+scaled. In raw units the trim torques (tens of N m) outweigh the angles (rad)
+and the base motion (0.02-0.4 rad, rad/s, rad/s^2) by two orders of
+magnitude, so raw K-means clusters the torque alone, and the outcome changes
+with the unit system. The torques do not enter the Jacobians (the models are
+affine in u), so clusters split on torque do not separate different linear
+dynamics. ``"standardised"`` (z-score per column; columns that are constant
+over the trims, the zero rates and friction states, are left at 0) gives
+every quantity the same say and makes the clustering unit-free. Both are
+computed and reported; the pipeline uses ``"standardised"``.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import DesignError
+
+SCALINGS = ("standardised", "raw")
+
+
+def feature_scaling(gamma, scaling):
+    """``(offset, scale)`` per column so that features are ``(gamma - offset) / scale``."""
+    if scaling == "raw":
+        return np.zeros(gamma.shape[1]), np.ones(gamma.shape[1])
+    if scaling == "standardised":
+        mean, std = gamma.mean(axis=0), gamma.std(axis=0)
+        constant = std <= 1e-12 * np.maximum(1.0, np.abs(mean))
+        return mean, np.where(constant, 1.0, std)
+    raise DesignError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
+
+
+def ch_sweep(features, ks=range(2, 11), random_state=0, n_init=4, sample=None):
+    """Calinski-Harabasz index for each k: ``{k: CH_k}``.
+
+    Parameters
+    ----------
+    features : (n, d) array
+    ks : iterable of int
+    random_state : int
+        Seed of the K-means initialisation and of the subsample.
+    n_init : int
+        K-means restarts (k-means++ seeding); the best inertia is kept.
+    sample : int or None
+        Evaluate the sweep on this many points drawn without replacement
+        (speed); None uses every point.
+    """
+    from sklearn.cluster import KMeans
+    from sklearn.metrics import calinski_harabasz_score
+
+    if sample is not None and len(features) > sample:
+        rng = np.random.default_rng(random_state)
+        features = features[rng.choice(len(features), sample, replace=False)]
+    table = {}
+    for k in ks:
+        km = KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(features)
+        table[int(k)] = float(calinski_harabasz_score(features, km.labels_))
+    return table
+
+
+def best_k(table):
+    """The k with the highest Calinski-Harabasz index (thesis: "the optimal number")."""
+    return max(table, key=table.get)
+
+
+@dataclass
+class Clustering:
+    """Final clustering of all trims: labels, centroids and representatives (row indices)."""
+
+    k: int
+    labels: np.ndarray
+    centroids: np.ndarray
+    representatives: np.ndarray
+    sizes: np.ndarray
+
+
+def cluster(features, k, random_state=0, n_init=4):
+    """K-means on every point; each cluster's representative is its trim closest to the centroid."""
+    from sklearn.cluster import KMeans
+
+    km = KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(features)
+    reps = np.empty(k, dtype=int)
+    for i in range(k):
+        members = np.flatnonzero(km.labels_ == i)
+        d2 = np.sum((features[members] - km.cluster_centers_[i]) ** 2, axis=1)
+        reps[i] = members[np.argmin(d2)]
+    return Clustering(k, km.labels_, km.cluster_centers_, reps,
+                      np.bincount(km.labels_, minlength=k))

@@ -23,17 +23,11 @@ from datetime import datetime
 
 from .errors import DesignError
 
-FORMAT = "gimbal-cosim-gains"
-VERSION = 1
+from gimbal_controller.gains import FORMAT, MODELS as _READER_MODELS, VERSION
 
-#: model key -> (states, inputs, integrated): the one place for these names
-#: (the design models take theirs from here).
-MODELS = {
-    "global": (["eta", "eps", "eta_dot", "eps_dot", "z_outer", "z_inner"],
-               ["tau_outer", "tau_inner"], ["eta", "eps"]),
-    "local_inner": (["eps", "eps_dot", "z_inner"], ["tau_inner"], ["eps"]),
-    "local_outer": (["eta", "eta_dot", "z_outer"], ["tau_outer"], ["eta"]),
-}
+#: model key -> (states, inputs, integrated), as lists: the names are defined
+#: once, by the controller that reads the file (gimbal_controller.gains).
+MODELS = {key: tuple(list(names) for names in value) for key, value in _READER_MODELS.items()}
 #: Disturbances w, thesis order: base pitch, roll; yaw, pitch, roll rates; accelerations.
 DISTURBANCES = ("theta", "phi", "dpsi", "dtheta", "dphi", "ddpsi", "ddtheta", "ddphi")
 _TOP_KEYS = ("format", "version", "created", "design", "models")

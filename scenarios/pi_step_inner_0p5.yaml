@@ -8,6 +8,7 @@ instances:
 events:
   - {time: 0.0, instance: controller, variable: eps_ref, action: override, value: 0.5}
 record:
+  interval: 0.002
   signals: [plant.eps, controller.eps_ref_filtered, controller.torque_cmd_inner, actuators.motor_torque_inner]
 expect:
   metrics:
@@ -17,6 +18,15 @@ expect:
     - {metric: settling_time, signal: plant.eps, r: 0.5, y0: 0.0, band: 0.02, max: 2.0}
     # The motor saturates at its peak torque (35.3 N m) whatever the command.
     - {metric: peak, signal: actuators.motor_torque_inner, max: 35.3}
+  reference:
+    # regression trace (gimbal-cosim check --update-reference). Tolerances: one record interval
+    # in time; 1e-5 rad in value, 300 times what the seeded gyro noise moves the angle
+    # (1.2e-4 rad/s per sample through the 750 N m s/rad rate gain: ~3e-8 rad), so the trace
+    # checks the dynamics, not the noise generator's bits.
+    file: references/pi_step_inner_0p5.csv
+    signals: [plant.eps]
+    time_tol: 0.002
+    value_tol: 1.0e-5
 plots:
   - {title: "inner axis: 0.5 rad step", signals: [plant.eps, controller.eps_ref_filtered], file: position.png}
   - {title: "inner axis: torques", signals: [controller.torque_cmd_inner, actuators.motor_torque_inner], file: torque.png}

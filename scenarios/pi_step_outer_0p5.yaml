@@ -8,6 +8,7 @@ instances:
 events:
   - {time: 0.0, instance: controller, variable: eta_ref, action: override, value: 0.5}
 record:
+  interval: 0.002
   signals: [plant.eta, controller.eta_ref_filtered, controller.torque_cmd_outer, actuators.motor_torque_outer]
 expect:
   metrics:
@@ -17,6 +18,15 @@ expect:
     - {metric: settling_time, signal: plant.eta, r: 0.5, y0: 0.0, band: 0.02, max: 2.0}
     # The motor saturates at its peak torque (203 N m) whatever the command.
     - {metric: peak, signal: actuators.motor_torque_outer, max: 203.0}
+  reference:
+    # regression trace (gimbal-cosim check --update-reference). Tolerances: one record interval
+    # in time; 1e-5 rad in value, 300 times what the seeded gyro noise moves the angle
+    # (1.2e-4 rad/s per sample through the 750 N m s/rad rate gain: ~3e-8 rad), so the trace
+    # checks the dynamics, not the noise generator's bits.
+    file: references/pi_step_outer_0p5.csv
+    signals: [plant.eta]
+    time_tol: 0.002
+    value_tol: 1.0e-5
 plots:
   - {title: "outer axis: 0.5 rad step", signals: [plant.eta, controller.eta_ref_filtered], file: position.png}
   - {title: "outer axis: torques", signals: [controller.torque_cmd_outer, actuators.motor_torque_outer], file: torque.png}

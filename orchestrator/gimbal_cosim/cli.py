@@ -10,10 +10,11 @@ def make_parser():
     sub = parser.add_subparsers(dest="command", required=True)
     from gimbal_design import cli as design_cli
 
-    from . import build, commands
+    from . import build, commands, thesis
     build.add_parser(sub)
     commands.add_parsers(sub)
     design_cli.add_parser(sub)
+    thesis.add_parser(sub)
     return parser
 
 

@@ -6,6 +6,8 @@ the ``(file, line)`` of each key or item. Only YAML's safe subset is accepted
 (``yaml.SafeLoader``); duplicate keys, which plain YAML silently collapses,
 are reported.
 """
+import re
+
 import yaml
 
 
@@ -64,6 +66,13 @@ def _construct_sequence(loader, node):
     return out
 
 
+# YAML 1.2 floats: PyYAML follows YAML 1.1, where 1e-6 and 1.0e9 (no dot or no
+# exponent sign) are strings; scenario authors write them as numbers.
+_Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 

@@ -23,8 +23,8 @@ $(STAMP): pyproject.toml $(PACKAGES)
 fmus: $(STAMP)
 	$(PY) -m gimbal_cosim build
 
-# Until the controller and tracker exist (issues 4, 5), the main job is the
-# open-loop torque-step scenario run by the master.
+# Until the tracker exists (issue 5: the tracking scenario), the main job is
+# the open-loop torque-step scenario run by the master.
 demo: fmus
 	$(PY) -m gimbal_cosim run scenarios/open_loop_torque_steps.yaml --out results/open_loop_torque_steps
 

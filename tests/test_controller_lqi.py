@@ -100,7 +100,7 @@ def test_lqi_mode_without_gains_is_an_error():
 
 
 def test_controller_fmu_lqi_with_a_gains_file(fmu_dir, tmp_path):
-    gf = tmp_path / "g.json"
+    gf = tmp_path / "Gains_Mixed_Case.json"  # file names keep their case
     gf.write_text(json.dumps(gains_doc()))
     model = ControllerModel({"mode": "local_lqi"}, gains_doc())
     with Slave(fmu_dir / "Controller.fmu", "ctl") as s:

@@ -66,7 +66,8 @@ def validate(params=None, where="Controller"):
             if not isinstance(value, str):
                 problems.append((name, f"must be text, got {value!r}"))
                 continue
-            p[name] = value.strip().lower()
+            # choices are case-insensitive; a file name is kept as written
+            p[name] = value.strip() if name == "gains_file" else value.strip().lower()
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             problems.append((name, f"must be a finite number, got {value!r}"))

@@ -16,3 +16,12 @@ def test_quick_report_rows_and_the_anti_windup_isolation(fmu_dir, tmp_path):
     # overshoot is large (thesis 16.8 %); clamping removes most of it -- the report's claim
     assert big["ours"][0] > 10.0
     assert big["clamp"][0] < 0.5 * big["ours"][0]
+
+
+def test_lqi_rows_run_with_the_designed_gains(fmu_dir):
+    """Table 3.11's first row (global LQI, outer 0.5 rad, 1 Hz): the thesis meets the
+    criteria there (0.0 %, 1.3 s), so must ours."""
+    (row,) = thesis.lqi_rows(thesis.TABLE_3_11, "global_lqi", fmu_dir, select={0})
+    assert row["thesis"] == (0.0, 1.3)
+    os_, ts = row["ours"]
+    assert os_ <= thesis.MAX_OVERSHOOT and ts <= thesis.MAX_SETTLING

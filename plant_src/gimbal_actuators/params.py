@@ -32,9 +32,9 @@ as the bearing: 0.226 rad outer, 0.030 rad inner.  The stored default is that
 number; it is not recomputed when ``T_fric_motor``, ``sigma0`` or ``Tc`` are
 changed.
 """
-import math
 
 from gimbal_common.errors import ParameterError
+from gimbal_common.params import merge
 
 #: The two axes, in output order.
 AXES = ("outer", "inner")
@@ -104,7 +104,6 @@ PARAMETERS = _build_parameters()
 #: ``{name: default}``.
 DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
 
-_KIND = {row[0]: row[4] for row in PARAMETERS}
 
 _POSITIVE = ("R", "L", "Km", "Kb", "T_peak", "Tc", "sigma0", "sigma0_motor", "vs", "delta")
 _NON_NEGATIVE = ("T_fric_motor", "sigma1", "sigma2", "ripple_pct", "ripple_cycles", "Ts")
@@ -130,33 +129,7 @@ def validate(params=None):
         Listing every problem found (unknown names, wrong types, non-finite
         numbers, out-of-range values), not only the first.
     """
-    params = {} if params is None else dict(params)
-    problems = []
-    out = dict(DEFAULTS)
-    for name, value in params.items():
-        kind = _KIND.get(name)
-        if kind is None:
-            problems.append((name, "unknown parameter"))
-        elif kind == "string":
-            if isinstance(value, str):
-                out[name] = value.strip().lower()
-            else:
-                problems.append((name, f"must be a string, got {type(value).__name__}"))
-                out[name] = None
-        else:
-            try:
-                if isinstance(value, (bool, str)):
-                    raise TypeError
-                number = float(value)
-            except (TypeError, ValueError):
-                problems.append((name, f"must be a real number, got {value!r}"))
-                out[name] = None
-                continue
-            if not math.isfinite(number):
-                problems.append((name, f"must be finite, got {number!r}"))
-                out[name] = None
-            else:
-                out[name] = number
+    out, problems = merge(PARAMETERS, params)
 
     def check(name, ok, why):
         value = out[name]

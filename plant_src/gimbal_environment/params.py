@@ -12,9 +12,9 @@ Validation checks each value on its own; it does not enforce the Table 2.6
 bounds on custom components or ``scale`` (use
 :func:`gimbal_environment.motion.table_2_6_margins`).
 """
-import math
 
 from gimbal_common.errors import ParameterError
+from gimbal_common.params import merge
 
 from .motion import AXES, N_COMPONENTS, PRESET_NAMES, PRESETS, realise
 
@@ -51,7 +51,6 @@ PARAMETERS = _build_parameters()
 #: ``{name: default}``.
 DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
 
-_KIND = {row[0]: row[4] for row in PARAMETERS}
 
 _NON_NEGATIVE = ("scale",) + tuple(f"{axis}_{q}_{i}" for axis in AXES for q in ("amp", "freq")
                                    for i in range(1, N_COMPONENTS + 1))
@@ -74,38 +73,7 @@ def validate(params=None, where="Environment"):
         that is not one of :data:`.motion.PRESET_NAMES`.
     """
     params = {} if params is None else dict(params)
-    problems = []
-    out = dict(DEFAULTS)
-    for name, value in params.items():
-        kind = _KIND.get(name)
-        if kind is None:
-            problems.append((name, "unknown parameter"))
-            continue
-        out[name] = None
-        if kind == "string":
-            if isinstance(value, str):
-                out[name] = value.strip().lower()
-            else:
-                problems.append((name, f"must be a string, got {type(value).__name__}"))
-        elif kind == "integer":
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            if isinstance(value, int) and not isinstance(value, bool):
-                out[name] = value
-            else:
-                problems.append((name, f"must be an integer, got {value!r}"))
-        else:
-            try:
-                if isinstance(value, (bool, str)):
-                    raise TypeError
-                number = float(value)
-            except (TypeError, ValueError):
-                problems.append((name, f"must be a real number, got {value!r}"))
-                continue
-            if math.isfinite(number):
-                out[name] = number
-            else:
-                problems.append((name, f"must be finite, got {number!r}"))
+    out, problems = merge(PARAMETERS, params)
 
     for name in _NON_NEGATIVE:
         if out[name] is not None and out[name] < 0.0:

@@ -159,13 +159,15 @@ class Jacobi:
         for inst in due:
             if inst.inp is not None:
                 inst.pull()
+        ends = []
         for inst in due:
             if inst.inp is not None:
                 inst.push()
             t1 = time_of(tick + inst.n)
             inst.slave.do_step(t, t1 - t)
-        for inst in due:
-            inst.read(time_of(tick + inst.n))
+            ends.append(t1)
+        for inst, t1 in zip(due, ends):
+            inst.read(t1)
 
 
 ALGORITHMS = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}

@@ -380,16 +380,14 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
             ticks = to_ticks(step)
             if ticks is None:
                 problems.add(spec.at("step"), f"{fld}.step", f"{step!r} s is not a whole number of nanoseconds")
-        params = {}
-        for section, target in (("parameters", params), ("start", {})):
+        params, start = {}, {}
+        for section, target in (("parameters", params), ("start", start)):
             sec = _mapping(spec, section, problems, f"{fld}.{section}")
             for k, v in sec.items():
                 if isinstance(v, (MarkedDict, MarkedList)) or v is None:
                     problems.add(sec.at(k), f"{fld}.{section}.{k}", "must be a number, boolean or text")
                     continue
                 target[k] = (v, sec.at(k))
-            if section == "start":
-                start = target
         instances[name] = InstanceSpec(name, fmu_path, step, ticks, params, start, inst_map.at(name))
 
     # connections

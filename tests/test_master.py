@@ -635,3 +635,60 @@ def test_standard_system_equals_a_hand_written_loop(tmp_path, fmu_dir):
     assert err.max() <= 1.0, f"{want_names[worst[1]]} at row {worst[0]}: {got[worst]} vs {want[worst]}"
     assert abs(want[-1, want_names.index("plant.eta")]) > 1e-3     # the torque moved the gimbal
     assert np.any(want[:, want_names.index("actuators.tau_inner")] != 0.0)
+
+
+# ------------------------------------------------------------ derived signals
+def test_derived_signals_are_columns_checked_and_plotted(tmp_path, mt_dir):
+    """``derived.step = clock.t_end - clock.t_start`` is the communication step (0.002 s
+    by construction of MtClock), written to results.csv and judged like any signal."""
+    path = write_scenario(tmp_path, mt_dir, """
+        stop_time: 0.02
+        instances:
+          clock: {fmu: @FMUS@/MtClock.fmu, step: 0.002}
+        derived:
+          - {name: step_ms, function: difference, args: {a: clock.t_end, b: clock.t_start}, scale: 1000.0, unit: ms}
+        expect:
+          metrics:
+            - {metric: peak, signal: derived.step_ms, t_from: 0.002, min: 1.999999, max: 2.000001}
+        plots:
+          - {title: step, signals: [derived.step_ms], file: step.png}
+    """)
+    outcome = run_scenario(path, out_dir=tmp_path / "out")
+    assert outcome.passed, [(c.label, c.value) for c in outcome.checks]
+    names, data = read_results_csv(tmp_path / "out/results.csv")
+    col = names.index("derived.step_ms")
+    assert np.allclose(data[1:, col], 2.0, atol=1e-9)
+    assert outcome.checks[0].unit == "ms"
+    assert (tmp_path / "out/step.png").is_file()
+
+
+DERIVED_PROBLEMS = """
+    stop_time: 0.01
+    instances:
+      clock: {fmu: @FMUS@/MtClock.fmu, step: 0.001}
+    record:
+      signals: [clock.t_end]
+    derived:
+      - {name: d1, function: no_such, args: {a: clock.t_end}}                  #@func
+      - {name: d2, function: difference, args: {a: clock.t_end, c: clock.t_end}} #@arg
+      - {name: d3, function: angle_between, args: {a: [clock.t_end, clock.t_end], b: [clock.t_end, clock.t_end, clock.t_end]}} #@vec
+      - {name: d4, function: difference, args: {a: clock.t_end, b: clock.t_start}} #@unrec
+      - {name: d4, function: difference, args: {a: clock.t_end, b: clock.t_end}}   #@dup
+    expect:
+      metrics:
+        - {metric: peak, signal: derived.nope, max: 1.0}                       #@undef
+"""
+
+
+def test_derived_problems_are_reported_together(tmp_path, mt_dir):
+    path = write_scenario(tmp_path, mt_dir, DERIVED_PROBLEMS, "derived.yaml")
+    text = path.read_text()
+    _assert_reported(_problems(path), path, text, [
+        ("func", "derived[0].function", "unknown function 'no_such'"),
+        ("arg", "derived[1].args.c", "takes no argument 'c'"),
+        ("arg", "derived[1].args.b", "missing"),
+        ("vec", "derived[2].args.a", "list of three"),
+        ("unrec", "derived[3].args.b", "clock.t_start is not recorded"),
+        ("dup", "derived[4].name", "defined twice"),
+        ("undef", "expect.metrics[0].signal", "no derived signal 'nope'"),
+    ])

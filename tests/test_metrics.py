@@ -252,7 +252,8 @@ def test_stabilisation_wrappers():
 def test_registry_names_and_units():
     expected = {"overshoot": "%", "rise_time": "s", "settling_time": "s", "steady_state_error": "[y]",
                 "peak": "[y]", "rms": "[y]", "ise": "[y]^2 s", "iae": "[y] s", "itae": "[y] s^2",
-                "stab_rms": "[y]", "stab_peak": "[y]"}
+                "stab_rms": "[y]", "stab_peak": "[y]", "drift": "[y]/s", "jitter_rms": "[y]",
+                "jitter_peak": "[y]", "first_time": "s", "drops": "1"}
     assert {k: v[1] for k, v in m.METRICS.items()} == expected
 
 
@@ -317,3 +318,37 @@ def test_metric_error_is_project_error_and_value_error():
         m.compute("nope", T1, Y1)
     with pytest.raises(ValueError):
         m.compute("nope", T1, Y1)
+
+
+# ------------------------------------------------------------ drift and jitter
+def test_drift_and_jitter_of_a_ramp_plus_sine_by_hand():
+    """x = 3 + 0.5 t + A sin(w t) on [0, T] with whole periods. The least-squares line of
+    the sine alone has slope c = 12/T^3 int (t - T/2) sin(w t) dt = -12/(w T^2) and passes
+    through 0 at T/2 (the sine has zero mean), so the drift is 0.5 + A c and the residual
+    power is A^2/2 - c^2 T^2/12 (the line takes c^2 T^2/12 of it)."""
+    A, w, T = 0.2, 2 * math.pi * 2.0, 10.0
+    t = np.linspace(0.0, T, 100001)
+    x = 3.0 + 0.5 * t + A * np.sin(w * t)
+    c = -12.0 / (w * T * T) * A
+    assert abs(m.drift(t, x) - (0.5 + c)) < 1e-8
+    assert abs(m.jitter_rms(t, x) - math.sqrt(A * A / 2 - c * c * T * T / 12)) < 1e-7
+    # the peak of the residual: the sine's peak A shifted by at most |c| T / 2 from the line
+    assert A - 1e-6 < m.jitter_peak(t, x) < A + abs(c) * T / 2 + 1e-6
+
+
+def test_drift_of_a_pure_line_on_a_non_uniform_grid_is_exact():
+    t = np.array([0.0, 0.1, 0.15, 0.7, 1.0, 2.5])
+    assert abs(m.drift(t, 4.0 - 2.0 * t) + 2.0) < 1e-13
+    assert m.jitter_rms(t, 4.0 - 2.0 * t) < 1e-13
+    # over a window the edges are interpolated: still the same line
+    assert abs(m.drift(t, 4.0 - 2.0 * t, t_from=0.12, t_to=2.0) + 2.0) < 1e-13
+
+
+def test_first_time_and_drops_on_a_flag():
+    t = np.arange(10) * 0.02
+    flag = np.array([0, 0, 0, 1, 1, 0, 1, 1, 0, 1], float)
+    assert m.first_time(t, flag, level=1) == pytest.approx(0.06)
+    assert m.first_time(t, flag, level=1, t_from=0.09) == pytest.approx(0.12)
+    assert m.first_time(t, flag, level=2) == math.inf
+    assert m.drops(t, flag, level=1) == 2.0
+    assert m.drops(t, flag, level=1, t_from=0.1) == 1.0   # samples from 0.1 s: 0 1 1 0 1

@@ -413,6 +413,134 @@ def stab_peak(t, e, t_from=None, t_to=None):
     return peak(t, e, t_from, t_to)
 
 
+def _linear_fit(tw, xw):
+    """Least-squares line ``a + b (t - tw[0])`` through the window's samples,
+    each weighted by its share of the window (trapezoid weights)."""
+    h = np.diff(tw)
+    w = np.zeros_like(tw)
+    w[:-1] += 0.5 * h
+    w[1:] += 0.5 * h
+    s = tw - tw[0]
+    sw, sxw = np.sum(w), np.sum(w * s)
+    m_s, m_x = sxw / sw, np.sum(w * xw) / sw
+    var = np.sum(w * (s - m_s) ** 2)
+    b = np.sum(w * (s - m_s) * (xw - m_x)) / var
+    return m_x - b * m_s, b
+
+
+def drift(t, x, t_from=None, t_to=None):
+    """Drift rate: slope of the weighted least-squares line through ``x`` over the window.
+
+    For a line-of-sight angle under base motion it is the slow wander the
+    stabilisation loop leaves; the oscillation about that line is
+    :func:`jitter_rms`. Each sample is weighted by its share of the window
+    (trapezoid weights), so non-uniform sampling does not bias the fit.
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    x : array_like
+        Signal, [x].
+    t_from, t_to : float, optional
+        Window, s; default the whole record.
+
+    Returns
+    -------
+    float
+        Slope, [x]/s (signed).
+    """
+    t = _time(t)
+    tw, xw = _window(t, _signal(x, t.size, "x"), t_from, t_to)
+    return float(_linear_fit(tw, xw)[1])
+
+
+def _detrended(t, x, t_from, t_to):
+    t = _time(t)
+    tw, xw = _window(t, _signal(x, t.size, "x"), t_from, t_to)
+    a, b = _linear_fit(tw, xw)
+    return tw, xw - (a + b * (tw - tw[0]))
+
+
+def jitter_rms(t, x, t_from=None, t_to=None):
+    """Jitter: time-weighted RMS of ``x`` about its :func:`drift` line over the window.
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    x : array_like
+        Signal (e.g. a line-of-sight deviation angle), [x].
+    t_from, t_to : float, optional
+        Window, s; default the whole record.
+
+    Returns
+    -------
+    float
+        RMS of the residual, [x]; the offset and the linear drift are removed.
+    """
+    tw, r = _detrended(t, x, t_from, t_to)
+    return float(math.sqrt(np.trapezoid(r * r, tw) / (tw[-1] - tw[0])))
+
+
+def jitter_peak(t, x, t_from=None, t_to=None):
+    """Peak ``|x - drift line|`` over the window (see :func:`jitter_rms`), [x]."""
+    _tw, r = _detrended(t, x, t_from, t_to)
+    return float(np.max(np.abs(r)))
+
+
+# ------------------------------------------------------------------ events
+def first_time(t, x, level, t_from=None):
+    """First time at which ``x`` reaches ``level`` (``x >= level``), s; inf if never.
+
+    For a flag signal (0/1, or a track state 0/1/2) it is the time of the
+    first lock, e.g. ``level: 1``. Sample times are returned (a flag has no
+    meaningful interpolation between samples).
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    x : array_like
+        Signal, [x].
+    level : float
+        Threshold, [x].
+    t_from : float, optional
+        Ignore samples before this time, s.
+
+    Returns
+    -------
+    float
+        Time, s, measured from the start of the record (``t[0]``).
+    """
+    t = _time(t)
+    x = _signal(x, t.size, "x")
+    level = _scalar(level, "level")
+    keep = np.ones(t.size, bool) if t_from is None else t >= _scalar(t_from, "t_from", t[0], t[-1])
+    hit = np.nonzero(keep & (x >= level))[0]
+    return float(t[hit[0]] - t[0]) if hit.size else math.inf
+
+
+def drops(t, x, level, t_from=None):
+    """Number of times ``x`` falls from ``>= level`` to ``< level``.
+
+    For a track flag it counts track losses (``level: 1``). Counted on the
+    samples from ``t_from`` on (default the whole record).
+
+    Returns
+    -------
+    float
+        The count (a whole number), 1.
+    """
+    t = _time(t)
+    x = _signal(x, t.size, "x")
+    level = _scalar(level, "level")
+    if t_from is not None:
+        x = x[t >= _scalar(t_from, "t_from", t[0], t[-1])]
+    above = x >= level
+    return float(np.count_nonzero(above[:-1] & ~above[1:]))
+
+
 # ----------------------------------------------------------------- registry
 #: name -> (function, unit, short description). "[y]" is the signal's unit.
 METRICS = {
@@ -427,6 +555,11 @@ METRICS = {
     "itae": (itae, "[y] s^2", "integral of (t - t0)|e| dt (eq. 3.24)"),
     "stab_rms": (stab_rms, "[y]", "RMS of a stabilisation error over a window"),
     "stab_peak": (stab_peak, "[y]", "peak |e| of a stabilisation error over a window"),
+    "drift": (drift, "[y]/s", "slope of the least-squares line over a window"),
+    "jitter_rms": (jitter_rms, "[y]", "RMS about the least-squares line over a window"),
+    "jitter_peak": (jitter_peak, "[y]", "peak |y - least-squares line| over a window"),
+    "first_time": (first_time, "s", "first time y >= level (inf if never), from the record start"),
+    "drops": (drops, "1", "number of falls of y from >= level to < level"),
 }
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import derived as derived_mod
 from . import metrics as metrics_mod
 from . import tube
 from .execution import Execution
@@ -77,8 +78,22 @@ def run_system(system, quiet=True):
     return result, recorder, execution
 
 
+def with_derived(system, names, data):
+    """Append the scenario's derived signals (``derived.<name>``) as columns."""
+    specs = system.scenario.derived
+    if not specs:
+        return names, data
+    col = {n: i for i, n in enumerate(names)}
+    extra = []
+    for dv in specs:
+        cols = {k: (data[:, [col[s] for s in v]] if isinstance(v, list) else data[:, col[v]])
+                for k, v in dv.args.items()}
+        extra.append(derived_mod.compute(dv.function, cols, dv.scale))
+    return list(names) + [dv.signal for dv in specs], np.column_stack([data] + extra)
+
+
 def _units(system):
-    units = {}
+    units = {dv.signal: dv.unit for dv in system.scenario.derived}
     for name, r in system.instances.items():
         for v in r.variables.values():
             units[f"{name}.{v.name}"] = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
@@ -145,7 +160,7 @@ def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True):
     """
     system = load(path, fmu_dir=fmu_dir)
     result, recorder, execution = run_system(system, quiet=quiet)
-    names, data = results_array(recorder, execution)
+    names, data = with_derived(system, *results_array(recorder, execution))
     checks = evaluate(system, names, data) if result.ok else []
     outcome = Outcome(system, result, names, data, checks)
     if out_dir is not None:
@@ -170,7 +185,7 @@ def update_reference(path, fmu_dir=None):
     result, recorder, execution = run_system(system)
     if not result.ok:
         raise result.error
-    names, data = results_array(recorder, execution)
+    names, data = with_derived(system, *results_array(recorder, execution))
     col = {n: i for i, n in enumerate(names)}
     keep = ["time"] + ref.signals
     ref.file.parent.mkdir(parents=True, exist_ok=True)

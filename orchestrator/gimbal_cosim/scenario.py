@@ -21,13 +21,14 @@ import yaml
 
 from gimbal_common.errors import GimbalCosimError
 
+from . import derived as derived_mod
 from .yamlmarks import MarkedDict, MarkedList, load_marked
 
 #: Time resolution of the master: integer nanoseconds, as libcosim.
 TICKS_PER_SECOND = 1_000_000_000
 
 TOP_KEYS = ("include", "description", "start_time", "stop_time", "instances", "connections",
-            "disconnect", "algorithm", "events", "record", "expect", "plots")
+            "disconnect", "algorithm", "events", "record", "derived", "expect", "plots")
 INSTANCE_KEYS = ("fmu", "step", "parameters", "start")
 ALGORITHM_KEYS = ("coupling", "order", "base_step")
 COUPLINGS = ("gauss-seidel", "jacobi")
@@ -38,6 +39,7 @@ EXPECT_KEYS = ("metrics", "reference")
 METRIC_FIXED_KEYS = ("metric", "signal", "minus", "min", "max")
 REFERENCE_KEYS = ("file", "signals", "time_tol", "value_tol", "rel_tol")
 PLOT_KEYS = ("title", "signals", "ylabel", "file")
+DERIVED_KEYS = ("name", "function", "args", "scale", "unit")
 
 
 class ScenarioError(GimbalCosimError, ValueError):
@@ -138,6 +140,30 @@ class ReferenceSpec:
 
 
 @dataclass
+class DerivedSpec:
+    """A signal computed after the run (:mod:`gimbal_cosim.derived`)."""
+
+    name: str
+    function: str
+    args: dict                # {argument: "inst.var" or [3 x "inst.var"]}
+    scale: float
+    unit: str
+    where: tuple
+    index: int = 0            # position in the file's derived list, for messages
+
+    @property
+    def signal(self):
+        return f"{derived_mod.PREFIX}.{self.name}"
+
+    def inputs(self):
+        """Every recorded signal the computation reads."""
+        out = []
+        for v in self.args.values():
+            out += v if isinstance(v, list) else [v]
+        return out
+
+
+@dataclass
 class PlotSpec:
     title: str
     signals: list
@@ -163,6 +189,7 @@ class Scenario:
     metrics: list
     reference: object
     plots: list
+    derived: list = field(default_factory=list)
     data: dict = field(repr=False, default=None)  # merged document, for run.json
 
 
@@ -359,6 +386,9 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if not isinstance(name, str) or not name.isidentifier():
             problems.add(inst_map.at(name), fld, "instance names must be identifiers (letters, digits, _)")
             continue
+        if name == derived_mod.PREFIX:
+            problems.add(inst_map.at(name), fld, f"{name!r} is reserved for derived signals (derived.<name>)")
+            continue
         if not isinstance(spec, MarkedDict):
             problems.add(inst_map.at(name), fld, "must be a mapping with fmu and step")
             continue
@@ -501,6 +531,8 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
             problems.add(rec.at("signals"), "record.signals", "must be a list of 'instance.variable'")
             signals = None
 
+    derived = _parse_derived(d, problems)
+
     # expect
     metrics, reference = [], None
     exp = _mapping(d, "expect", problems, "expect")
@@ -592,4 +624,65 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         problems.raise_if_any()
     return Scenario(path, description, start_time, stop_time, instances, connections, coupling,
                     list(order) if order else None, base_step, events, interval,
-                    list(signals) if signals is not None else None, metrics, reference, plots, data=d)
+                    list(signals) if signals is not None else None, metrics, reference, plots,
+                    derived=derived, data=d)
+
+
+def _parse_derived(d, problems):
+    """The ``derived:`` section: list of :class:`DerivedSpec` (problems collected)."""
+    out, seen = [], set()
+    dlist = _list(d, "derived", problems, "derived")
+    for i, e in enumerate(dlist):
+        fld = f"derived[{i}]"
+        if not isinstance(e, MarkedDict):
+            problems.add(dlist.at(i), fld, "must be a mapping (name, function, args, scale, unit)")
+            continue
+        _unknown_keys(e, DERIVED_KEYS, problems, f"{fld}.")
+        name, func = e.get("name"), e.get("function")
+        ok = True
+        if not isinstance(name, str) or not name.isidentifier():
+            problems.add(e.at("name") if "name" in e else e.where, f"{fld}.name", "missing or not an identifier")
+            ok = False
+        elif name in seen:
+            problems.add(e.at("name"), f"{fld}.name", f"derived signal {name!r} defined twice")
+            ok = False
+        else:
+            seen.add(name)
+        if func not in derived_mod.FUNCTIONS:
+            problems.add(e.at("function") if "function" in e else e.where, f"{fld}.function",
+                         f"unknown function {func!r} (known: {', '.join(derived_mod.FUNCTIONS)})")
+            continue
+        kinds = derived_mod.FUNCTIONS[func][1]
+        args = e.get("args")
+        if not isinstance(args, MarkedDict):
+            problems.add(e.at("args") if "args" in e else e.where, f"{fld}.args",
+                         f"must be a mapping of {', '.join(kinds)}")
+            continue
+        clean = {}
+        for k in args:
+            if k not in kinds:
+                problems.add(args.at(k), f"{fld}.args.{k}", f"{func} takes no argument {k!r} (it takes: {', '.join(kinds)})")
+        for k, kind in kinds.items():
+            v = args.get(k)
+            if v is None:
+                problems.add(args.where, f"{fld}.args.{k}", f"missing ({kind})")
+                ok = False
+            elif kind == "vector":
+                if not isinstance(v, list) or len(v) != 3 or not all(parse_signal(s) for s in v):
+                    problems.add(args.at(k), f"{fld}.args.{k}", "must be a list of three 'instance.variable' (x, y, z)")
+                    ok = False
+                else:
+                    clean[k] = list(v)
+            elif parse_signal(v) is None:
+                problems.add(args.at(k), f"{fld}.args.{k}", "must be 'instance.variable'")
+                ok = False
+            else:
+                clean[k] = v
+        scale = _number(e, "scale", problems, f"{fld}.scale", default=1.0)
+        unit = e.get("unit", derived_mod.FUNCTIONS[func][2] if scale == 1.0 else None)
+        if unit is not None and not isinstance(unit, str):
+            problems.add(e.at("unit"), f"{fld}.unit", "must be a string")
+            unit = None
+        if ok:
+            out.append(DerivedSpec(name, func, clean, scale, unit or "", dlist.at(i), i))
+    return out

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
+from .derived import PREFIX as DERIVED
 from .scenario import Problems, ScenarioError, parse_signal
 
 _TYPE_CHECK = {
@@ -197,14 +198,26 @@ def resolve(scenario, problems=None):
                     recorded.append((inst_name, var))
     rec_set = set(recorded)
 
-    def needs_recorded(sig, where, fld):
+    derived_names = {dv.name for dv in scenario.derived}
+
+    def needs_recorded(sig, where, fld, allow_derived=True):
         p = parse_signal(sig)
         if p is None:
+            return
+        if p[0] == DERIVED:
+            if not allow_derived or p[1] not in derived_names:
+                problems.add(where, fld, f"{sig}: no derived signal {p[1]!r}"
+                             + ("" if allow_derived else " (derived signals cannot read derived signals)")
+                             + (f" (defined: {', '.join(sorted(derived_names))})" if derived_names else ""))
             return
         v = variable(*p, where, fld)
         if v is not None and p not in rec_set:
             problems.add(where, fld, f"{sig} is not recorded (add it to record.signals)")
 
+    for dv in scenario.derived:
+        for k, val in dv.args.items():
+            for sig in (val if isinstance(val, list) else [val]):
+                needs_recorded(sig, dv.where, f"derived[{dv.index}].args.{k}", allow_derived=False)
     for i, m in enumerate(scenario.metrics):
         needs_recorded(m.signal, m.where, f"expect.metrics[{i}].signal")
         if m.minus:

@@ -1,0 +1,37 @@
+"""Derived-signal functions (gimbal_cosim.derived) against hand-worked cases."""
+import math
+
+import numpy as np
+
+from gimbal_cosim import derived
+
+
+def _dir(az, el):
+    """Earth direction (x forward, y starboard, z down) at azimuth az, elevation el (rad)."""
+    return np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), -math.sin(el)])
+
+
+def test_angle_between_orthogonal_parallel_and_tiny():
+    a = np.array([[1.0, 0, 0], [0, 2.0, 0], [1.0, 1.0, 0]])
+    b = np.array([[0, 0, 3.0], [0, 5.0, 0], [-1.0, -1.0, 0]])
+    assert np.allclose(derived.angle_between(a, b), [math.pi / 2, 0.0, math.pi], atol=1e-15)
+    # 1e-9 rad apart: acos(dot) would return 0 or ~1.5e-8; atan2 keeps full precision
+    tiny = derived.angle_between(_dir(0.3, 0.2)[None], _dir(0.3, 0.2 + 1e-9)[None])[0]
+    assert abs(tiny - 1e-9) < 1e-16
+
+
+def test_deviations_resolve_small_turns_into_right_and_up():
+    """From a LOS at azimuth 0.4 rad, elevation 0.3 rad: a pure elevation change of d is
+    d upwards and 0 to the right; a pure azimuth change of d is d*cos(el) to the right
+    (to first order), since azimuth circles shrink with cos(elevation)."""
+    d = 1e-4
+    a = np.array([_dir(0.4, 0.3), _dir(0.4, 0.3 + d), _dir(0.4 + d, 0.3)])
+    up, right = derived.deviation_up(a), derived.deviation_right(a)
+    assert abs(up[0]) < 1e-16 and abs(right[0]) < 1e-16
+    assert abs(up[1] - d) < 1e-15 and abs(right[1]) < 1e-15
+    assert abs(right[2] - d * math.cos(0.3)) < 1e-8 * d and abs(up[2]) < 1e-4 * d
+
+
+def test_difference_and_scale():
+    out = derived.compute("difference", {"a": np.array([3.0, 5.0]), "b": np.array([1.0, 1.5])}, 1e3)
+    assert np.array_equal(out, [2000.0, 3500.0])

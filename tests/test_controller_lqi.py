@@ -69,15 +69,17 @@ def test_load_gains_names_the_file(tmp_path):
         load_gains(tmp_path / "broken.json")
 
 
-def test_global_and_local_lqi_first_samples_by_hand():
+@pytest.mark.parametrize("form", ["velocity", "direct"])
+def test_global_and_local_lqi_first_samples_by_hand(form):
     """Reference steps of 0.5 rad from rest, 1 ms, 1 Hz pre-filters: at the first
     sample x = 0 (angles, rates and friction at rest) and xi = 0, so u = 0; the
     integral then holds h r_f and the second sample's command is
-    -K (x - 0) + K_xi xi with x still 0 (the plant has not moved)."""
+    -K (x - 0) + K_xi xi with x still 0 (the plant has not moved). With one
+    subsystem the velocity form is eq. 3.8 exactly, so both forms give these."""
     h = 1e-3
     a = math.exp(-2 * math.pi * h)
     for mode in ("global_lqi", "local_lqi"):
-        m = ControllerModel({"mode": mode}, gains_doc())
+        m = ControllerModel({"mode": mode, "lqi_form": form}, gains_doc())
         y1 = m.step(h, 0.5, 0.5, 0, 0, 0, 0, 0, 0, 0, 0)
         assert y1[:2] == (0.0, 0.0)
         rf1 = (1 - a) * 0.5
@@ -92,6 +94,24 @@ def test_global_and_local_lqi_first_samples_by_hand():
         z = m._z[0]
         assert 0 < z < 1e-3  # the Dahl estimate follows the 1 mrad displacement
         assert y3[0] == pytest.approx(-(200.0 * 1e-3 + 150.0 * 1.0) + 300.0 * xi, rel=1e-12)
+
+
+def test_direct_form_blends_trim_offsets_and_does_not_clamp():
+    """Two subsystems with equal gains but trims at eta = 0 and 0.2 rad: at eta = 0.1 the
+    eq. 3.12 weights are 1/2 each, so the direct form's command is K applied to the
+    distance from the blended trim (0.1 rad): zero proportional action at any angle
+    between the trims -- the reason the controller defaults to the velocity form. The
+    direct command is not held within the torque limit (the actuators saturate it)."""
+    doc = gains_doc()
+    sub = doc["models"]["local_outer"]["subsystems"][0]
+    doc["models"]["local_outer"]["subsystems"] = [dict(sub), dict(sub, x_e=[0.2, 0.0, 0.0])]
+    m = ControllerModel({"mode": "local_lqi", "lqi_form": "direct"}, doc)
+    y = m.step(1e-3, 0.0, 0.0, 0.1, 0.0, 0, 0, 0, 0, 0, 0)
+    assert y[0] == pytest.approx(0.0, abs=1e-12)
+    m = ControllerModel({"mode": "local_lqi", "lqi_form": "direct", "torque_limit_outer": 1.0}, doc)
+    m.step(1e-3, 0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0, 0)
+    y = m.step(1e-3, 0.0, 0.0, -0.5, 0.0, 0, 0, 0, 0, 0, 0)
+    assert abs(y[0]) > 1.0
 
 
 def test_lqi_mode_without_gains_is_an_error():

@@ -1,5 +1,7 @@
 """`gimbal-cosim report thesis` on a few rows: the thesis's figures beside
 ours, and the isolating run doing what the report says it shows."""
+import math
+
 from gimbal_cosim import thesis
 
 
@@ -25,3 +27,40 @@ def test_lqi_rows_run_with_the_designed_gains(fmu_dir):
     assert row["thesis"] == (0.0, 1.3)
     os_, ts = row["ours"]
     assert os_ <= thesis.MAX_OVERSHOOT and ts <= thesis.MAX_SETTLING
+
+
+def test_error_integrals_lie_between_the_prefilter_and_no_motion(fmu_dir):
+    """Table 3.14's first rows (global LQI, 0.5 rad, rough sea). A loop that starts at rest
+    can at best follow the pre-filtered reference, whose own error A exp(-t/tau) has
+    ISE A^2 tau / 2 and IAE A tau (tau = 1/(2 pi fc)); a gimbal that never moved would have
+    ISE A^2 T and IAE A T over the T = 3 s window. Ours must lie in between, and the rate
+    error's IAE is at least the distance moved (0.5 rad, minus what the sea adds back)."""
+    rs = thesis.error_rows("3.14", thesis.TABLE_3_14[:1] + thesis.TABLE_3_14[2:3], fmu_dir=fmu_dir)
+    for r in rs:
+        a, tau, T = r["ref"], 1.0 / (2 * math.pi * r["cutoff"]), thesis.ERROR_WINDOW
+        (ise, iae, itae), (rate_ise, rate_iae, _) = r["ours"]
+        assert a * a * tau / 2 < ise < a * a * T, r
+        assert a * tau < iae < a * T, r
+        assert 0.0 < itae < a * T * T / 2, r
+        assert rate_iae > 0.8 * a, r
+        # Cauchy-Schwarz: (int |w| dt)^2 <= T int w^2 dt
+        assert rate_iae ** 2 <= T * rate_ise * (1 + 1e-9), r
+
+
+def test_direct_form_lqi_fails_the_large_steps_the_velocity_form_meets(fmu_dir):
+    """The report's claim: the thesis's instability of the large LQI steps comes from the
+    direct form of eqs 3.8/3.11. At 2 rad with the 2 Hz pre-filter (thesis: 25.9 %, then
+    unstable above) the velocity form meets the criteria and the direct form does not."""
+    v = thesis.run_step("outer", 2.0, 2, fmu_dir=fmu_dir, mode="global_lqi")
+    d = thesis.run_step("outer", 2.0, 2, fmu_dir=fmu_dir, mode="global_lqi", extra="lqi_form: direct")
+    assert thesis._meets(*v)
+    assert d[0] is None or d[0] > thesis.MAX_OVERSHOOT
+
+
+def test_motors_as_labelled_do_not_reproduce_the_outer_steps(fmu_dir):
+    """THESIS-NOTES' single-axis argument for the motor swap, on the full model: with the
+    35.3 N m motor on the outer axis the 0.5 rad step overshoots beyond 10 %, against the
+    thesis's 1.3 %; with our assignment it meets the criteria."""
+    (row,) = [r for r in thesis.motor_rows(fmu_dir) if r["ref"] == 0.5]
+    assert thesis._meets(*row["ours"])
+    assert row["labelled"][0] > thesis.MAX_OVERSHOOT

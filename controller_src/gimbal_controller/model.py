@@ -107,6 +107,8 @@ class ControllerModel:
             self._x_prev = {}
             self._u = [0.0, 0.0]
             self._e_prev = [0.0, 0.0]
+            self._direct = p["lqi_form"] == "direct"
+            self._xi = [0.0, 0.0]     # direct form: the integrated output errors (rad s)
         clamp = p["anti_windup"] == "clamp"
         self._gains = tuple(
             (p[f"Kp_pos_{a}"], p[f"Ki_pos_{a}"], p[f"Kp_rate_{a}"], p[f"Ki_rate_{a}"],
@@ -180,6 +182,18 @@ class ControllerModel:
         else:
             parts = ((self._lqi[0], (eta, rates[0], z[0]), (0,)), (self._lqi[1], (eps, rates[1], z[1]), (1,)))
         torque = [0.0, 0.0]
+        if self._direct:  # eqs 3.8, 3.11 as written; the actuators saturate the command
+            for k in (0, 1):
+                self._xi[k] += self._e_prev[k] * dt
+            for model, x, axes in parts:
+                u, _w = scheduled_command(model, list(x), [self._xi[k] for k in axes])
+                for k, uk in zip(axes, u):
+                    torque[k] = uk
+            self._u = list(torque)
+            self._e_prev = [rf[0] - eta, rf[1] - eps]
+            self._prev = angles
+            self.y = (torque[0], torque[1], rates[0], rates[1], rf[0], rf[1])
+            return self.y
         for model, x, axes in parts:
             if self._x_prev.get(id(model)) is None:  # first sample: eq. 3.8 with xi = 0
                 u, _w = scheduled_command(model, list(x), [0.0] * len(axes))
@@ -210,9 +224,9 @@ class ControllerModel:
         eta_ref, eps_ref, eta, eps, g_o, g_i, rr_o, rr_i, t_o, t_i = inputs
         if self._lqi is not None:  # the first step's command from the initial state
             saved = (list(self._z), self._prev, [(a.rf, a.started) for a in self._axes],
-                     dict(self._x_prev), list(self._u), list(self._e_prev))
+                     dict(self._x_prev), list(self._u), list(self._e_prev), list(self._xi))
             y = self._lqi_step(1e-3, eta_ref, eps_ref, eta, eps)
-            self._z, self._prev = saved[0], saved[1]
+            self._z, self._prev, self._xi = saved[0], saved[1], saved[6]
             self._x_prev, self._u, self._e_prev = saved[3], saved[4], saved[5]
             for a, (rf, started) in zip(self._axes, saved[2]):
                 a.rf, a.started = rf, started

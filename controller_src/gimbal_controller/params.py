@@ -22,6 +22,7 @@ from gimbal_common.errors import ParameterError
 MODES = ("cascade_pi", "rate", "torque", "global_lqi", "local_lqi")
 LQI_MODES = ("global_lqi", "local_lqi")
 ANTI_WINDUP = ("none", "clamp")
+LQI_FORMS = ("velocity", "direct")
 
 #: (name, default, unit, description, kind)
 PARAMETERS = (
@@ -46,6 +47,10 @@ PARAMETERS = (
     ("Ki_rate_inner", 50.0, "N.m/rad", "inner rate PI integral gain", "real"),
     ("prefilter_hz_outer", 1.0, "Hz", "cut-off of the outer position reference pre-filter; 0 = no pre-filter", "real"),
     ("prefilter_hz_inner", 1.0, "Hz", "cut-off of the inner position reference pre-filter; 0 = no pre-filter", "real"),
+    ("lqi_form", "velocity", "1",
+     "LQI modes: velocity (default; blended increments integrated, command held within the torque "
+     "limits) or direct (eqs 3.8, 3.11 as written: blended trim-offset commands with free "
+     "integrators, the thesis's form, kept to isolate the difference)", "string"),
     ("anti_windup", "none", "1", "none (as the thesis) or clamp: integrators hold while the torque is at its limit", "string"),
     ("torque_limit_outer", 203.0, "N.m", "outer torque limit for the clamping anti-windup (motor peak torque)", "real"),
     ("torque_limit_inner", 35.3, "N.m", "inner torque limit for the clamping anti-windup (motor peak torque)", "real"),
@@ -84,6 +89,8 @@ def validate(params=None, where="Controller"):
         problems.append(("mode", f"must be one of {', '.join(MODES)}, got {p['mode']!r}"))
     if p.get("anti_windup", "none") not in ANTI_WINDUP:
         problems.append(("anti_windup", f"must be one of {', '.join(ANTI_WINDUP)}, got {p['anti_windup']!r}"))
+    if p.get("lqi_form", "velocity") not in LQI_FORMS:
+        problems.append(("lqi_form", f"must be one of {', '.join(LQI_FORMS)}, got {p['lqi_form']!r}"))
     if problems:
         raise ParameterError(problems, where=where)
     return p

@@ -20,7 +20,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 from gimbal_common.errors import ParameterError
 from gimbal_cosim.slave import Slave, SlaveError, free_instance
-from gimbal_environment import EnvironmentModel, OUTPUT_NAMES, PARAMETERS, validate
+from gimbal_environment import (BASE_MOTION_NAMES, EnvironmentModel, OUTPUT_NAMES, PARAMETERS,
+                                TARGET_NAMES, validate)
 from gimbal_environment import motion
 from gimbal_environment.motion import peak_values, table_2_6_margins
 from gimbal_plant import INPUT_NAMES as PLANT_IN
@@ -28,6 +29,7 @@ from gimbal_plant import INPUT_NAMES as PLANT_IN
 PI = math.pi
 AXES = ("roll", "pitch", "yaw")
 IDX = {name: k for k, name in enumerate(OUTPUT_NAMES)}
+NB = len(BASE_MOTION_NAMES)  # the base-motion outputs come first (the target's after them)
 
 # Thesis Table 2.6, typed here: w_G1 theta, w_G2 phi, w_G3..5 rates of psi,
 # theta, phi, w_G6..8 accelerations of psi, theta, phi. No bound on psi.
@@ -51,8 +53,13 @@ def series(model, times):
 
 # ------------------------------------------------------------------ model
 def test_outputs_are_the_plant_base_motion_inputs():
-    assert OUTPUT_NAMES == tuple(n for n in PLANT_IN if n not in ("tau_outer", "tau_inner"))
-    assert OUTPUT_NAMES == motion.QUANTITIES
+    assert BASE_MOTION_NAMES == tuple(n for n in PLANT_IN if n not in ("tau_outer", "tau_inner"))
+    assert BASE_MOTION_NAMES == motion.QUANTITIES
+    # the target outputs are appended, so the base-motion ones keep their places
+    assert OUTPUT_NAMES == BASE_MOTION_NAMES + TARGET_NAMES
+    assert TARGET_NAMES == ("target_x", "target_y", "target_z", "target_vx", "target_vy", "target_vz")
+    m = EnvironmentModel({"seed": 4})
+    assert m.base_motion(3.3) == m.observe(3.3)[:NB] and m.t == 3.3
 
 
 @pytest.mark.parametrize("params", [{"preset": "rough"}, {"preset": "calm", "seed": 11},
@@ -75,7 +82,7 @@ def test_rates_and_accelerations_are_derivatives(params):
 def test_zero_preset_is_still():
     m = EnvironmentModel({"preset": "zero", "seed": 5, "scale": 3.0})
     for t in (0.0, 0.37, 12.5, 1e4):
-        assert m.observe(t) == (0.0,) * 9
+        assert m.observe(t)[:NB] == (0.0,) * 9
 
 
 def test_custom_single_component_is_the_sinusoid():
@@ -85,11 +92,11 @@ def test_custom_single_component_is_the_sinusoid():
     w = 2.0 * math.pi * f
     for t in (0.0, 0.25, 1.7, 33.3, 1234.5):
         y = m.observe(t)
-        want = dict.fromkeys(OUTPUT_NAMES, 0.0)
+        want = dict.fromkeys(BASE_MOTION_NAMES, 0.0)
         want["pitch"] = A * math.sin(w * t + ph)
         want["pitch_rate"] = A * w * math.cos(w * t + ph)
         want["pitch_acc"] = -A * w * w * math.sin(w * t + ph)
-        for name in OUTPUT_NAMES:
+        for name in BASE_MOTION_NAMES:
             assert y[IDX[name]] == pytest.approx(want[name], abs=1e-15), (name, t)
     # a zero frequency is a constant offset A sin(phase) (static heel)
     heel = EnvironmentModel({"preset": "custom", "roll_amp_2": 0.05, "roll_phase_2": PI / 2})
@@ -104,13 +111,14 @@ def test_named_preset_ignores_custom_components_and_scale_multiplies():
     for t in (0.0, 3.1, 47.0):
         y = np.array(base.observe(t))
         assert other.observe(t) == tuple(y)
-        np.testing.assert_allclose(half.observe(t), 0.5 * y, rtol=1e-15, atol=1e-18)
-    assert EnvironmentModel({"scale": 0.0}).observe(5.0) == (0.0,) * 9
+        np.testing.assert_allclose(half.observe(t)[:NB], 0.5 * y[:NB], rtol=1e-15, atol=1e-18)
+        assert half.observe(t)[NB:] == tuple(y[NB:])  # the target does not scale
+    assert EnvironmentModel({"scale": 0.0}).observe(5.0)[:NB] == (0.0,) * 9
 
 
 def test_default_is_rough():
     assert EnvironmentModel().components == EnvironmentModel({"preset": "rough"}).components
-    assert max(abs(v) for v in EnvironmentModel().observe(2.0)) > 0.01
+    assert max(abs(v) for v in EnvironmentModel().observe(2.0)[:NB]) > 0.01
 
 
 # ------------------------------------------------------------ Table 2.6
@@ -146,14 +154,14 @@ def test_sampled_peaks_below_the_sum_bound(preset):
     t = np.arange(0.0, 4000.0, 0.02)
     y = np.array(motion.evaluate(m.terms, t, xp=np))
     peaks = peak_values(m.components)
-    for k, q in enumerate(OUTPUT_NAMES):
+    for k, q in enumerate(BASE_MOTION_NAMES):
         sampled = np.abs(y[k]).max()
         assert sampled <= peaks[q] * (1.0 + 1e-12), q
         assert sampled >= 0.6 * peaks[q], q  # the bound is nearly reached over a long run
         if q in TABLE_2_6:
             assert sampled <= TABLE_2_6[q]
     # the vectorised evaluation is the model's
-    np.testing.assert_array_equal(y[:, 777], m.observe(t[777]))
+    np.testing.assert_array_equal(y[:, 777], m.observe(t[777])[:NB])
 
 
 # ----------------------------------------------------------------- seed

@@ -53,7 +53,7 @@ ROUGH_SEA = EnvironmentModel({"preset": "rough"})
 
 def base_motion(t):
     """Rough-sea base angles, rates and accelerations (plant input order) at t."""
-    return ROUGH_SEA.observe(t)
+    return ROUGH_SEA.base_motion(t)
 
 
 def _plant_inputs(k, dt=1e-3):

@@ -1,13 +1,14 @@
-"""The Environment model the FMU wraps: ship motion evaluated in closed form.
+"""The Environment model the FMU wraps: ship motion and target flight in closed form.
 
 The model has no dynamic state: the outputs at a time are
-:func:`.motion.evaluate` of the realised components at that time, so
+:func:`.motion.evaluate` of the realised components at that time followed by
+:func:`.target.target_state` of the compiled flight path, so
 ``step(t, dt)`` returns the values at ``t + dt`` whatever steps led there
 (FMI: outputs after ``doStep(t, h)`` belong to ``t + h``). It keeps the last
 time and outputs (``t``, ``y``) so that a saved FMU state is complete.
 """
-from . import motion
-from .params import components, validate
+from . import motion, target
+from .params import components, target_path, validate
 
 #: No inputs.
 INPUTS = ()
@@ -24,10 +25,22 @@ OUTPUTS = (
     ("roll_acc", "rad/s2", "base roll Euler-angle acceleration"),
     ("pitch_acc", "rad/s2", "base pitch Euler-angle acceleration"),
     ("yaw_acc", "rad/s2", "base yaw Euler-angle acceleration"),
+    ("target_x", "m", "target position, earth x (forward/north) from the pivot"),
+    ("target_y", "m", "target position, earth y (starboard) from the pivot"),
+    ("target_z", "m", "target position, earth z (down) from the pivot"),
+    ("target_vx", "m/s", "target velocity, earth x (forward/north)"),
+    ("target_vy", "m/s", "target velocity, earth y (starboard)"),
+    ("target_vz", "m/s", "target velocity, earth z (down)"),
 )
 
 INPUT_NAMES = ()
-OUTPUT_NAMES = tuple(row[0] for row in OUTPUTS)  # == motion.QUANTITIES (tested)
+OUTPUT_NAMES = tuple(row[0] for row in OUTPUTS)
+
+#: The first outputs: base motion, the GimbalPlant's base-motion inputs in its order.
+BASE_MOTION_NAMES = motion.QUANTITIES
+
+#: The last outputs: target position and velocity (:mod:`.target`).
+TARGET_NAMES = target.QUANTITIES  # OUTPUT_NAMES == BASE_MOTION_NAMES + TARGET_NAMES (tested)
 
 
 class EnvironmentModel:
@@ -43,6 +56,8 @@ class EnvironmentModel:
     components : dict
         Realised ``{axis: ((A rad, f Hz, phase rad), ...)}`` (preset or
         custom, scaled, phases drawn when ``seed > 0``).
+    path : gimbal_environment.target.TargetPath
+        The target's compiled flight path.
     t : float
         Time of :attr:`y` (s).
     y : tuple of float
@@ -53,13 +68,21 @@ class EnvironmentModel:
         self.p = validate(params)
         self.components = components(self.p)
         self.terms = motion.angular_terms(self.components)
+        self.path = target_path(self.p)
         self.observe(0.0)
 
     def observe(self, t):
         """Move to time ``t`` (s) and return the outputs there."""
         self.t = t
-        self.y = motion.evaluate(self.terms, t)
+        self.y = motion.evaluate(self.terms, t) + target.target_state(self.path, t)
         return self.y
+
+    def base_motion(self, t):
+        """The base-motion outputs alone at time ``t`` (:data:`BASE_MOTION_NAMES` order).
+
+        What the GimbalPlant's base-motion inputs take; does not move the model.
+        """
+        return motion.evaluate(self.terms, t)
 
     def step(self, t, dt):
         """Outputs at ``t + dt`` (the end of the communication step from ``t``)."""

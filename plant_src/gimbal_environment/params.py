@@ -8,7 +8,13 @@ yaw and i in 1..3, which default to zero (no motion). ``scale`` multiplies
 every amplitude and ``seed > 0`` redraws every phase (:mod:`.motion`), for
 either kind.
 
-Validation checks each value on its own; it does not enforce the Table 2.6
+The target (aircraft) starts at ``target_x0, target_y0, target_z0`` (m) with
+velocity ``target_vx0, target_vy0, target_vz0`` (m/s), earth frame (x
+forward, y starboard, z down), and flies the segments of ``target_path``
+(:mod:`.target`); the defaults are the thesis's Chapter 4 scene.
+
+Validation checks each value on its own, and ``target_path`` against the
+start state (every bad segment named); it does not enforce the Table 2.6
 bounds on custom components or ``scale`` (use
 :func:`gimbal_environment.motion.table_2_6_margins`).
 """
@@ -17,6 +23,7 @@ from gimbal_common.errors import ParameterError
 from gimbal_common.params import merge
 
 from .motion import AXES, N_COMPONENTS, PRESET_NAMES, PRESETS, realise
+from .target import DEFAULT_POSITION, DEFAULT_VELOCITY, make_path, parse_path, path_problems
 
 _AXIS_LONG = {"roll": "roll (phi, about x)", "pitch": "pitch (theta, about y)",
               "yaw": "yaw (psi, about z)"}
@@ -42,6 +49,20 @@ def _build_parameters():
                 (f"{axis}_phase_{i}", 0.0, "rad",
                  f"{what}: phase at t = 0 (preset 'custom' only; replaced when seed > 0)", "real"),
             ]
+    frame = (("x", "forward (north)"), ("y", "starboard"), ("z", "down"))
+    rows += [(f"target_{axis}0", x0, "m",
+              f"target start position at t = 0, earth {axis} ({what}); default: thesis "
+              f"Chapter 4 scene", "real")
+             for (axis, what), x0 in zip(frame, DEFAULT_POSITION)]
+    rows += [(f"target_v{axis}0", v0, "m/s",
+              f"target start velocity, earth {axis} ({what}); default: light-aircraft "
+              f"cruise to starboard with a gentle climb", "real")
+             for (axis, what), v0 in zip(frame, DEFAULT_VELOCITY)]
+    rows.append(("target_path", "", "1",
+                 "target flight segments after t = 0, ';'-separated: 'straight T' (s), "
+                 "'turn T RATE' (s, deg/s, + to starboard, horizontal, vertical speed kept), "
+                 "'to X Y Z' (earth point, m, at the current speed); then straight on; "
+                 "empty = straight", "string"))
     return tuple(rows)
 
 
@@ -63,14 +84,15 @@ def validate(params=None, where="Environment"):
     -------
     dict
         All parameters: reals as ``float``, ``seed`` as ``int``, ``preset``
-        stripped and lower-case.
+        and ``target_path`` stripped and lower-case.
 
     Raises
     ------
     gimbal_common.errors.ParameterError
         Naming every problem at once: unknown names, wrong types, non-finite
         numbers, negative amplitudes, frequencies, scale or seed, a preset
-        that is not one of :data:`.motion.PRESET_NAMES`.
+        that is not one of :data:`.motion.PRESET_NAMES`, every bad segment
+        of ``target_path`` (:func:`.target.path_problems`).
     """
     params = {} if params is None else dict(params)
     out, problems = merge(PARAMETERS, params)
@@ -83,6 +105,14 @@ def validate(params=None, where="Environment"):
     if out["preset"] is not None and out["preset"] not in PRESET_NAMES:
         problems.append(("preset", f"must be one of {', '.join(PRESET_NAMES)}; "
                                    f"got {params['preset']!r}"))
+    start = [out[f"target_{axis}0"] for axis in "xyz"]
+    velocity = [out[f"target_v{axis}0"] for axis in "xyz"]
+    if out["target_path"] is not None:
+        if None in start or None in velocity:  # reported above: check the syntax only
+            why = parse_path(out["target_path"])[1]
+        else:
+            why = path_problems(start, velocity, out["target_path"])
+        problems += [("target_path", w) for w in why]
     if problems:
         raise ParameterError(problems, where=where)
     return out
@@ -103,3 +133,9 @@ def components(p):
     """
     base = custom_components(p) if p["preset"] == "custom" else PRESETS[p["preset"]]
     return realise(base, p["scale"], p["seed"])
+
+
+def target_path(p):
+    """The compiled flight path (:class:`.target.TargetPath`) of the validated parameters ``p``."""
+    return make_path(tuple(p[f"target_{axis}0"] for axis in "xyz"),
+                     tuple(p[f"target_v{axis}0"] for axis in "xyz"), p["target_path"])

@@ -1,0 +1,7 @@
+"""Tracker block (thesis Chapter 4): camera, rendering, detection, Kalman filter.
+
+Modules: :mod:`.camera` (pinhole model, direction <-> pixel), :mod:`.render`
+(OpenCV scene), :mod:`.detect` (gate / full-frame detection), :mod:`.estimate`
+(filterpy constant-velocity Kalman filter on the picture plane),
+:mod:`.geometry` (pointing references).
+"""

@@ -39,7 +39,7 @@ ROUGH_SEA = EnvironmentModel({"preset": "rough"})
 
 
 def base_motion(t):
-    return ROUGH_SEA.observe(t)
+    return ROUGH_SEA.base_motion(t)
 
 
 def plant_inputs(k):

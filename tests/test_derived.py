@@ -35,3 +35,14 @@ def test_deviations_resolve_small_turns_into_right_and_up():
 def test_difference_and_scale():
     out = derived.compute("difference", {"a": np.array([3.0, 5.0]), "b": np.array([1.0, 1.5])}, 1e3)
     assert np.array_equal(out, [2000.0, 3500.0])
+
+
+def test_tan_right_and_up_are_the_picture_plane_projection():
+    """The thesis's start point, earth (5000, -2000, -1500) m, lies on the picture plane at
+    5000 m: scaled by 5000 the projections are its plane coordinates (-2000 right, 1500 up),
+    whatever the length of the direction vector; behind the plane there is none."""
+    a = np.array([[5000.0, -2000.0, -1500.0], [1.0, -0.4, -0.3], [-1.0, 0.0, 0.0]])
+    right = derived.compute("tan_right", {"a": a}, 5000.0)
+    up = derived.compute("tan_up", {"a": a}, 5000.0)
+    assert np.allclose(right[:2], -2000.0, rtol=1e-15) and np.allclose(up[:2], 1500.0, rtol=1e-15)
+    assert np.isnan(right[2]) and np.isnan(up[2])

@@ -692,3 +692,28 @@ def test_derived_problems_are_reported_together(tmp_path, mt_dir):
         ("dup", "derived[4].name", "defined twice"),
         ("undef", "expect.metrics[0].signal", "no derived signal 'nope'"),
     ])
+
+
+def test_xy_plots_and_the_output_directory_placeholder(tmp_path, mt_dir):
+    """A plot with ``x`` draws signals against signals; ``${out}`` in a string parameter
+    becomes the run's output directory (MtClock writes its marker file there), or ""
+    without one."""
+    path = write_scenario(tmp_path, mt_dir, """
+        stop_time: 0.01
+        instances:
+          clock: {fmu: @FMUS@/MtClock.fmu, step: 0.002, parameters: {marker: "${out}/marker.txt"}}
+        plots:
+          - {title: xy, signals: [clock.t_end], x: clock.t_start, equal_axes: true, file: xy.png}
+          - {title: bad, signals: [clock.t_end, clock.count], x: [clock.t_start], file: bad.png}   #@x
+    """)
+    text = path.read_text()
+    _assert_reported(_problems(path), path, text, [("x", "plots[1].x", "one per entry of signals")])
+    path.write_text("\n".join(line for line in text.splitlines() if "#@x" not in line) + "\n")
+    out = tmp_path / "out"
+    outcome = run_scenario(path, out_dir=out)
+    assert outcome.result.ok and (out / "xy.png").is_file()
+    assert "clock" in markers(out / "marker.txt")
+    system = load(path)
+    from gimbal_cosim.runner import substitute_out_dir
+    substitute_out_dir(system, None)
+    assert system.scenario.instances["clock"].parameters["marker"][0] == ""

@@ -91,6 +91,25 @@ def deviation_up(a):
     return np.arctan2(a @ up, a @ a[0])
 
 
+def tan_right(a):
+    """``a_y / a_x``: the direction's central projection on the plane ``x = 1``, to the right.
+
+    Scaled by a range ``D`` (``scale: 5000``) it is the thesis's picture-plane
+    x (m) of a target seen along ``a`` (earth x forward, y starboard).
+    Directions with ``a_x <= 0`` (behind the plane) give NaN.
+    """
+    a = np.asarray(a, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(a[:, 0] > 0.0, a[:, 1] / a[:, 0], np.nan)
+
+
+def tan_up(a):
+    """``-a_z / a_x``: as :func:`tan_right`, upwards (earth z is down)."""
+    a = np.asarray(a, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(a[:, 0] > 0.0, -a[:, 2] / a[:, 0], np.nan)
+
+
 def difference(a, b):
     """``a - b`` of two scalar signals."""
     return np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
@@ -101,6 +120,8 @@ FUNCTIONS = {
     "angle_between": (angle_between, {"a": "vector", "b": "vector"}, "rad"),
     "deviation_right": (deviation_right, {"a": "vector"}, "rad"),
     "deviation_up": (deviation_up, {"a": "vector"}, "rad"),
+    "tan_right": (tan_right, {"a": "vector"}, "1"),
+    "tan_up": (tan_up, {"a": "vector"}, "1"),
     "difference": (difference, {"a": "scalar", "b": "scalar"}, None),
 }
 

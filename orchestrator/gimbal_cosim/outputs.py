@@ -130,10 +130,20 @@ def plot_results(out_dir, names, data, plots, units, title):
     if plots:
         for p in plots:
             fig, ax = plt.subplots(figsize=(9, 4.5))
-            for s in p.signals:
+            xs = p.x or [None] * len(p.signals)
+            for s, xsig in zip(p.signals, xs):
                 unit = units.get(s)
-                ax.plot(t, data[:, col[s]], label=f"{s} [{unit}]" if unit else s)
-            ax.set_xlabel("time [s]")
+                label = f"{s} [{unit}]" if unit else s
+                if xsig is None:
+                    ax.plot(t, data[:, col[s]], label=label)
+                else:
+                    ax.plot(data[:, col[xsig]], data[:, col[s]], label=f"{label} vs {xsig}")
+            if p.x:
+                ax.set_xlabel(", ".join(sorted({f"[{units.get(x) or '-'}]" for x in p.x})))
+                if p.equal_axes:
+                    ax.set_aspect("equal", adjustable="datalim")
+            else:
+                ax.set_xlabel("time [s]")
             ax.set_ylabel(p.ylabel or ", ".join(sorted({units.get(s) or "-" for s in p.signals})))
             ax.set_title(p.title)
             ax.grid(True)

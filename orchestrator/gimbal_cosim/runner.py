@@ -78,6 +78,23 @@ def run_system(system, quiet=True):
     return result, recorder, execution
 
 
+#: Placeholder for the run's output directory in string parameters (e.g. a video file).
+OUT_DIR_PLACEHOLDER = "${out}"
+
+
+def substitute_out_dir(system, out):
+    """Replace :data:`OUT_DIR_PLACEHOLDER` in string parameters by the output directory.
+
+    Without an output directory (``out`` None) such a parameter is set to ""
+    (for the tracker's ``video_file``: no video), so a test run writes nothing.
+    """
+    for spec in system.scenario.instances.values():
+        for name, (value, where) in list(spec.parameters.items()):
+            if isinstance(value, str) and OUT_DIR_PLACEHOLDER in value:
+                new = "" if out is None else value.replace(OUT_DIR_PLACEHOLDER, str(out.resolve()))
+                spec.parameters[name] = (new, where)
+
+
 def with_derived(system, names, data):
     """Append the scenario's derived signals (``derived.<name>``) as columns."""
     specs = system.scenario.derived
@@ -159,13 +176,15 @@ def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True):
         data recorded until then are in ``outcome.data`` and the files.
     """
     system = load(path, fmu_dir=fmu_dir)
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    substitute_out_dir(system, out)
     result, recorder, execution = run_system(system, quiet=quiet)
     names, data = with_derived(system, *results_array(recorder, execution))
     checks = evaluate(system, names, data) if result.ok else []
     outcome = Outcome(system, result, names, data, checks)
-    if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+    if out is not None:
         write_results_csv(out / "results.csv", names, data)
         write_json(out / "metrics.json", metrics_json(checks))
         write_json(out / "run.json", run_info(system, execution, result))

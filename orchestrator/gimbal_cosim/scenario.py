@@ -38,7 +38,7 @@ RECORD_KEYS = ("interval", "signals")
 EXPECT_KEYS = ("metrics", "reference")
 METRIC_FIXED_KEYS = ("metric", "signal", "minus", "min", "max")
 REFERENCE_KEYS = ("file", "signals", "time_tol", "value_tol", "rel_tol")
-PLOT_KEYS = ("title", "signals", "ylabel", "file")
+PLOT_KEYS = ("title", "signals", "ylabel", "file", "x", "equal_axes")
 DERIVED_KEYS = ("name", "function", "args", "scale", "unit")
 
 
@@ -170,6 +170,8 @@ class PlotSpec:
     ylabel: str
     file: str
     where: tuple
+    x: list = None            # x-y plot: one x signal per entry of signals (None: against time)
+    equal_axes: bool = False
 
 
 @dataclass
@@ -617,8 +619,22 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
                          "must be a non-empty list of 'instance.variable'")
             sig = []
         title = p.get("title", f"plot {i + 1}")
+        xs = p.get("x")
+        if xs is not None:
+            if isinstance(xs, str):
+                xs = [xs] * len(sig)
+            if not isinstance(xs, list) or len(xs) != len(sig) or not all(parse_signal(x) for x in xs):
+                problems.add(p.at("x"), f"{fld}.x", "must be one 'instance.variable' or a list of them, "
+                             "one per entry of signals")
+                xs = None
+            else:
+                xs = list(xs)
+        eq = p.get("equal_axes", False)
+        if not isinstance(eq, bool):
+            problems.add(p.at("equal_axes"), f"{fld}.equal_axes", "must be true or false")
+            eq = False
         plots.append(PlotSpec(str(title), list(sig), str(p.get("ylabel", "")),
-                              str(p.get("file", f"plot_{i + 1}.png")), plist.at(i)))
+                              str(p.get("file", f"plot_{i + 1}.png")), plist.at(i), xs, eq))
 
     if not collect:
         problems.raise_if_any()

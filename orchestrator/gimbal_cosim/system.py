@@ -231,6 +231,8 @@ def resolve(scenario, problems=None):
     for i, p in enumerate(scenario.plots):
         for s in p.signals:
             needs_recorded(s, p.where, f"plots[{i}].signals")
+        for s in sorted(set(p.x or ())):
+            needs_recorded(s, p.where, f"plots[{i}].x")
 
     problems.raise_if_any()
     names = list(instances)

@@ -23,10 +23,10 @@ $(STAMP): pyproject.toml $(PACKAGES)
 fmus: $(STAMP)
 	$(PY) -m gimbal_cosim build
 
-# Until the tracker exists (issue 5: the tracking scenario), the main job is
-# the open-loop torque-step scenario run by the master.
+# The main job: the closed-loop tracking scenario (thesis Chapter 4): results.csv,
+# metrics.json, run.json, the plots and camera.mp4 in results/track_plane/.
 demo: fmus
-	$(PY) -m gimbal_cosim run scenarios/open_loop_torque_steps.yaml --out results/open_loop_torque_steps
+	$(PY) -m gimbal_cosim run scenarios/track_plane.yaml --out results/track_plane
 
 test: fmus
 	$(PY) -m pytest
@@ -43,6 +43,8 @@ bench: fmus $(BENCH_STAMP)
 	$(PY) bench/bench_steps.py
 	$(PY) bench/bench_master.py
 	$(PY) bench/bench_design.py
+	$(PY) bench/bench_tracker.py
+	$(PY) bench/bench_tracking.py
 
 clean:
 	rm -rf fmus/*.fmu results build *.egg-info

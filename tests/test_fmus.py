@@ -24,9 +24,10 @@ REPO = Path(__file__).resolve().parents[1]
 FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
 ACT_IN = tuple(v[0] for v in ACT_INPUTS)
 NAMES = ("GimbalPlant", "Actuators", "Controller")
+ALL_FMUS = NAMES + ("Environment", "Tracker")
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", ALL_FMUS)
 def test_fmpy_validate_and_metadata(fmu_dir, name):
     path = fmu_dir / f"{name}.fmu"
     assert validate_fmu(str(path)) == []
@@ -42,7 +43,8 @@ def test_fmpy_validate_and_metadata(fmu_dir, name):
             assert v.start is not None
     dimensionless = {"los_x", "los_y", "los_z", "q_w", "q_x", "q_y", "q_z",
                      "ripple_pct_outer", "ripple_pct_inner", "ripple_cycles_outer", "ripple_cycles_inner",
-                     "delta_outer", "delta_inner"}
+                     "delta_outer", "delta_inner", "scale", "fov_deg", "noise_sigma", "target_intensity",
+                     "pixel_err_u", "pixel_err_v", "pixel_err", "detected", "track_state", "locked", "frame"}
     for v in md.modelVariables:
         if v.type == "Real" and v.name not in dimensionless:
             assert v.unit, f"{v.name} has no unit"

@@ -39,6 +39,10 @@ FMUS = (
             (REPO_ROOT / "controller_src/gimbal_controller", REPO_ROOT / "plant_src/gimbal_actuators",
              REPO_ROOT / "common_src/gimbal_common", REPO_ROOT / "controller_src/gains"),
             ()),
+    FmuSpec("Tracker", REPO_ROOT / "tracker_src/fmu_scripts/gimbal_tracker_fmu.py",
+            (REPO_ROOT / "tracker_src/gimbal_tracker", REPO_ROOT / "plant_src/gimbal_plant",
+             REPO_ROOT / "common_src/gimbal_common"),
+            ("numpy>=1.26", "opencv-python-headless>=4.8", "filterpy>=1.4.5", "Pillow>=9")),
 )
 
 

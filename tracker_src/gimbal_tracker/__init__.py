@@ -3,5 +3,6 @@
 Modules: :mod:`.camera` (pinhole model, direction <-> pixel), :mod:`.render`
 (OpenCV scene), :mod:`.detect` (gate / full-frame detection), :mod:`.estimate`
 (filterpy constant-velocity Kalman filter on the picture plane),
-:mod:`.geometry` (pointing references).
+:mod:`.geometry` (pointing references), :mod:`.model` (one frame per step:
+the FMU's logic), :mod:`.overlay` and :mod:`.video` (the inspection video).
 """

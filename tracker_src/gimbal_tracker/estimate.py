@@ -199,6 +199,14 @@ class PlaneTracker:
         self.started = False
 
     # ------------------------------------------------------------- filter
+    def set_step(self, dt):
+        """Use the step ``dt`` (s, > 0) from the next :meth:`predict` on (F changes, Q stays:
+        the thesis's Q is a per-step tuning)."""
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ParameterError([("dt", f"must be a finite number > 0 s, got {dt!r}")], where="PlaneTracker")
+        self.dt = float(dt)
+        self.kf.F = transition_matrix(self.dt)
+
     def start(self, z):
         """(Re)start at the measured position ``z = (x, y)`` (m), velocity 0, covariance P0."""
         self.kf.x = np.array([[float(z[0])], [float(z[1])], [0.0], [0.0]])

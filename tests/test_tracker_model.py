@@ -1,0 +1,176 @@
+"""The tracker block: track logic, output timing and references of TrackerModel, and the
+Tracker FMU (validation, equality with the model, state save/restore, bad parameters,
+the video file)."""
+import math
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from gimbal_common.errors import ParameterError
+from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_plant.kinematics import inner_attitude
+from gimbal_tracker.estimate import plane_from_direction
+from gimbal_tracker.geometry import pointing_references
+from gimbal_tracker.model import ACQUIRING, INPUT_NAMES, LOST, OUTPUT_NAMES, TRACKING, TrackerModel
+
+H = 0.02
+START = np.array([5000.0, -2000.0, -1500.0])   # the thesis's scene (earth, m)
+VEL = np.array([0.0, 55.0, -2.5])
+OUT = {n: i for i, n in enumerate(OUTPUT_NAMES)}
+
+
+def inputs(t, eta=0.0, eps=0.0, base=(0.0, 0.0, 0.0), pos=None):
+    p = START + VEL * t if pos is None else pos
+    return [base[0], base[1], base[2], eta, eps, *p, *VEL]
+
+
+def test_locks_on_the_first_frame_and_estimates_the_thesis_scene():
+    """The aircraft starts 21.8 deg left and 15.6 deg up, inside the half fields of view
+    (29.2 and 22.5 deg): the first frame's whole-frame search finds it. After 1 s the
+    estimate (picture-plane metres, propagated to the output time t + h) is within the
+    filter's own predicted 3 sigma of the truth there."""
+    m = TrackerModel({"seed": 3})
+    y0 = m.observe(inputs(0.0))
+    assert y0[OUT["track_state"]] == ACQUIRING and y0[OUT["eta_ref"]] == 0.0
+    y = m.step(0.0, H, inputs(0.0))
+    assert y[OUT["track_state"]] == TRACKING and y[OUT["detected"]] == 1.0
+    for k in range(1, 50):
+        y = m.step(k * H, H, inputs(k * H))
+    t_out = 50 * H
+    truth = plane_from_direction(START + VEL * t_out, 5000.0)
+    sd = np.sqrt(np.diag(m.filter.P)[:2] + np.diag(m.filter.kf.Q)[:2])   # one more prediction
+    assert abs(y[OUT["est_x"]] - truth[0]) < 3 * sd[0]
+    assert abs(y[OUT["est_y"]] - truth[1]) < 3 * sd[1]
+    assert y[OUT["locked"]] == 1.0 and y[OUT["frame"]] == 50.0
+
+
+def test_references_point_at_the_prediction_for_the_output_time_plus_lead():
+    """With the base rolled and pitched, the references are the exact pointing angles of
+    the estimate extrapolated to t + h + ref_lead, for the base attitude at the frame."""
+    base = (0.05, -0.03, 0.2)
+    m = TrackerModel({"ref_lead": 0.01})
+    for k in range(10):
+        y = m.step(k * H, H, inputs(k * H, -0.3, 0.2, base))
+    x, yy = m.filter.predicted_position(H + 0.01)
+    want = pointing_references((5000.0, x, -yy), base[2], base[1], base[0], eta_now=-0.3)
+    assert (y[OUT["eta_ref"]], y[OUT["eps_ref"]]) == pytest.approx(want, abs=1e-12)
+    # and those angles do put the boresight on that point
+    r = np.array(inner_attitude(base[2], base[1], base[0], *want))
+    d = np.array([5000.0, x, -yy])
+    assert np.linalg.norm(np.cross(r[:, 0], d / np.linalg.norm(d))) < 1e-12
+
+
+def test_pixel_error_is_the_target_offset_from_the_image_centre():
+    """Boresight 10 mrad right of the target: the target appears left of centre by
+    f tan(10 mrad) = 965.7 x 0.0100003 = 9.66 px (f = 400 / tan 22.5 deg)."""
+    d = START / np.linalg.norm(START)
+    eta, eps = pointing_references(d, 0.0, 0.0, 0.0)
+    m = TrackerModel({"noise_sigma": 1.0})
+    y = m.step(0.0, H, inputs(0.0, eta + 0.010, eps, pos=START))
+    f = 400.0 / math.tan(math.radians(22.5))
+    # moving eta by 10 mrad turns the camera about the base z axis: the image offset is
+    # f tan(10 mrad cos(eps)) to first order in the tilt
+    assert y[OUT["pixel_err_u"]] == pytest.approx(-f * math.tan(0.010 * math.cos(eps)), abs=0.4)
+    assert abs(y[OUT["pixel_err_v"]]) < 0.6
+
+
+def test_a_target_that_leaves_the_view_is_lost_after_coast_frames_and_reacquired():
+    m = TrackerModel({"coast_frames": 4})
+    for k in range(5):
+        y = m.step(k * H, H, inputs(k * H))
+    assert y[OUT["track_state"]] == TRACKING
+    behind = np.array([-5000.0, 0.0, 0.0])      # out of view: nothing to detect
+    states = [m.step((5 + k) * H, H, inputs((5 + k) * H, pos=behind))[OUT["track_state"]] for k in range(6)]
+    assert states == [TRACKING] * 3 + [LOST] * 3      # the 4th consecutive miss loses it
+    held = m.y[OUT["eta_ref"]]
+    y = m.step(11 * H, H, inputs(11 * H, pos=behind))
+    assert y[OUT["eta_ref"]] == held                    # a lost track holds its references
+    y = m.step(12 * H, H, inputs(12 * H))             # back in view: whole-frame search finds it
+    assert y[OUT["track_state"]] == TRACKING and y[OUT["detected"]] == 1.0
+
+
+def test_bad_parameters_are_reported_together():
+    with pytest.raises(ParameterError) as err:
+        TrackerModel({"gate_size": 1, "fov_deg": 200.0, "video_file": "x.avi", "R_pos": -1.0, "colour": 1})
+    text = str(err.value)
+    for name in ("gate_size", "fov_deg", "video_file", "R_pos", "colour"):
+        assert name in text
+
+
+def test_tracker_fmu_validates_and_equals_the_model(fmu_dir, tmp_path):
+    path = fmu_dir / "Tracker.fmu"
+    assert validate_fmu(str(path)) == []
+    model = TrackerModel({"seed": 5})
+    with Slave(path, "trk") as s:
+        s.set_start_values({"seed": 5})
+        pin, pout = s.port(INPUT_NAMES), s.port(OUTPUT_NAMES)
+        pin.values[:] = inputs(0.0)
+        s.write(pin)
+        s.initialize(0.0, 1.0)
+        assert tuple(s.read(pout)) == pytest.approx(model.observe(inputs(0.0)), abs=0.0)
+        for k in range(15):
+            u = inputs(k * H, -0.3 + 0.01 * k, 0.25)
+            pin.values[:] = u
+            s.write(pin)
+            s.do_step(k * H, H)
+            assert tuple(s.read(pout)) == pytest.approx(model.step(k * H, H, u), rel=1e-13, abs=1e-12)
+        # save, run on, restore, rerun: bit for bit (the filter and the frame counter are state)
+        state = s._fmu.getFMUstate()
+        first = []
+        for k in range(15, 20):
+            pin.values[:] = inputs(k * H)
+            s.write(pin)
+            s.do_step(k * H, H)
+            first.append(tuple(s.read(pout)))
+        s._fmu.setFMUstate(state)
+        for k, want in zip(range(15, 20), first):
+            pin.values[:] = inputs(k * H)
+            s.write(pin)
+            s.do_step(k * H, H)
+            assert tuple(s.read(pout)) == want
+        s._fmu.freeFMUstate(state)
+
+
+def test_tracker_fmu_rejects_bad_parameters_at_initialisation(fmu_dir):
+    with Slave(fmu_dir / "Tracker.fmu", "bad") as s:
+        s.set_start_values({"gate_size": 0, "coast_frames": 0})
+        with pytest.raises(SlaveError) as err:
+            s.initialize(0.0, 1.0)
+    assert "gate_size" in str(err.value) and "coast_frames" in str(err.value)
+
+
+def test_tracker_fmu_writes_the_video(fmu_dir, tmp_path):
+    import cv2
+
+    video = tmp_path / "camera.mp4"
+    with Slave(fmu_dir / "Tracker.fmu", "vid") as s:
+        s.set_start_values({"video_file": str(video), "video_every": 2})
+        pin = s.port(INPUT_NAMES)
+        s.initialize(0.0, 1.0)
+        for k in range(10):
+            pin.values[:] = inputs(k * H)
+            s.write(pin)
+            s.do_step(k * H, H)
+    # closing the instance terminated it, which finished the file
+    written = video if video.is_file() else video.with_suffix(".gif")
+    assert written.is_file()
+    if written.suffix == ".mp4":
+        cap = cv2.VideoCapture(str(written))
+        n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+        ok, frame = cap.read()
+        cap.release()
+        assert n == 5 and ok and frame.shape == (800, 1080, 3)
+
+
+def test_a_step_size_with_rounding_keeps_the_track():
+    """Masters form step sizes as differences of times (0.1 - 0.08 = 0.020000000000000018):
+    that is the same frame period, so the filter goes on (no restart, no whole-frame search)."""
+    m = TrackerModel()
+    t = 0.0
+    for k in range(12):
+        h = (k + 1) * 0.02 - k * 0.02
+        y = m.step(t, h, inputs(t))
+        t += h
+    assert y[OUT["track_state"]] == TRACKING
+    assert m.filter.kf.x[2, 0] > 10.0     # the velocity estimate survived (a restart zeroes it)

@@ -1,0 +1,48 @@
+"""pythonfmu script of the Tracker FMU: registration and the video file; logic in gimbal_tracker."""
+from gimbal_common.fmu_slave import GimbalSlave
+from gimbal_tracker.model import INPUTS, OUTPUTS, TrackerModel
+from gimbal_tracker.params import PARAMETERS
+from gimbal_tracker.recording import FrameRecorder
+
+
+class Tracker(GimbalSlave):
+    """FMU 2.0 co-simulation slave of the camera tracker (50 Hz: one frame per step)."""
+
+    description = ("Camera tracker: renders the camera view (OpenCV) from the gimbal's attitude and "
+                   "the true target, detects the aircraft in a 60 x 60 px gate (whole frame when "
+                   "acquiring), filters its picture-plane position with the thesis's constant-"
+                   "velocity Kalman filter (filterpy) and outputs the pointing references "
+                   "(gimbal-cosim, thesis Ch. 4)")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.declare(PARAMETERS, INPUTS, OUTPUTS)
+        self._video = None
+
+    def build_model(self, params):
+        return TrackerModel(params)
+
+    def publish(self):
+        self.write_outputs(self.model.observe(self.read_inputs(self)))
+
+    def exit_initialization_mode(self):
+        super().exit_initialization_mode()
+        if self.failure is None and self.model.p["video_file"]:
+            try:
+                self._video = FrameRecorder(self.model.p["video_file"], self.model.camera,
+                                            every=self.model.p["video_every"])
+                self.model.frame_sink = self._video.add
+            except Exception as exc:  # never into pythonfmu (GimbalSlave.fail)
+                self.fail(f"video_file: {exc}")
+
+    def step(self, current_time, step_size):
+        self.write_outputs(self.model.step(current_time, step_size, self.read_inputs(self)))
+
+    def terminate(self):
+        if self._video is not None:
+            try:
+                path = self._video.close()
+                print(f"[instance {self.instance_name}] wrote {path}", flush=True)
+            except Exception as exc:
+                self.fail(f"video_file: {exc}")
+            self._video = None

@@ -12,9 +12,13 @@ error. Times, per frame, with ``time.perf_counter``:
   (a second pass over the same frames, so that the encoder's threads do
   not compete with the first pass's timings).
 
-The budget is render + gate detection + the Kalman filter (about 0.05 ms,
-timed elsewhere) <= 2 ms per frame. Medians and means over the frames;
-the machine's other load shows in the means.
+* ``filter``       the Kalman filter's predict + update (filterpy, estimate.py);
+* ``model step``   a whole :meth:`TrackerModel.step` (all of the above plus the
+  attitude, the conversions and the references), as the FMU runs it.
+
+The budget is render + gate detection + the filter <= 2 ms per frame.
+Medians and means over the frames; the machine's other load shows in the
+means.
 
 Usage: ``python bench/bench_tracker.py [--frames N] [--threads N]``.
 """
@@ -27,7 +31,6 @@ from pathlib import Path
 
 import numpy as np
 
-KALMAN_MS = 0.05   # constant-velocity Kalman filter step (estimate.py's benchmark)
 BUDGET_MS = 2.0
 
 
@@ -129,10 +132,44 @@ def main(argv=None):
     e = np.array(errors) if errors else np.zeros((0, 2))
     print(f"gate detections {len(errors)}/{args.frames}; centroid error mean ({e[:, 0].mean():+.3f}, "
           f"{e[:, 1].mean():+.3f}) px, std ({e[:, 0].std():.3f}, {e[:, 1].std():.3f}) px")
-    total_med, total_mean = med_r + med_g + KALMAN_MS, mean_r + mean_g + KALMAN_MS
+    med_f, mean_f = summary("filter", time_filter(args.frames))
+    summary("model step", time_model(args.frames))
+    total_med, total_mean = med_r + med_g + med_f, mean_r + mean_g + mean_f
     verdict = "met" if total_med <= BUDGET_MS else "NOT met"
-    print(f"render + gate + Kalman ({KALMAN_MS} ms): median {total_med:.3f} ms, mean {total_mean:.3f} ms "
+    print(f"render + gate + filter: median {total_med:.3f} ms, mean {total_mean:.3f} ms "
           f"-> budget {BUDGET_MS} ms {verdict}")
+
+
+def time_filter(n):
+    """Per-frame times of the filter's predict + update on a noisy constant-velocity track."""
+    from gimbal_tracker.estimate import PlaneTracker
+
+    rng = np.random.default_rng(1)
+    kf = PlaneTracker()
+    kf.start((-2000.0, 1500.0))
+    out = []
+    for k in range(n):
+        z = (-2000.0 + 1.1 * k + rng.normal(0, 5), 1500.0 + 0.05 * k + rng.normal(0, 5))
+        t0 = time.perf_counter()
+        kf.predict()
+        kf.update(z)
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def time_model(n):
+    """Per-frame times of TrackerModel.step on the bench's scene (the FMU's whole work)."""
+    from gimbal_tracker.model import TrackerModel
+
+    m = TrackerModel()
+    out = []
+    for k in range(n):
+        yaw, pitch, roll, eta, eps, pos, vel = scenario(k)
+        u = [roll, pitch, yaw, eta, eps, *pos, *vel]
+        t0 = time.perf_counter()
+        m.step(0.02 * k, 0.02, u)
+        out.append(time.perf_counter() - t0)
+    return out[1:]     # the first frame searches the whole image
 
 
 if __name__ == "__main__":

@@ -67,4 +67,8 @@ plots:
   - {title: "estimate error of the filter", signals: [derived.estimate_error], file: estimate_error.png}
   - {title: "track", signals: [tracker.track_state, tracker.detected], file: track.png}
   - {title: "target on the picture plane (thesis Figs 4.5-4.6): true and estimated",
-     signals: [derived.true_up, tracker.est_y], x: [derived.true_right, tracker.est_x], file: path.png}
+     signals: [derived.true_up, tracker.est_y], x: [derived.true_right, tracker.est_x], t_from: 0.02,
+     file: path.png}
+  - {title: "target position on the picture plane (thesis Fig 4.6): true and estimated",
+     signals: [derived.true_right, tracker.est_x, derived.true_up, tracker.est_y], t_from: 0.02,
+     file: position.png}

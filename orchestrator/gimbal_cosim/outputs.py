@@ -131,13 +131,14 @@ def plot_results(out_dir, names, data, plots, units, title):
         for p in plots:
             fig, ax = plt.subplots(figsize=(9, 4.5))
             xs = p.x or [None] * len(p.signals)
+            keep = slice(None) if p.t_from is None else t >= p.t_from
             for s, xsig in zip(p.signals, xs):
                 unit = units.get(s)
                 label = f"{s} [{unit}]" if unit else s
                 if xsig is None:
-                    ax.plot(t, data[:, col[s]], label=label)
+                    ax.plot(t[keep], data[keep, col[s]], label=label)
                 else:
-                    ax.plot(data[:, col[xsig]], data[:, col[s]], label=f"{label} vs {xsig}")
+                    ax.plot(data[keep, col[xsig]], data[keep, col[s]], label=f"{label} vs {xsig}")
             if p.x:
                 ax.set_xlabel(", ".join(sorted({f"[{units.get(x) or '-'}]" for x in p.x})))
                 if p.equal_axes:

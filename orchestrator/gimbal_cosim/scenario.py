@@ -38,7 +38,7 @@ RECORD_KEYS = ("interval", "signals")
 EXPECT_KEYS = ("metrics", "reference")
 METRIC_FIXED_KEYS = ("metric", "signal", "minus", "min", "max")
 REFERENCE_KEYS = ("file", "signals", "time_tol", "value_tol", "rel_tol")
-PLOT_KEYS = ("title", "signals", "ylabel", "file", "x", "equal_axes")
+PLOT_KEYS = ("title", "signals", "ylabel", "file", "x", "equal_axes", "t_from")
 DERIVED_KEYS = ("name", "function", "args", "scale", "unit")
 
 
@@ -172,6 +172,7 @@ class PlotSpec:
     where: tuple
     x: list = None            # x-y plot: one x signal per entry of signals (None: against time)
     equal_axes: bool = False
+    t_from: float = None      # plot only the samples from this time on
 
 
 @dataclass
@@ -633,8 +634,9 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if not isinstance(eq, bool):
             problems.add(p.at("equal_axes"), f"{fld}.equal_axes", "must be true or false")
             eq = False
+        t_from = _number(p, "t_from", problems, f"{fld}.t_from")
         plots.append(PlotSpec(str(title), list(sig), str(p.get("ylabel", "")),
-                              str(p.get("file", f"plot_{i + 1}.png")), plist.at(i), xs, eq))
+                              str(p.get("file", f"plot_{i + 1}.png")), plist.at(i), xs, eq, t_from))
 
     if not collect:
         problems.raise_if_any()

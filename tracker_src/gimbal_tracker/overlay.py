@@ -68,6 +68,5 @@ def draw_overlay(frame, gate_center=None, gate_size=60, text=(), *, square_size=
     lines = [text] if isinstance(text, str) else list(text)
     for i, line in enumerate(lines):
         org = (8, 20 + 18 * i)
-        cv2.putText(out, line, org, cv2.FONT_HERSHEY_SIMPLEX, 0.5, BLACK, 3, cv2.LINE_AA)
-        cv2.putText(out, line, org, cv2.FONT_HERSHEY_SIMPLEX, 0.5, WHITE, 1, cv2.LINE_AA)
+        cv2.putText(out, line, org, cv2.FONT_HERSHEY_SIMPLEX, 0.5, BLACK, 1, cv2.LINE_AA)  # on the bright sky
     return out

@@ -61,6 +61,14 @@ expect:
     # is a ceiling. Peak <= 3 x.
     - {metric: rms, signal: derived.estimate_error, t_from: 1.0, max: 1.8}
     - {metric: peak, signal: derived.estimate_error, t_from: 1.0, max: 5.4}
+  reference:
+    # regression trace of the closed loop (gimbal-cosim check --update-reference). 0.2 mrad:
+    # 1/70 of the pointing error it would catch a change in, and far above what an OpenCV or
+    # numpy version moves the sub-pixel centroids (1e-3 px, 1e-3 mrad); one record interval.
+    file: references/track_plane.csv
+    signals: [plant.eta, plant.eps]
+    time_tol: 0.01
+    value_tol: 2.0e-4
 plots:
   - {title: "gimbal angles and the tracker's references", signals: [plant.eta, tracker.eta_ref, plant.eps, tracker.eps_ref], file: references.png}
   - {title: "pointing error (LOS to the true target)", signals: [derived.pointing_error], file: pointing_error.png}

@@ -64,7 +64,11 @@ def load(path, fmu_dir=None):
 
 
 def run_system(system, quiet=True):
-    """Execute a resolved system; returns ``(result, recorder, execution)``."""
+    """Execute a resolved system; returns ``(result, recorder, execution)``.
+
+    A ``${out}`` placeholder not yet substituted (no output directory) becomes "".
+    """
+    substitute_out_dir(system, None)
     sc = system.scenario
     execution = Execution(system)
     every = round(sc.record_interval / execution.base_step)

@@ -558,12 +558,22 @@ def report(out, fmu_dir=None, quick=False):
 
 
 def add_parser(subparsers):
-    p = subparsers.add_parser("report", help="reports: `report thesis` reruns the thesis's PI step tables")
-    p.add_argument("which", choices=["thesis"], help="which report")
-    p.add_argument("--out", default=str(REPO_ROOT / "docs/THESIS-COMPARISON.md"), help="Markdown file to write")
-    p.add_argument("--quick", action="store_true", help="one row per table (for tests)")
+    p = subparsers.add_parser("report", help="reports: `report thesis` reruns the thesis's tables "
+                              "(docs/THESIS-COMPARISON.md); `report blocks` documents the FMU interfaces "
+                              "(docs/BLOCKS.md)")
+    p.add_argument("which", choices=["thesis", "blocks"], help="which report")
+    p.add_argument("--out", default=None, help="Markdown file to write (default: the docs/ file)")
+    p.add_argument("--quick", action="store_true", help="thesis: one row per table (for tests)")
+    p.add_argument("--fmu-dir", default=str(REPO_ROOT / "fmus"), help="blocks: where the built FMUs are")
 
     def _run(a):
-        report(a.out, quick=a.quick)
-        print(f"wrote {a.out}")
+        if a.which == "blocks":
+            from . import blocks
+
+            out = a.out or str(REPO_ROOT / "docs/BLOCKS.md")
+            blocks.report(out, a.fmu_dir)
+        else:
+            out = a.out or str(REPO_ROOT / "docs/THESIS-COMPARISON.md")
+            report(out, quick=a.quick)
+        print(f"wrote {out}")
     p.set_defaults(func=_run)

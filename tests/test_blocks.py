@@ -1,0 +1,20 @@
+"""docs/BLOCKS.md is the FMU interface of the blocks as built from the current sources."""
+from fmpy import read_model_description
+
+from gimbal_cosim import REPO_ROOT, blocks
+from gimbal_cosim.build import FMUS
+
+
+def test_blocks_md_is_up_to_date(fmu_dir):
+    """Rerun `gimbal-cosim report blocks` after changing a block's variables."""
+    assert (REPO_ROOT / "docs/BLOCKS.md").read_text() == blocks.markdown(fmu_dir)
+
+
+def test_every_variable_of_every_block_is_documented(fmu_dir):
+    text = blocks.markdown(fmu_dir)
+    for spec in FMUS:
+        md = read_model_description(str(fmu_dir / f"{spec.name}.fmu"))
+        assert f"## {spec.name} " in text and spec.name in blocks.NOTES
+        for v in md.modelVariables:
+            if v.causality in ("input", "output", "parameter"):
+                assert f"| `{v.name}` |" in text, (spec.name, v.name)

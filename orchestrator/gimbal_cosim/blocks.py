@@ -8,7 +8,7 @@ written here, next to the generator, once per block.
 from pathlib import Path
 
 from . import REPO_ROOT
-from .build import FMUS
+from .build import FMUS, NATIVE_FMUS
 
 #: Frames and signs shared by every block.
 CONVENTIONS = """\
@@ -70,6 +70,11 @@ reference minus the encoder angle -> rate command; rate PI on the rate command m
 the gyro -> torque command; Tustin integration; the first-order pre-filter starting at
 the measured angle. ControllerC.fmu (controller_src/native, docs/NATIVE.md) is such a
 replacement, written in C.""",
+    "ControllerC": """\
+The controller's cascade_pi, rate and torque modes as a native C FMU (no Python inside;
+controller_src/native, docs/NATIVE.md), with Controller.fmu's variables, value
+references, units and defaults, less the LQI parameters. It stands in for a block from
+another tool; its closed loop is bit-identical to Controller.fmu's.""",
     "Tracker": """\
 The camera on the inner gimbal and the target tracker (docs/TRACKER.md). One step is
 one camera frame (20 ms). Inputs: base attitude, encoder angles (to form the camera
@@ -123,10 +128,10 @@ def markdown(fmu_dir):
              "built FMUs' modelDescription.xml; do not edit, rerun. Enough to build a replacement of any",
              "block: wire it as scenarios/systems/*.yaml do, and swap it in by naming its FMU in a",
              "scenario (`instances: {controller: {fmu: path/to/Other.fmu}}`).", "", CONVENTIONS]
-    for spec in FMUS:
-        path = Path(fmu_dir) / f"{spec.name}.fmu"
+    for name in [spec.name for spec in FMUS] + list(NATIVE_FMUS):
+        path = Path(fmu_dir) / f"{name}.fmu"
         if path.is_file():
-            lines += block_section(spec.name, path)
+            lines += block_section(name, path)
     return "\n".join(lines).rstrip() + "\n"
 
 

@@ -62,9 +62,19 @@ def build_fmu(spec, dest):
             canHandleVariableCommunicationStepSize=True)
 
 
+#: Native (C) FMUs: name -> source directory with its ``fmu_spec.py`` (gimbal_cosim.native).
+NATIVE_FMUS = {"ControllerC": REPO_ROOT / "controller_src/native"}
+
+
 def build_all(dest=REPO_ROOT / "fmus", names=None):
     """Build the FMUs named in ``names`` (all when None); returns their paths."""
-    return [build_fmu(s, dest) for s in FMUS if names is None or s.name in names]
+    paths = [build_fmu(s, dest) for s in FMUS if names is None or s.name in names]
+    wanted = [src for name, src in NATIVE_FMUS.items() if names is None or name in names]
+    if wanted:
+        from .native import build_from_directory
+
+        paths += [build_from_directory(src, dest) for src in wanted]
+    return paths
 
 
 def add_parser(subparsers):

@@ -55,18 +55,25 @@ def print_table(name, outcome, stream=sys.stdout):
 
 
 def scenarios_with_expectations(root=REPO_ROOT / "scenarios"):
-    """Every scenario file under ``root`` (systems excluded) with an ``expect:`` block."""
+    """Every scenario file under ``root`` (systems excluded) with an ``expect:`` block,
+    its own or one it includes."""
     import yaml
-    found = []
-    for p in sorted(Path(root).glob("*.yaml")):
+
+    def has_expect(path, depth=0):
         try:
-            doc = yaml.safe_load(p.read_text()) or {}
-        except yaml.YAMLError:
-            found.append(p)  # let the checker report the syntax error
-            continue
-        if isinstance(doc, dict) and doc.get("expect"):
-            found.append(p)
-    return found
+            doc = yaml.safe_load(Path(path).read_text()) or {}
+        except (OSError, yaml.YAMLError):
+            return True  # let the checker report the problem
+        if not isinstance(doc, dict):
+            return False
+        if doc.get("expect"):
+            return True
+        inc = doc.get("include") or []
+        inc = [inc] if isinstance(inc, str) else inc
+        return depth < 8 and any(isinstance(i, str) and has_expect(Path(path).parent / i, depth + 1)
+                                 for i in inc)
+
+    return [p for p in sorted(Path(root).glob("*.yaml")) if has_expect(p)]
 
 
 def cmd_check(args):

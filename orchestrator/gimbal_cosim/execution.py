@@ -60,6 +60,12 @@ class Instance:
         self.resolved = resolved
         self.slave = slave
         self.n = spec.step_ticks // base_ticks
+        # A slave that cannot handle variable step sizes gets the one constant step
+        # n * base (the same double every time); the others get t_{k+n} - t_k from
+        # integer nanoseconds, as libcosim passes it (it varies in the last bits).
+        cs = slave.md.coSimulation
+        self.fixed_h = (None if cs is None or cs.canHandleVariableCommunicationStepSize
+                        else spec.step_ticks * 1e-9)
         self.out_names = resolved.outputs()
         self.out = slave.port(self.out_names)
         # What the others (coupled) and the recorder see. For a one-base-step
@@ -144,7 +150,7 @@ class GaussSeidel:
                 inst.pull()
                 inst.push()
             t1 = time_of(tick + inst.n)
-            inst.slave.do_step(t, t1 - t)
+            inst.slave.do_step(t, inst.fixed_h or t1 - t)
             inst.read(t1)
 
 
@@ -164,7 +170,7 @@ class Jacobi:
             if inst.inp is not None:
                 inst.push()
             t1 = time_of(tick + inst.n)
-            inst.slave.do_step(t, t1 - t)
+            inst.slave.do_step(t, inst.fixed_h or t1 - t)
             ends.append(t1)
         for inst, t1 in zip(due, ends):
             inst.read(t1)

@@ -7,6 +7,7 @@ every call). Status codes are checked on every call; an error or fatal status
 raises :class:`SlaveError` naming the instance, the FMI function and the time.
 """
 import shutil
+from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
@@ -89,10 +90,16 @@ class Slave:
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
 
-        self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
-                              modelIdentifier=self.md.coSimulation.modelIdentifier,
-                              instanceName=instance_name)
-        self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+        try:
+            self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                                  modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                  instanceName=instance_name)
+            self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
+        except Exception as exc:  # fmpy raises a bare Exception when fmi2Instantiate returns NULL
+            shutil.rmtree(self._dir, ignore_errors=True)
+            detail = "; ".join(m for _s, m in self.messages[-5:])
+            raise SlaveError(f"{instance_name}: fmi2Instantiate of {Path(fmu_path).name} failed ({exc})"
+                             + (f": {detail}" if detail else "")) from exc
         self._raw = self._fmu._functions
         self._c = self._fmu.component
         self._set = self._raw["fmi2SetReal"]

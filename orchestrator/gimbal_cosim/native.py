@@ -1,0 +1,255 @@
+"""Native (C) FMU 2.0 co-simulation slaves: model description, compilation, packaging.
+
+A native FMU stands in for a block exported by another tool (Simulink Coder,
+a Modelica tool): a shared library compiled from C against the FMI 2.0
+headers that fmpy ships, and a ``modelDescription.xml``, zipped as
+``binaries/<platform>/<modelIdentifier>.so`` next to the description and the
+C sources (``sources/``, listed in ``<SourceFiles>`` so that
+``fmpy compile`` can rebuild it). No pythonfmu and no Python in the FMU.
+
+The system C compiler is ``cc`` (or ``$CC``), called as
+
+    cc -shared -fPIC -O2 -ffp-contract=off -std=c11 -Wall -Wextra
+       -I <fmpy c-code> -I <generated headers> [-D...] SOURCES -o ID.so -lm
+
+``-ffp-contract=off`` forbids fused multiply-adds, so every product and sum
+is rounded as in Python (the native controller must equal the Python model
+to the last bit, docs/NATIVE.md). A missing compiler or a failed command
+raises :class:`NativeBuildError` naming the compiler, the command and its
+output.
+
+:func:`build_native_fmu` builds one FMU from a :class:`NativeFmu`;
+:func:`build_from_directory` builds the one a source directory describes in
+its ``fmu_spec.py`` (``spec(work_dir) -> NativeFmu``), which is how
+``gimbal-cosim build`` builds ``ControllerC.fmu`` (controller_src/native/).
+"""
+import hashlib
+import importlib.util
+import logging
+import os
+import shlex
+import shutil
+import subprocess
+import tempfile
+import uuid
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree.ElementTree import Element, SubElement, indent, tostring
+
+import fmpy
+
+from gimbal_common.errors import GimbalCosimError
+
+log = logging.getLogger("gimbal_cosim")
+
+#: The FMI 2.0 headers (fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h).
+FMI2_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
+
+#: The flags every native FMU is compiled with (module docstring).
+CFLAGS = ("-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c11", "-Wall", "-Wextra")
+
+_PLATFORMS = ("linux64", "darwin64")
+
+
+class NativeBuildError(GimbalCosimError, RuntimeError):
+    """A native FMU could not be built; the message names the compiler and the command."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One ScalarVariable of a model description, spelt as FMI 2.0 spells it.
+
+    ``start`` is None for no start attribute; ``unit`` None or "1" for none.
+    """
+
+    name: str
+    valueReference: int
+    type: str            # Real, Integer, Boolean, String
+    causality: str
+    variability: str
+    start: object = None
+    unit: str = None
+    description: str = ""
+    initial: str = None
+
+
+@dataclass(frozen=True)
+class NativeFmu:
+    """Everything needed to build one native FMU.
+
+    Attributes
+    ----------
+    model_identifier : str
+        Name of the shared library and of the FMU file.
+    model_description : str
+        The complete ``modelDescription.xml`` text.
+    sources : tuple of Path
+        C files to compile.
+    headers : tuple of Path
+        Further files shipped in ``sources/`` (e.g. generated headers); their
+        directories are on the include path.
+    defines : tuple of str
+        Preprocessor definitions, ``NAME`` or ``NAME=VALUE``.
+    """
+
+    model_identifier: str
+    model_description: str
+    sources: tuple
+    headers: tuple = ()
+    defines: tuple = ()
+
+
+def stable_guid(*texts):
+    """A GUID that changes exactly when one of ``texts`` changes (uuid5 of their hash)."""
+    digest = hashlib.sha256("\0".join(texts).encode()).hexdigest()
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "gimbal-cosim:" + digest)) + "}"
+
+
+def _text(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def model_description(model_name, model_identifier, guid, description, variables, unit_bases,
+                      cosimulation=None, source_files=(), log_categories=(), author="gimbal-cosim"):
+    """The ``modelDescription.xml`` text of a co-simulation FMU.
+
+    Parameters
+    ----------
+    variables : sequence of Variable
+        In the order of ``<ModelVariables>``; every output is listed in
+        ``<ModelStructure><Outputs>``.
+    unit_bases : dict
+        ``{unit: {SI base unit: exponent}}``; the units the variables use are
+        written as ``<UnitDefinitions>``.
+    cosimulation : dict, optional
+        ``<CoSimulation>`` capability attributes (booleans or numbers).
+    source_files : sequence of str
+        C files listed in ``<SourceFiles>`` (shipped in ``sources/``).
+    log_categories : sequence of (name, description)
+    """
+    root = Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": model_name, "guid": guid, "description": description,
+        "author": author, "generationTool": "gimbal-cosim native (C)", "variableNamingConvention": "flat"})
+    cs = SubElement(root, "CoSimulation", {"modelIdentifier": model_identifier,
+                                           **{k: _text(v) for k, v in (cosimulation or {}).items()}})
+    if source_files:
+        files = SubElement(cs, "SourceFiles")
+        for name in source_files:
+            SubElement(files, "File", name=name)
+    units = sorted({v.unit for v in variables if v.unit and v.unit != "1"})
+    if units:
+        defs = SubElement(root, "UnitDefinitions")
+        for unit in units:
+            u = SubElement(defs, "Unit", name=unit)
+            SubElement(u, "BaseUnit", {k: str(e) for k, e in unit_bases[unit].items()})
+    if log_categories:
+        cats = SubElement(root, "LogCategories")
+        for name, text in log_categories:
+            SubElement(cats, "Category", name=name, description=text)
+    mvs = SubElement(root, "ModelVariables")
+    outputs = []
+    for index, v in enumerate(variables, start=1):
+        attrs = {"name": v.name, "valueReference": str(v.valueReference), "causality": v.causality,
+                 "variability": v.variability}
+        if v.description:
+            attrs["description"] = v.description
+        if v.initial:
+            attrs["initial"] = v.initial
+        sv = SubElement(mvs, "ScalarVariable", attrs)
+        typed = {}
+        if v.start is not None:
+            typed["start"] = _text(float(v.start) if v.type == "Real" else v.start)
+        if v.unit and v.unit != "1":
+            typed["unit"] = v.unit
+        SubElement(sv, v.type, typed)
+        if v.causality == "output":
+            outputs.append(index)
+    structure = SubElement(root, "ModelStructure")
+    if outputs:
+        outs = SubElement(structure, "Outputs")
+        for index in outputs:
+            SubElement(outs, "Unknown", index=str(index))
+    indent(root, space="  ")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="unicode") + "\n"
+
+
+def find_compiler(cc=None):
+    """The C compiler command as a list (``cc``, ``$CC`` or the ``cc`` on the PATH)."""
+    command = shlex.split(cc or os.environ.get("CC") or "cc")
+    if not command:
+        raise NativeBuildError("no C compiler: $CC is empty")
+    path = shutil.which(command[0])
+    if path is None:
+        raise NativeBuildError(
+            f"C compiler {command[0]!r} not found (needed to build the native FMUs; install a C "
+            "compiler, e.g. `apt-get install gcc`, or set CC)")
+    return [path, *command[1:]]
+
+
+def compile_library(sources, output, include_dirs=(), defines=(), cc=None):
+    """Compile ``sources`` into the shared library ``output``; returns its path."""
+    command = [*find_compiler(cc), *CFLAGS, "-I", str(FMI2_HEADERS),
+               *(f"-I{d}" for d in include_dirs), *(f"-D{d}" for d in defines),
+               *(str(s) for s in sources), "-o", str(output), "-lm"]
+    try:
+        proc = subprocess.run(command, capture_output=True, text=True, check=False)
+    except OSError as exc:
+        raise NativeBuildError(f"cannot run the C compiler {command[0]}: {exc}\n  command: "
+                               f"{shlex.join(command)}") from exc
+    if proc.returncode != 0:
+        raise NativeBuildError(f"the C compiler failed (exit status {proc.returncode})\n  command: "
+                               f"{shlex.join(command)}\n{proc.stderr.strip()}")
+    if proc.stderr.strip():
+        log.warning("%s: compiler messages:\n%s", Path(output).name, proc.stderr.strip())
+    return Path(output)
+
+
+def build_native_fmu(fmu, dest, cc=None):
+    """Compile and package ``fmu`` (a :class:`NativeFmu`) into directory ``dest``.
+
+    Returns
+    -------
+    Path
+        ``dest/<model_identifier>.fmu``, written only once complete.
+    """
+    if fmpy.platform not in _PLATFORMS:
+        raise NativeBuildError(f"native FMUs are built for {', '.join(_PLATFORMS)} only, "
+                               f"not {fmpy.platform}")
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    target = dest / f"{fmu.model_identifier}.fmu"
+    with tempfile.TemporaryDirectory(prefix="gimbal_native_") as tmp:
+        lib = Path(tmp) / f"{fmu.model_identifier}{fmpy.sharedLibraryExtension}"
+        include_dirs = sorted({str(Path(h).resolve().parent) for h in fmu.headers})
+        compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc)
+        partial = Path(tmp) / target.name
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", fmu.model_description)
+            z.write(lib, f"binaries/{fmpy.platform}/{lib.name}")
+            for path in (*fmu.sources, *fmu.headers):
+                z.write(path, f"sources/{Path(path).name}")
+        shutil.move(str(partial), str(target))
+    return target
+
+
+def build_from_directory(source_dir, dest, cc=None):
+    """Build the native FMU that ``source_dir/fmu_spec.py`` describes into ``dest``.
+
+    ``fmu_spec.py`` defines ``spec(work_dir)``, which may write generated
+    files into ``work_dir`` and returns a :class:`NativeFmu`.
+    """
+    source_dir = Path(source_dir)
+    path = source_dir / "fmu_spec.py"
+    module_name = f"_gimbal_native_spec_{source_dir.name}"
+    loader = importlib.util.spec_from_file_location(module_name, path)
+    if loader is None:
+        raise NativeBuildError(f"no native FMU description {path}")
+    module = importlib.util.module_from_spec(loader)
+    loader.loader.exec_module(module)
+    with tempfile.TemporaryDirectory(prefix="gimbal_native_gen_") as work:
+        return build_native_fmu(module.spec(Path(work)), dest, cc)

@@ -100,8 +100,8 @@ def _import_libcosimpy():
 
 
 def _seconds(ticks):
-    """Seconds as the shortest decimal that gives back ``ticks`` ns."""
-    return repr(ticks / 1e9)
+    """Seconds as text libcosim reads back as exactly ``ticks`` ns (:func:`libcosim_seconds`)."""
+    return libcosim_seconds(ticks)
 
 
 def _value_text(var_type, value):
@@ -440,5 +440,217 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
     return t, out
 
 
+# ------------------------------------------------- scenario files and SSP runs
+def libcosim_seconds(ticks):
+    """Seconds as text that libcosim reads back as exactly ``ticks`` ns.
+
+    libcosim converts a time in seconds with ``to_duration``, a
+    ``duration_cast`` that multiplies by 1e9 in double and *truncates*: the
+    shortest decimal of 20 ms (0.02) comes back as 20,000,000 ns, but that of
+    65 us comes back as 64,999 ns, and a step size hint one nanosecond short
+    makes the fixed-step algorithm's integer division pick the wrong
+    decimation factor. This returns the shortest decimal when it survives
+    the round trip, else the next double up that does.
+    """
+    x = ticks / 1e9
+    while int(x * 1e9) < ticks:
+        x = float(np.nextafter(x, np.inf))
+    return repr(x)
+
+
+def libcosim_scenario(system):
+    """The scenario's events as a libcosim scenario document (a dict).
+
+    libcosim's scenario format (read by its scenario manager; JSON or
+    YAML): ``events`` with ``time`` (s, relative to when the scenario is
+    loaded: the start time here), ``model`` (our instance), ``variable``,
+    ``action`` (``override``, ``bias``, ``reset``) and ``value``; and
+    ``end``, the scenario's end (s, relative). ``end`` is always written:
+    without it libcosim ends the scenario -- and removes every override and
+    bias it made -- at the first step after its last event.
+
+    The manager applies an event in its ``step_commencing``, before the
+    macro step that starts at or after the event's time and after
+    libcosim's initialisation, as our EventPlayer; ``bias`` adds to the
+    unmanipulated value and replaces an earlier override, ``reset`` removes
+    either, as ours. It runs the events due at one step in no defined
+    order, so two events on one variable at the same time are refused.
+
+    Raises
+    ------
+    LibcosimError
+        Naming every pair of events that libcosim could play in either order.
+    """
+    sc = system.scenario
+    base = system.base_ticks
+    stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
+    problems, seen, events = [], {}, []
+    for e in sorted(sc.events, key=lambda e: e.tick):
+        key = (e.tick, e.instance, e.variable)
+        if key in seen:
+            problems.append(f"events at t = {e.time} s on {e.instance}.{e.variable} ({seen[key]} and "
+                            f"{e.action}): libcosim plays events due at one step in no defined order")
+        seen[key] = e.action
+        event = {"time": float(libcosim_seconds(e.tick * base)), "model": e.instance,
+                 "variable": e.variable, "action": e.action}
+        if e.action != "reset":
+            event["value"] = float(e.value)
+        events.append(event)
+    if problems:
+        raise LibcosimError("the scenario's events cannot be written as a libcosim scenario:\n  "
+                            + "\n  ".join(problems))
+    return {"description": sc.description or sc.path.stem, "events": events,
+            "end": float(libcosim_seconds(stop_tick * base))}
+
+
+def write_libcosim_scenario(system, path):
+    """Write :func:`libcosim_scenario` as JSON (``cosim run --scenario``, ``load_scenario``).
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+    path : str or Path
+        The file; a directory gets ``scenario.json`` in it.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    import json
+
+    doc = libcosim_scenario(system)
+    path = Path(path)
+    if path.is_dir():
+        path = path / "scenario.json"
+    path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    return path
+
+
+def _record_plan(system, record, index, vr):
+    """``[(signal, slave index, value reference, is_input)]``; all problems at once."""
+    plan, problems = [], []
+    for sig in record:
+        p = parse_signal(sig)
+        if p is None or p[0] not in index:
+            problems.append(f"{sig!r}: not 'instance.variable' of this system")
+            continue
+        var = system.instances[p[0]].variables.get(p[1]) if p[0] in system.instances else None
+        if var is None or var.type != "Real":
+            problems.append(f"{sig!r}: {p[0]} has no Real variable {p[1]!r}")
+            continue
+        plan.append((sig, index[p[0]], vr(*p), var.causality == "input"))
+    if problems:
+        raise LibcosimError("cannot record: " + "; ".join(problems))
+    return plan
+
+
+def _time_series(libcosimpy, observer, plan, stop_tick):
+    """Samples of a time-series observer on the base-step grid (as :func:`run_libcosim`)."""
+    from libcosimpy._internal import get_last_error_message
+
+    get = _real_samples_function(libcosimpy)
+    n_max = stop_tick + 1
+    values = (ctypes.c_double * n_max)()
+    steps = (ctypes.c_int64 * n_max)()
+    times = (ctypes.c_int64 * n_max)()
+    ticks = np.arange(stop_tick + 1)
+    out = {}
+    for name, idx, ref, is_input in plan:
+        got = get(observer.ptr(), idx, ref, 0, n_max, values, steps, times)
+        if got < 0:
+            raise LibcosimError(f"cannot read the samples of {name}: {get_last_error_message()}")
+        st = np.frombuffer(steps, dtype=np.int64, count=got).copy()
+        va = np.frombuffer(values, dtype=np.float64, count=got).copy()
+        if got == 0 or st[0] != 0:
+            raise LibcosimError(f"{name}: no sample after initialisation (step 0)")
+        if is_input:
+            pos = np.minimum(np.searchsorted(st, ticks, side="left"), got - 1)
+        else:
+            pos = np.searchsorted(st, ticks, side="right") - 1
+        out[name] = va[pos]
+    return out
+
+
+def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WARNING"):
+    """Run an exported SSP in libcosim (``CosimExecution.from_ssp_file``).
+
+    Everything about the system -- components, connections, parameter
+    bindings, base step and step size hints -- comes from the SSP as
+    libcosim's own SSP loader reads it; ``system`` only says how long to run
+    and what the recorded signals are. The events come from a libcosim
+    scenario file (:func:`write_libcosim_scenario`) played by libcosim's
+    scenario manager, so both exported files are what is tested.
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+        The system the SSP was exported from (stop time, variable types).
+    ssp_path : str or Path
+        The ``.ssp`` archive, an SSP directory or a ``.ssd`` file.
+    record : list of str
+        ``"instance.variable"`` Real signals to return.
+    scenario_file : str or Path, optional
+        A libcosim scenario file to play.
+    log_level : str
+        libcosim's console log level.
+
+    Returns
+    -------
+    t, signals
+        As :func:`run_libcosim`.
+    """
+    libcosimpy = _import_libcosimpy()
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy._internal import get_last_error_message
+
+    log_output_level(getattr(CosimLogLevel, log_level.upper()))
+    sc = system.scenario
+    base = system.base_ticks
+    stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
+    try:
+        execution = CosimExecution.from_ssp_file(str(ssp_path))
+    except AssertionError:
+        raise LibcosimError(f"libcosim refused {ssp_path}: {get_last_error_message()}") from None
+    index = {si.name.decode(): si.index for si in execution.slave_infos()}
+    refs = {name: {v.name.decode(): v.reference for v in execution.slave_variables(idx)}
+            for name, idx in index.items()}
+
+    def vr(inst, var):
+        try:
+            return refs[inst][var]
+        except KeyError:
+            raise LibcosimError(f"libcosim has no variable {inst}.{var}") from None
+
+    plan = _record_plan(system, record, index, vr)
+    observer = CosimObserver.create_time_series(buffer_size=stop_tick + 1)
+    execution.add_observer(observer)
+    for sig, idx, ref, _input in plan:
+        if not observer.start_time_series(idx, ref, CosimVariableType.REAL):
+            raise LibcosimError(f"cannot observe {sig}: {get_last_error_message()}")
+    manager = None
+    if scenario_file is not None:
+        manager = CosimManipulator.create_scenario_manager()
+        execution.add_manipulator(manager)
+        if not execution.load_scenario(manager, str(scenario_file)):
+            raise LibcosimError(f"libcosim refused the scenario {scenario_file}: {get_last_error_message()}")
+    if stop_tick > 0 and not execution.step(stop_tick):
+        raise LibcosimError(f"libcosim step failed near t = {execution.status().current_time / 1e9:.6f} s: "
+                            f"{get_last_error_message()}")
+    state = execution.status()
+    if state.current_time != round(sc.start_time * 1e9) + stop_tick * base:
+        raise LibcosimError(f"libcosim stopped at {state.current_time} ns, not at the stop time "
+                            "(does the SSP's base step match the scenario's?)")
+    out = _time_series(libcosimpy, observer, plan, stop_tick)
+    del execution, observer, manager
+    t0 = round(sc.start_time * 1e9)
+    return np.array([(t0 + k * base) * 1e-9 for k in range(stop_tick + 1)]), out
+
+
 __all__ = ["write_osp_config", "osp_config_xml", "osp_schema", "validate_osp_config", "run_libcosim",
-           "LibcosimRun", "LibcosimError", "LibcosimUnavailable", "OSP_NAMESPACE"]
+           "LibcosimRun", "LibcosimError", "LibcosimUnavailable", "OSP_NAMESPACE",
+           "libcosim_seconds", "libcosim_scenario", "write_libcosim_scenario", "run_libcosim_ssp"]

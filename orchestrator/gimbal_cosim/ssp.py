@@ -1,0 +1,595 @@
+"""A scenario as an SSP 1.0 archive, for other co-simulation tools.
+
+:func:`export_ssp` writes ``FILE.ssp``: ``SystemStructure.ssd`` and the FMUs
+in ``resources/``. The SSD holds one component per instance (``source``
+``resources/<fmu file>``), its connectors, the connections, a parameter
+binding with the scenario's ``parameters`` and ``start`` values (an inline
+``ssv:ParameterSet`` or ``resources/<instance>.ssv``), the units the
+connectors use, the default experiment (start and stop time) and the step
+sizes in the annotations libcosim reads: ``osp:FixedStepAlgorithm
+baseStepSize`` in the default experiment and ``osp:StepSizeHint`` on each
+component (namespace :data:`OSP_ANNOTATIONS`, annotation type
+``com.opensimulationplatform``; libcosim's ``ssp_parser.cpp`` matches these
+prefixes literally, so they are written with exactly the prefixes ``ssd``,
+``ssc``, ``ssv`` and ``osp``). SSP 1.0 itself has no element for step
+sizes, and fmpy.ssp reads none (``simulate_ssp`` takes one ``step_size``
+argument): :func:`run_fmpy_ssp` passes it the base step from these
+annotations.
+
+Connectors: every output, every connected input and every bound parameter.
+Unconnected inputs are left out on purpose: fmpy.ssp sets every declared
+input connector before every step, to 0.0 when nothing is connected to it,
+which would override a start value (libcosim and SSP do not need a
+connector to bind a value).
+
+The SSD is validated against the SSP 1.0 schema files that fmpy ships
+(``fmpy/ssp/schema``, XML Schema 1.0 with lxml); the SSD schema accepts an
+inline parameter set laxly, so every ``ssv:ParameterSet``, inline or in an
+``.ssv`` file, is validated against ``SystemStructureParameterValues.xsd``
+as well. Nothing is written unless everything validates. Coupling is not
+part of SSP: libcosim and fmpy.ssp both run Jacobi (docs/INTEROP.md).
+"""
+import math
+import shutil
+import sys
+import zipfile
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+
+from gimbal_common.errors import GimbalCosimError
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+OSP_ANNOTATIONS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+OSP_ANNOTATION_TYPE = "com.opensimulationplatform"
+NSMAP = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "osp": OSP_ANNOTATIONS}
+
+#: FMI 2.0 causality -> SSP connector kind (FMI 2.0: "the causality must match the kind").
+_KINDS = {"input": "input", "output": "output", "parameter": "parameter",
+          "calculatedParameter": "calculatedParameter"}
+_INT32 = (-2**31, 2**31 - 1)
+
+
+class SspError(GimbalCosimError, ValueError):
+    """The system cannot be exported, or an SSP is invalid; ``problems`` lists every reason."""
+
+    def __init__(self, problems, what="SSP"):
+        self.problems = list(problems)
+        n = len(self.problems)
+        super().__init__(f"{what}: {n} problem{'s' if n != 1 else ''}:\n  " + "\n  ".join(self.problems))
+
+
+def schema_dir():
+    """The SSP 1.0 schema folder fmpy ships."""
+    import fmpy.ssp
+    return Path(fmpy.ssp.__file__).parent / "schema"
+
+
+# ------------------------------------------------------------------ writing
+def _double(x):
+    """xs:double text: ``repr`` for finite values, INF / -INF / NaN otherwise."""
+    x = float(x)
+    if math.isnan(x):
+        return "NaN"
+    if math.isinf(x):
+        return "INF" if x > 0 else "-INF"
+    return repr(x)
+
+
+def _q(prefix, name):
+    return f"{{{NSMAP[prefix]}}}{name}"
+
+
+def _unit_of(var):
+    return var.unit or (var.declaredType.unit if var.declaredType is not None else None)
+
+
+def _sources(system):
+    """``{fmu path: "resources/<name>.fmu"}``; two different files of one name get a suffix."""
+    sources, taken = {}, set()
+    for inst in system.instances.values():
+        fmu = Path(inst.spec.fmu).resolve()
+        if fmu in sources:
+            continue
+        name, n = fmu.name, 1
+        while name in taken:
+            n += 1
+            name = f"{fmu.stem}_{n}{fmu.suffix}"
+        taken.add(name)
+        sources[fmu] = f"resources/{name}"
+    return sources
+
+
+def _parameter_set(etree, name, values, variables, problems, where):
+    """An ``ssv:ParameterSet`` element for ``{variable: value}``."""
+    ps = etree.Element(_q("ssv", "ParameterSet"), nsmap={"ssv": SSV}, version="1.0", name=name)
+    params = etree.SubElement(ps, _q("ssv", "Parameters"))
+    for var_name, value in values.items():
+        var = variables[var_name]
+        p = etree.SubElement(params, _q("ssv", "Parameter"), name=var_name)
+        if var.type == "Real":
+            etree.SubElement(p, _q("ssv", "Real"), value=_double(value))
+        elif var.type == "Integer":
+            if not _INT32[0] <= int(value) <= _INT32[1]:
+                problems.append(f"{where}.{var_name}: {value} does not fit SSP's 32-bit Integer")
+            etree.SubElement(p, _q("ssv", "Integer"), value=str(int(value)))
+        elif var.type == "Boolean":
+            etree.SubElement(p, _q("ssv", "Boolean"), value="true" if value else "false")
+        elif var.type == "String":
+            etree.SubElement(p, _q("ssv", "String"), value=str(value))
+        else:
+            problems.append(f"{where}.{var_name}: {var.type} parameters are not exported "
+                            "(libcosim cannot read them)")
+    return ps
+
+
+def _connectors(etree, comp, name, inst, declared, units, problems):
+    """``ssd:Connectors`` of a component; the units used go into ``units``."""
+    conns = etree.SubElement(comp, _q("ssd", "Connectors"))
+    for v in declared:
+        c = etree.SubElement(conns, _q("ssd", "Connector"), name=v.name, kind=_KINDS[v.causality])
+        if v.description:
+            c.set("description", v.description)
+        if v.type == "Real":
+            t = etree.SubElement(c, _q("ssc", "Real"))
+            unit = _unit_of(v)
+            base = _base_unit(inst.md, unit)
+            if unit and base is not None:  # a unit the FMU does not define is left out
+                t.set("unit", unit)
+                first = units.setdefault(unit, (base, inst.spec.fmu))
+                if first[0] != base:
+                    problems.append(f"unit {unit!r} means different things in {Path(first[1]).name} "
+                                    f"and {Path(inst.spec.fmu).name}")
+        elif v.type in ("Integer", "Boolean", "String"):
+            etree.SubElement(c, _q("ssc", v.type))
+        else:
+            problems.append(f"instances.{name}: {v.type} variable {v.name} cannot be a connector "
+                            "(libcosim reads no Enumeration connectors)")
+
+
+def _component(etree, elements, name, inst, source, connected_in, separate_ssv, units, ssv_files, problems):
+    """One ``ssd:Component``: connectors, parameter binding, step size hint."""
+    from .osp import libcosim_seconds
+
+    spec = inst.spec
+    comp = etree.SubElement(elements, _q("ssd", "Component"), name=name, source=source,
+                            type="application/x-fmu-sharedlibrary")
+    values = {k: v for k, (v, _w) in spec.parameters.items()}
+    values.update({k: v for k, (v, _w) in spec.start.items()})
+    declared = [v for v in inst.md.modelVariables
+                if v.causality == "output"
+                or (v.causality == "input" and (name, v.name) in connected_in)
+                or (v.causality == "parameter" and v.name in values)]
+    if declared:
+        _connectors(etree, comp, name, inst, declared, units, problems)
+    if values:
+        bindings = etree.SubElement(comp, _q("ssd", "ParameterBindings"))
+        ps = _parameter_set(etree, name, values, inst.variables, problems, f"instances.{name}")
+        if separate_ssv:
+            path = f"resources/{name}.ssv"
+            etree.SubElement(bindings, _q("ssd", "ParameterBinding"), source=path)
+            ssv_files[path] = etree.tostring(ps, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+        else:
+            binding = etree.SubElement(bindings, _q("ssd", "ParameterBinding"))
+            etree.SubElement(binding, _q("ssd", "ParameterValues")).append(ps)
+    ann = etree.SubElement(etree.SubElement(comp, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                           type=OSP_ANNOTATION_TYPE)
+    etree.SubElement(ann, _q("osp", "StepSizeHint"), value=libcosim_seconds(spec.step_ticks))
+
+
+def ssd_documents(system, separate_ssv=False):
+    """The SSD and the ``.ssv`` files of a resolved system, as bytes.
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+    separate_ssv : bool
+        Parameter values in ``resources/<instance>.ssv`` files instead of inline.
+
+    Returns
+    -------
+    ssd : bytes
+        ``SystemStructure.ssd``.
+    ssv : dict
+        ``{archive path: bytes}`` of the ``.ssv`` files (empty when inline).
+    sources : dict
+        ``{FMU path: archive path}``.
+
+    Raises
+    ------
+    SspError
+        Every variable or value SSP or libcosim cannot carry.
+    """
+    from lxml import etree
+
+    from .osp import libcosim_seconds
+
+    sc = system.scenario
+    problems, units, ssv_files = [], {}, {}
+    sources = _sources(system)
+    connected_in = {c.dst for c in sc.connections}
+    root = etree.Element(_q("ssd", "SystemStructureDescription"), nsmap=NSMAP, version="1.0",
+                         name=sc.path.stem, generationTool=f"gimbal-cosim {_version()}",
+                         generationDateAndTime=datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
+    sys_el = etree.SubElement(root, _q("ssd", "System"), name=sc.path.stem)
+    if sc.description:
+        root.set("description", sc.description)
+        sys_el.set("description", sc.description)
+    elements = etree.SubElement(sys_el, _q("ssd", "Elements"))
+    for name, inst in system.instances.items():
+        _component(etree, elements, name, inst, sources[Path(inst.spec.fmu).resolve()], connected_in,
+                   separate_ssv, units, ssv_files, problems)
+    if sc.connections:
+        cons = etree.SubElement(sys_el, _q("ssd", "Connections"))
+        for c in sc.connections:
+            etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src[0], startConnector=c.src[1],
+                             endElement=c.dst[0], endConnector=c.dst[1])
+    if units:
+        u_el = etree.SubElement(root, _q("ssd", "Units"))
+        for unit, ((exps, factor, offset), _fmu) in sorted(units.items()):
+            u = etree.SubElement(u_el, _q("ssc", "Unit"), name=unit)
+            b = etree.SubElement(u, _q("ssc", "BaseUnit"), **{k: str(e) for k, e in exps if e})
+            if factor != 1.0:
+                b.set("factor", _double(factor))
+            if offset != 0.0:
+                b.set("offset", _double(offset))
+    de = etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime=_double(sc.start_time),
+                          stopTime=_double(sc.stop_time))
+    ann = etree.SubElement(etree.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                           type=OSP_ANNOTATION_TYPE)
+    etree.SubElement(etree.SubElement(ann, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
+                     baseStepSize=libcosim_seconds(system.base_ticks))
+    if problems:
+        raise SspError(problems, f"{sc.path.name} cannot be exported as SSP")
+    ssd = etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    return ssd, ssv_files, sources
+
+
+_BASE_EXPONENTS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+
+def _base_unit(md, unit):
+    """``((exponent pairs), factor, offset)`` of ``unit`` in the model description, or None."""
+    for u in md.unitDefinitions or ():
+        if u.name == unit and u.baseUnit is not None:
+            b = u.baseUnit
+            return tuple((k, int(getattr(b, k) or 0)) for k in _BASE_EXPONENTS), float(b.factor), float(b.offset)
+    return None
+
+
+def _version():
+    from importlib import metadata
+    try:
+        return metadata.version("gimbal-cosim")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a checkout
+        return "unknown"
+
+
+# --------------------------------------------------------------- validation
+def _schema(name):
+    from lxml import etree
+    return etree.XMLSchema(etree.parse(str(schema_dir() / name)))
+
+
+def validate_ssd(ssd, ssv=None):
+    """Validate an SSD, its inline parameter sets and its ``.ssv`` files.
+
+    Against fmpy's SSP 1.0 schemas: ``SystemStructureDescription.xsd`` for
+    the SSD, ``SystemStructureParameterValues.xsd`` for every
+    ``ssv:ParameterSet`` (inline ones too: the SSD schema lets any content
+    through there) and every ``.ssv`` file.
+
+    Parameters
+    ----------
+    ssd : bytes
+    ssv : dict, optional
+        ``{archive path: bytes}``.
+
+    Raises
+    ------
+    SspError
+        Every schema violation, with the document and line.
+    """
+    from lxml import etree
+
+    problems = []
+    doc = etree.fromstring(ssd)
+    ssd_schema, ssv_schema = _schema("SystemStructureDescription.xsd"), _schema("SystemStructureParameterValues.xsd")
+    if not ssd_schema.validate(doc):
+        problems += [f"SystemStructure.ssd:{e.line}: {e.message}" for e in ssd_schema.error_log]
+    for ps in doc.iter(_q("ssv", "ParameterSet")):
+        inline = etree.fromstring(etree.tostring(ps))
+        if not ssv_schema.validate(inline):
+            problems += [f"SystemStructure.ssd:{ps.sourceline} (inline parameter set {ps.get('name')}): {e.message}"
+                         for e in ssv_schema.error_log]
+    for path, data in (ssv or {}).items():
+        if not ssv_schema.validate(etree.fromstring(data)):
+            problems += [f"{path}:{e.line}: {e.message}" for e in ssv_schema.error_log]
+    if problems:
+        raise SspError(problems, "the SSD does not conform to the SSP 1.0 schema")
+
+
+def validate_ssp(path):
+    """Validate the SSD and ``.ssv`` files inside an ``.ssp`` archive (:func:`validate_ssd`)."""
+    with zipfile.ZipFile(path) as z:
+        ssv = {n: z.read(n) for n in z.namelist() if n.endswith(".ssv")}
+        validate_ssd(z.read("SystemStructure.ssd"), ssv)
+
+
+# ------------------------------------------------------------------ export
+def export_ssp(system, path, separate_ssv=False):
+    """Write a resolved system as an SSP 1.0 archive.
+
+    Parameters
+    ----------
+    system : gimbal_cosim.system.System
+        String parameters holding ``${out}`` (an output directory) should
+        be substituted first (``runner.substitute_out_dir``).
+    path : str or Path
+        The ``.ssp`` file to write.
+    separate_ssv : bool
+        Parameter values in ``resources/<instance>.ssv`` files.
+
+    Returns
+    -------
+    Path
+        The archive written.
+
+    Raises
+    ------
+    SspError
+        The system cannot be exported or the SSD would not validate;
+        nothing is written then.
+    """
+    ssd, ssv, sources = ssd_documents(system, separate_ssv)
+    validate_ssd(ssd, ssv)
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    try:
+        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
+            z.writestr("SystemStructure.ssd", ssd)
+            for fmu, arc in sources.items():
+                z.write(fmu, arc, compress_type=zipfile.ZIP_STORED)  # an FMU is a zip already
+            for arc, data in ssv.items():
+                z.writestr(arc, data)
+        shutil.move(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+# ------------------------------------------------------------------ reading
+@dataclass
+class SspComponent:
+    """A component as the SSD describes it."""
+
+    name: str
+    source: str
+    step: float                       # osp:StepSizeHint, s (None if absent)
+    connectors: dict                  # name -> (kind, type, unit)
+    parameters: dict                  # name -> value (Python type from the ssv type)
+
+
+@dataclass
+class SspDescription:
+    """What :func:`read_ssp` found in an archive's SSD."""
+
+    name: str
+    start_time: float
+    stop_time: float
+    base_step: float                  # osp:FixedStepAlgorithm baseStepSize, s (None if absent)
+    components: dict = field(default_factory=dict)
+    connections: list = field(default_factory=list)   # [((element, connector), (element, connector))]
+
+
+def _ssv_value(el):
+    kind = el.tag.split("}")[1]
+    v = el.get("value")
+    if kind == "Real":
+        return float(v)
+    if kind == "Integer":
+        return int(v)
+    if kind == "Boolean":
+        return v in ("true", "1")
+    return v
+
+
+def read_ssp(path):
+    """Read back the SSD (validated first) of an ``.ssp`` archive.
+
+    Returns
+    -------
+    SspDescription
+    """
+    from lxml import etree
+
+    validate_ssp(path)
+    with zipfile.ZipFile(path) as z:
+        root = etree.fromstring(z.read("SystemStructure.ssd"))
+        ns = NSMAP
+        system = root.find("ssd:System", ns)
+        de = root.find("ssd:DefaultExperiment", ns)
+        base = root.find("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/osp:Algorithm/"
+                         "osp:FixedStepAlgorithm", ns)
+        out = SspDescription(
+            name=root.get("name"),
+            start_time=float(de.get("startTime", 0.0)) if de is not None else 0.0,
+            stop_time=float(de.get("stopTime")) if de is not None and de.get("stopTime") else None,
+            base_step=float(base.get("baseStepSize")) if base is not None else None)
+        for c in system.findall("ssd:Elements/ssd:Component", ns):
+            connectors = {}
+            for k in c.findall("ssd:Connectors/ssd:Connector", ns):
+                t = k[0] if len(k) else None
+                connectors[k.get("name")] = (k.get("kind"), t.tag.split("}")[1] if t is not None else None,
+                                             t.get("unit") if t is not None else None)
+            params = {}
+            for b in c.findall("ssd:ParameterBindings/ssd:ParameterBinding", ns):
+                if b.get("source"):
+                    ps = etree.fromstring(z.read(b.get("source")))
+                else:
+                    ps = b.find("ssd:ParameterValues/ssv:ParameterSet", ns)
+                for p in ps.findall("ssv:Parameters/ssv:Parameter", ns):
+                    params[p.get("name")] = _ssv_value(p[0])
+            hint = c.find("ssd:Annotations/ssc:Annotation/osp:StepSizeHint", ns)
+            out.components[c.get("name")] = SspComponent(c.get("name"), c.get("source"),
+                                                         float(hint.get("value")) if hint is not None else None,
+                                                         connectors, params)
+        for k in system.findall("ssd:Connections/ssd:Connection", ns):
+            out.connections.append(((k.get("startElement"), k.get("startConnector")),
+                                    (k.get("endElement"), k.get("endConnector"))))
+    return out
+
+
+# -------------------------------------------------------------- fmpy.ssp run
+def fmpy_parameter_set(path):
+    """The SSP's parameter bindings as the ``parameter_set`` fmpy.ssp needs.
+
+    ``fmpy.ssp.simulate_ssp`` reads the bindings (``read_ssd``) but never
+    applies them; it applies only a ``parameter_set`` argument whose names
+    carry the component path (``plant.gyro_arw``). It sets Real, Integer
+    and Enumeration values; it raises on String values and sets every
+    Boolean to true (it compares the text with 0.0), so those are refused
+    here.
+
+    Raises
+    ------
+    SspError
+        Naming every String or Boolean value.
+    """
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    desc = read_ssp(path)
+    out, problems = ParameterSet(name="bindings"), []
+    names = list(desc.components)
+    for a in names:  # fmpy matches a parameter to a component by the prefix of its name
+        for b in names:
+            if a != b and b.startswith(a):
+                problems.append(f"component {a!r} is a prefix of {b!r}: fmpy.ssp would apply {b}'s "
+                                f"parameters to {a}")
+    for comp in desc.components.values():
+        for name, value in comp.parameters.items():
+            if isinstance(value, (str, bool)):
+                problems.append(f"{comp.name}.{name} = {value!r}: fmpy.ssp cannot set "
+                                f"{'String' if isinstance(value, str) else 'Boolean'} values")
+                continue
+            kind = "Integer" if isinstance(value, int) else "Real"
+            out.parameters.append(Parameter(name=f"{comp.name}.{name}", type=kind, value=value))
+    if problems:
+        raise SspError(problems, f"{Path(path).name} cannot be run by fmpy.ssp")
+    return out
+
+
+@dataclass
+class FmpySspRun:
+    """Results of :func:`run_fmpy_ssp`.
+
+    Attributes
+    ----------
+    t_start : numpy.ndarray
+        fmpy's ``time`` column: the *start* of the step after which the
+        row's values were read (fmpy accumulates it, ``time += step_size``).
+    t_end : numpy.ndarray
+        The time the values belong to, the end of that step,
+        ``start + (i + 1) h`` from integer nanoseconds.
+    signals : dict
+        ``{"component.connector": numpy.ndarray}`` for every output and input
+        connector. An input's row holds the value it will be given for the
+        *next* step (fmpy records after copying along the connections), so
+        it belongs to ``t_end`` as the start of that step.
+    """
+
+    t_start: object
+    t_end: object
+    signals: dict
+
+
+def run_fmpy_ssp(path, stop_time=None):
+    """Run an SSP with ``fmpy.ssp.simulate_ssp``, a thin wrapper.
+
+    fmpy.ssp (0.3.x) steps every component with one step size and reads no
+    step size from the SSD, so this takes the base step from the
+    ``osp:FixedStepAlgorithm`` annotation and refuses an SSP whose
+    components' step size hints differ from it. The start and stop time come
+    from the default experiment (fmpy.ssp does not read it either), the
+    parameters from the bindings (:func:`fmpy_parameter_set`). What
+    simulate_ssp does with them (fmpy/ssp/simulation.py): every connector
+    starts at 0.0 and no values are exchanged during initialisation
+    (``fmi2EnterInitializationMode`` is followed directly by
+    ``fmi2ExitInitializationMode``); then, each step, every component takes
+    its inputs from the connectors and steps from ``t`` (Jacobi), the outputs
+    are copied along the connections, and a row is recorded with ``t``
+    although it holds the values at ``t + h``.
+
+    Returns
+    -------
+    FmpySspRun
+    """
+    import numpy as np
+    from fmpy.ssp.simulation import simulate_ssp
+
+    desc = read_ssp(path)
+    problems = []
+    if desc.base_step is None:
+        problems.append("no osp:FixedStepAlgorithm baseStepSize in the default experiment")
+    for comp in desc.components.values():
+        if comp.step is not None and desc.base_step is not None and comp.step != desc.base_step:
+            problems.append(f"{comp.name} steps every {comp.step} s, not every {desc.base_step} s: "
+                            "fmpy.ssp steps all components with one step size")
+    stop = stop_time if stop_time is not None else desc.stop_time
+    if stop is None:
+        problems.append("no stop time (none in the default experiment)")
+    if problems:
+        raise SspError(problems, f"{Path(path).name} cannot be run by fmpy.ssp")
+    params = fmpy_parameter_set(path)
+    result = simulate_ssp(str(path), start_time=desc.start_time, stop_time=stop,
+                          step_size=desc.base_step, parameter_set=params)
+    h_ns = round(desc.base_step * 1e9)
+    t0_ns = round(desc.start_time * 1e9)
+    t_end = np.array([(t0_ns + (i + 1) * h_ns) * 1e-9 for i in range(len(result))])
+    names = [f"{c.name}.{k}" for c in desc.components.values()
+             for k, (kind, _t, _u) in c.connectors.items() if kind in ("input", "output")]
+    return FmpySspRun(np.asarray(result["time"]), t_end, {n: np.asarray(result[n], dtype=float) for n in names})
+
+
+# --------------------------------------------------------------------- CLI
+def cmd_export_ssp(args):
+    from .osp import write_libcosim_scenario, write_osp_config
+    from .runner import load, substitute_out_dir
+
+    system = load(args.scenario, fmu_dir=args.fmu_dir)
+    substitute_out_dir(system, None)  # ${out}: no output directory in another tool ("" = none)
+    out = Path(args.output)
+    export_ssp(system, out, separate_ssv=args.ssv)
+    written = [out]
+    if args.osp_dir:
+        d = Path(args.osp_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        written.append(write_osp_config(system, d / "OspSystemStructure.xml"))
+        written.append(write_libcosim_scenario(system, d / "scenario.json"))
+    print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
+    if system.scenario.coupling != "jacobi":
+        print(f"note: the scenario couples {system.scenario.coupling}; libcosim and fmpy.ssp couple Jacobi "
+              "(docs/INTEROP.md)", file=sys.stderr)
+    return 0
+
+
+def add_parser(sub):
+    p = sub.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive (and libcosim's files)",
+                       description="Write SCENARIO's system as an SSP 1.0 archive: SystemStructure.ssd "
+                                   "(validated against the SSP 1.0 schema) and the FMUs in resources/.")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.ssp", help="the archive to write")
+    p.add_argument("--ssv", action="store_true",
+                   help="parameter values in resources/<instance>.ssv files instead of inline")
+    p.add_argument("--osp-dir", metavar="DIR",
+                   help="also write DIR/OspSystemStructure.xml and DIR/scenario.json (libcosim's "
+                        "scenario file with the events; it works with the .ssp too)")
+    p.add_argument("--fmu-dir", metavar="DIR", help="take the FMUs from DIR instead of the scenario's paths")
+    p.set_defaults(func=cmd_export_ssp)
+
+
+__all__ = ["export_ssp", "ssd_documents", "validate_ssd", "validate_ssp", "read_ssp", "run_fmpy_ssp",
+           "fmpy_parameter_set", "SspDescription", "SspComponent", "FmpySspRun", "SspError",
+           "OSP_ANNOTATIONS", "schema_dir", "add_parser"]

@@ -1,0 +1,411 @@
+"""Our FMUs and scenarios in tools this project did not write (issue 6).
+
+The standard closed-loop step (scenarios/pi_step_outer_0p5.yaml: environment,
+controller, actuators, plant, all at 1 kHz; 0.5 rad on the outer axis),
+shortened to 2 s (the step settles by 1 s and every figure below is the
+same over the full 4 s), exported with ``gimbal-cosim export-ssp`` and run
+from the SSP by libcosim (libcosimpy) and by ``fmpy.ssp.simulate_ssp``.
+
+Measured (1 ms steps; docs/INTEROP.md):
+
+* libcosim from the SSP and its libcosim scenario file, against our master
+  with ``coupling: jacobi``: 1.7e-16 rad in eta, 3.3e-13 N m in the torque
+  command -- rounding (libcosim couples Jacobi). The same with the
+  controller at 2 ms and the environment at 4 ms, so libcosim reads the
+  exported ``osp:StepSizeHint``\\ s.
+* libcosim against our default Gauss-Seidel: 1.62e-3 rad in eta, 8.0e-4
+  rad with 0.5 ms steps (ratio 2.01): the first-order coupling error of the
+  two coupling orders, within the sum of both runs' own coupling errors
+  estimated by step halving (1.9e-3 rad).
+* fmpy.ssp against our Jacobi: 1.7e-16 rad once fmpy's rows are given the
+  time their values belong to (the end of the step; fmpy labels them with
+  its start); labelled fmpy's way they are one step early (1.2e-3 rad).
+  fmpy.ssp cannot set String parameters, so its run uses the equivalent
+  numeric parameters (environment ``scale: 0`` for ``preset: zero``) and
+  the step as a start value instead of an event at t = 0; our master gives
+  the same results bit for bit for both forms.
+* fmpy.ssp starts every connector at 0.0 and exchanges no initial values:
+  with the inner axis starting at eps0 = 0.2 rad its controller's
+  pre-filter starts at 0 instead of 0.2 (0.053 rad in eps, 1.2e3 N m in the
+  command); our master given 0.0 on every connected input for its first
+  step agrees with it to 1e-16 rad.
+
+libcosimpy is in the test extra; its tests skip cleanly without it.
+"""
+import hashlib
+import shutil
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gimbal_cosim import REPO_ROOT, tube
+from gimbal_cosim.cli import main as cli_main
+from gimbal_cosim.osp import libcosim_scenario, libcosim_seconds, write_libcosim_scenario
+from gimbal_cosim.outputs import results_array
+from gimbal_cosim.runner import load, run_system
+from gimbal_cosim.ssp import (SspError, export_ssp, fmpy_parameter_set, read_ssp, run_fmpy_ssp, schema_dir,
+                              ssd_documents, validate_ssd, validate_ssp)
+
+STEP = 1_000_000  # ns
+SIGNALS = ["plant.eta", "plant.eps", "controller.torque_cmd_outer", "actuators.tau_outer"]
+RECORD = ["plant.eta", "plant.eps", "plant.gyro_outer", "controller.eta", "controller.eta_ref_filtered",
+          "controller.torque_cmd_outer",
+          "actuators.motor_torque_outer", "actuators.tau_outer"]
+#: Agreement where the algorithms are the same: rounding (measured 1.7e-16 rad, 3.3e-13 N m).
+ROUNDING = {"plant.eta": 1e-12, "plant.eps": 1e-12, "controller.torque_cmd_outer": 1e-9, "actuators.tau_outer": 1e-9}
+
+
+def scenario_text(stop=2.0, extra=""):
+    return (f"include: {REPO_ROOT / 'scenarios' / 'pi_step_outer_0p5.yaml'}\n"
+            f"stop_time: {stop}\n"
+            f"record: {{interval: 0.001, signals: [{', '.join(RECORD)}]}}\n" + extra)
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    path = tmp_path_factory.mktemp("interop") / "pi_step_outer_2s.yaml"
+    path.write_text(scenario_text())
+    return path
+
+
+def system(path, fmu_dir, step=STEP, coupling=None):
+    s = load(path, fmu_dir=fmu_dir)
+    sc = s.scenario
+    if coupling:
+        sc.coupling = coupling
+    if step != s.base_ticks:
+        for inst in s.instances.values():
+            inst.spec.step_ticks, inst.spec.step = step, step / 1e9
+        s.base_ticks, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
+        for e in sc.events:
+            e.tick = round((e.time - sc.start_time) * 1e9 / step)
+    return s
+
+
+def ours(s):
+    result, recorder, execution = run_system(s)
+    assert result.ok, result.message
+    names, data = results_array(recorder, execution)
+    return data[:, 0], {n: data[:, i] for i, n in enumerate(names) if i}
+
+
+def fmpy_variant(s):
+    """The same system without String parameters and events, for fmpy.ssp."""
+    s.instances["environment"].spec.parameters.pop("preset")
+    return s
+
+
+def max_dev(a, b):
+    return float(np.abs(np.asarray(a) - np.asarray(b)).max())
+
+
+# ------------------------------------------------------------- SSD, schema
+def test_ssd_validates_against_the_ssp_1_0_schema(scenario, fmu_dir, tmp_path):
+    s = system(scenario, fmu_dir)
+    for separate in (False, True):
+        path = export_ssp(s, tmp_path / f"x{int(separate)}.ssp", separate_ssv=separate)
+        validate_ssp(path)  # SSD + every parameter set, fmpy's SSP 1.0 schema files
+        from fmpy.ssp.ssd import read_ssd
+        read_ssd(str(path))  # fmpy validates the SSD (and .ssv files) itself when it reads them
+    # every problem at once, inline parameter sets included (the SSD schema lets them through)
+    from lxml import etree
+    ssd, _ssv, _src = ssd_documents(s)
+    bad = ssd.replace(b'kind="output"', b'kind="out"', 1).replace(b'<ssv:String value="zero"/>',
+                                                                  b'<ssv:Real value="zero"/>')
+    with pytest.raises(SspError) as err:
+        validate_ssd(bad)
+    assert len(err.value.problems) == 2, err.value
+    assert "kind" in err.value.problems[0] and "inline parameter set environment" in err.value.problems[1]
+    schema = etree.XMLSchema(etree.parse(str(schema_dir() / "SystemStructureDescription.xsd")))
+    only_value = ssd.replace(b'<ssv:String value="zero"/>', b'<ssv:Real value="zero"/>')
+    assert schema.validate(etree.fromstring(only_value)), "the SSD schema alone checks inline values"
+
+
+def test_ssd_round_trip(scenario, fmu_dir, tmp_path):
+    s = system(scenario, fmu_dir)
+    sc = s.scenario
+    for separate in (False, True):
+        path = export_ssp(s, tmp_path / f"rt{int(separate)}.ssp", separate_ssv=separate)
+        d = read_ssp(path)
+        assert (d.name, d.start_time, d.stop_time, d.base_step) == ("pi_step_outer_2s", 0.0, 2.0, 0.001)
+        assert list(d.components) == list(s.instances) == ["environment", "actuators", "plant", "controller"]
+        connections = {(c.src, c.dst) for c in sc.connections}
+        assert set(d.connections) == connections and len(d.connections) == len(sc.connections) == 21
+        with zipfile.ZipFile(path) as z:
+            for name, inst in s.instances.items():
+                comp, spec = d.components[name], inst.spec
+                assert comp.source == f"resources/{spec.fmu.name}" and comp.step == spec.step == 0.001
+                assert hashlib.sha256(z.read(comp.source)).hexdigest() == inst.sha256
+                want = {k: v for k, (v, _w) in spec.parameters.items()} | {k: v for k, (v, _w) in spec.start.items()}
+                assert comp.parameters == want
+                for var in inst.md.modelVariables:
+                    if var.causality == "output":
+                        assert comp.connectors[var.name][:2] == ("output", var.type)
+                        assert comp.connectors[var.name][2] == var.unit
+        for (a, b) in connections:
+            assert d.components[a[0]].connectors[a[1]][0] == "output"
+            assert d.components[b[0]].connectors[b[1]][0] == "input"
+        assert d.components["environment"].parameters == {"preset": "zero"}
+        # fmpy's own reader sees the same components, connections and bindings
+        from fmpy.ssp.ssd import read_ssd
+        f = read_ssd(str(path))
+        assert [c.name for c in f.system.elements] == list(d.components)
+        assert {((c.startElement, c.startConnector), (c.endElement, c.endConnector))
+                for c in f.system.connections} == connections
+        env = f.system.elements[0].parameterBindings[0].parameterValues[0].parameters
+        assert [(p.name, p.type, p.value) for p in env] == [("preset", "String", "zero")]
+
+
+def test_export_reports_every_problem_and_writes_nothing(fmu_dir, tmp_path):
+    path = tmp_path / "big_seeds.yaml"
+    path.write_text(scenario_text(extra="instances:\n  plant: {parameters: {seed: 1099511627776}}\n"
+                                        "  environment: {parameters: {seed: -1099511627776}}\n"))
+    with pytest.raises(SspError) as err:
+        export_ssp(load(path, fmu_dir=fmu_dir), tmp_path / "x.ssp")
+    assert len(err.value.problems) == 2 and all("32-bit" in p for p in err.value.problems)
+    assert list(tmp_path.glob("x.ssp*")) == []
+
+
+def test_cli_writes_the_ssp_osp_config_and_libcosim_scenario(scenario, fmu_dir, tmp_path, capsys):
+    out = tmp_path / "pi.ssp"
+    assert cli_main(["export-ssp", str(scenario), "-o", str(out), "--fmu-dir", str(fmu_dir), "--ssv",
+                     "--osp-dir", str(tmp_path / "osp")]) == 0
+    assert "libcosim and fmpy.ssp couple Jacobi" in capsys.readouterr().err
+    with zipfile.ZipFile(out) as z:
+        assert sorted(z.namelist()) == sorted(
+            ["SystemStructure.ssd", "resources/Environment.fmu", "resources/Actuators.fmu",
+             "resources/GimbalPlant.fmu", "resources/Controller.fmu", "resources/environment.ssv"])
+    assert (tmp_path / "osp" / "OspSystemStructure.xml").is_file()  # validated against libcosim's schema
+    import json
+    doc = json.loads((tmp_path / "osp" / "scenario.json").read_text())
+    assert doc["end"] == 2.0
+    assert doc["events"] == [{"time": 0.0, "model": "controller", "variable": "eta_ref", "action": "override",
+                              "value": 0.5}]
+
+
+def test_libcosim_reads_back_exact_nanoseconds():
+    # libcosim truncates seconds * 1e9 to integer ns: the shortest decimal of 65 us reads as 64999 ns
+    assert int(float(repr(65_000 / 1e9)) * 1e9) == 64_999
+    for ticks in (65_000, 1_000_000, 2_000_000, 20_000_000, 123_456_789, 4_000_000_000):
+        assert int(float(libcosim_seconds(ticks)) * 1e9) == ticks
+
+
+def test_libcosim_scenario_refuses_ambiguous_events(scenario, fmu_dir, tmp_path):
+    path = tmp_path / "twice.yaml"
+    event = "  - {time: 0.5, instance: controller, variable: eta_ref, action: "
+    path.write_text(scenario_text(extra=f"events:\n{event}override, value: 1}}\n{event}reset}}\n"))
+    from gimbal_cosim.osp import LibcosimError
+    with pytest.raises(LibcosimError, match="no defined order"):
+        libcosim_scenario(load(path, fmu_dir=fmu_dir))
+
+
+# ---------------------------------------------------------- libcosim runs
+@pytest.fixture(scope="module")
+def libcosim():
+    pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (test extra: pip install -e '.[test]')")
+    from gimbal_cosim import osp
+    return osp
+
+
+def libcosim_from_ssp(osp, s, folder, signals=SIGNALS):
+    ssp = export_ssp(s, folder / f"{s.scenario.path.stem}_{s.base_ticks}.ssp")
+    scen = write_libcosim_scenario(s, folder / f"{s.scenario.path.stem}_{s.base_ticks}.json")
+    return osp.run_libcosim_ssp(s, ssp, signals, scenario_file=scen)
+
+
+def test_libcosim_runs_the_ssp_as_our_jacobi_master(libcosim, scenario, fmu_dir, tmp_path):
+    t_lc, lc = libcosim_from_ssp(libcosim, system(scenario, fmu_dir), tmp_path)
+    t, jac = ours(system(scenario, fmu_dir, coupling="jacobi"))
+    assert np.array_equal(t, t_lc)
+    _t, osp_cfg = libcosim.run_libcosim(system(scenario, fmu_dir), SIGNALS)  # OspSystemStructure.xml
+    for sig in SIGNALS:
+        assert max_dev(jac[sig], lc[sig]) < ROUNDING[sig], sig
+        assert max_dev(osp_cfg[sig], lc[sig]) < ROUNDING[sig], sig
+    assert lc["plant.eta"][-1] == pytest.approx(0.5, abs=0.01)  # the step happened: the event file was played
+
+
+def test_libcosim_reads_the_step_size_hints(libcosim, scenario, fmu_dir, tmp_path):
+    path = tmp_path / "multirate.yaml"
+    path.write_text(scenario_text(extra="instances:\n  controller: {step: 0.002}\n  environment: {step: 0.004}\n"))
+    signals = SIGNALS + ["controller.eta"]  # an input of the 2 ms instance
+    _t, lc = libcosim_from_ssp(libcosim, load(path, fmu_dir=fmu_dir), tmp_path, signals)
+    _t, jac = ours(system(path, fmu_dir, coupling="jacobi"))
+    _t, single_rate = ours(system(scenario, fmu_dir, coupling="jacobi"))
+    for sig in signals:
+        assert max_dev(jac[sig], lc[sig]) < ROUNDING.get(sig, 1e-12), sig  # measured 1.7e-16 rad
+    # what libcosim would have run had it ignored the hints (everything at the base step) is far off
+    assert max_dev(lc["plant.eta"], single_rate["plant.eta"]) > 1e-4
+    with pytest.raises(SspError, match="one step size"):
+        run_fmpy_ssp(tmp_path / "multirate_1000000.ssp")
+
+
+def test_libcosim_differs_from_our_gauss_seidel_by_the_coupling_error(libcosim, scenario, fmu_dir, tmp_path):
+    dev, err = {}, {}
+    runs = {}
+    for step in (STEP, STEP // 2):
+        t, gs = ours(system(scenario, fmu_dir, step))
+        _t, lc = libcosim_from_ssp(libcosim, system(scenario, fmu_dir, step), tmp_path)
+        runs[step] = (t, gs, lc)
+    t, gs, lc = runs[STEP]
+    t2, gs2, lc2 = runs[STEP // 2]
+    on = np.searchsorted(t2, t - 1e-12)
+    for sig in ("plant.eta", "plant.eps"):
+        dev[sig] = (max_dev(gs[sig], lc[sig]), max_dev(gs2[sig], lc2[sig]))
+        # a first-order error halves with the step (measured 2.01 for eta, 2.24 for eps)
+        assert 1.6 < dev[sig][0] / dev[sig][1] < 2.6, (sig, dev[sig])
+        # both runs' own coupling errors, estimated by step halving (Richardson, first order)
+        err[sig] = 2 * max_dev(gs[sig], gs2[sig][on]) + 2 * max_dev(lc[sig], lc2[sig][on])
+        res = tube.compare(t, lc[sig], t, gs[sig], time_tol=STEP / 1e9, value_tol=err[sig])
+        assert res.passed, (sig, res.max_excess, err[sig])
+    assert dev["plant.eta"][0] > 1e-3 and err["plant.eta"] < 3e-3  # measured 1.62e-3 rad within 1.9e-3 rad
+
+
+# ------------------------------------------------------------- fmpy.ssp
+def test_fmpy_ssp_refuses_string_parameters(scenario, fmu_dir, tmp_path):
+    path = export_ssp(system(scenario, fmu_dir), tmp_path / "pi.ssp")
+    with pytest.raises(SspError, match="environment.preset = 'zero': fmpy.ssp cannot set String"):
+        fmpy_parameter_set(path)
+
+
+def test_fmpy_ssp_matches_our_jacobi_master_one_step_later(scenario, fmu_dir, tmp_path):
+    variant = tmp_path / "pi_step_outer_2s_numeric.yaml"
+    variant.write_text(scenario_text(extra="instances:\n  environment: {parameters: {scale: 0.0}}\n"
+                                           "  controller: {start: {eta_ref: 0.5}}\nevents: []\n"))
+    t, jac = ours(system(scenario, fmu_dir, coupling="jacobi"))
+    _t, num = ours(fmpy_variant(system(variant, fmu_dir, coupling="jacobi")))
+    for sig in SIGNALS:  # the numeric form is the same system
+        assert np.array_equal(jac[sig], num[sig]), sig
+    run = run_fmpy_ssp(export_ssp(fmpy_variant(system(variant, fmu_dir)), tmp_path / "numeric.ssp"))
+    n = len(t) - 1  # fmpy has no row for t = 0; its time sum 0.001 + ... stays below 2.0: one step more
+    assert len(run.t_end) >= n and np.allclose(run.t_end[:n], t[1:], rtol=0, atol=1e-12)
+    for sig in SIGNALS:
+        y = run.signals[sig][:n]
+        assert max_dev(y, jac[sig][1:]) < ROUNDING[sig], sig  # at the end of each step: the same results
+    # labelled with the step's start, as fmpy does, the values are one step early ...
+    eta = run.signals["plant.eta"][:n]
+    assert not tube.compare(run.t_start[:n], eta, t, jac["plant.eta"], value_tol=1e-9).passed
+    assert max_dev(eta[:-1], jac["plant.eta"][:n - 1]) > 1e-3  # measured 1.2e-3 rad
+    # ... which a tube of one step in time, and no more, absorbs
+    assert tube.compare(run.t_start[:n], eta, t, jac["plant.eta"], time_tol=STEP / 1e9, value_tol=1e-12).passed
+
+
+def test_fmpy_ssp_starts_every_connector_at_zero(fmu_dir, tmp_path):
+    base = ("instances:\n  environment: {parameters: {scale: 0.0}}\n  controller: {start: {eta_ref: 0.5}}\n"
+            "  plant: {parameters: {eps0: 0.2}}\n")
+    path = tmp_path / "eps0.yaml"
+    path.write_text(scenario_text(stop=0.5, extra=base + "events: []\n"))
+    s = fmpy_variant(system(path, fmu_dir, coupling="jacobi"))
+    run = run_fmpy_ssp(export_ssp(s, tmp_path / "eps0.ssp"))
+    _t, jac = ours(s)
+    zero_first = "".join(f"  - {{time: {t}, instance: {c.dst[0]}, variable: {c.dst[1]}, action: {action}}}\n"
+                         for c in s.scenario.connections
+                         for t, action in ((0.0, "override, value: 0.0"), (0.001, "reset")))
+    path0 = tmp_path / "eps0_zero_first.yaml"
+    path0.write_text(scenario_text(stop=0.5, extra=base + "events:\n" + zero_first))
+    _t, zero = ours(fmpy_variant(system(path0, fmu_dir, coupling="jacobi")))
+    n = len(jac["plant.eps"]) - 1
+    assert jac["plant.eps"][0] == 0.2
+    assert max_dev(run.signals["plant.eps"][:n], jac["plant.eps"][1:]) > 0.01  # measured 0.053 rad
+    for sig in SIGNALS:
+        assert max_dev(run.signals[sig][:n], zero[sig][1:]) < ROUNDING[sig], sig
+
+
+# ------------------------------------------- a host without its own Python
+HOST_C = r"""
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include "fmi2Functions.h"
+static void logger(fmi2ComponentEnvironment e, fmi2String n, fmi2Status s, fmi2String c, fmi2String m, ...) {
+    va_list ap; va_start(ap, m); fprintf(stderr, "[%s] ", n); vfprintf(stderr, m, ap); fputc('\n', stderr); va_end(ap);
+}
+#define GET(f) f##TYPE *f = (f##TYPE *)dlsym(lib, #f); if (!f) return 3;
+int main(int argc, char **argv) { /* lib uri guid vr_in value vr_out steps h */
+    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 4; }
+    GET(fmi2Instantiate) GET(fmi2SetupExperiment) GET(fmi2EnterInitializationMode)
+    GET(fmi2ExitInitializationMode) GET(fmi2SetReal) GET(fmi2GetReal) GET(fmi2DoStep)
+    GET(fmi2Terminate) GET(fmi2FreeInstance)
+    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = fmi2Instantiate("host", fmi2CoSimulation, argv[3], argv[2], &cb, fmi2False, fmi2True);
+    if (!c) return 5;
+    fmi2ValueReference in = atoi(argv[4]), out = atoi(argv[6]);
+    fmi2Real u = atof(argv[5]), h = atof(argv[8]), y = 0.0;
+    int ok = fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) == fmi2OK
+          && fmi2EnterInitializationMode(c) == fmi2OK && fmi2ExitInitializationMode(c) == fmi2OK;
+    for (long k = 0; ok && k < atol(argv[7]); k++) {
+        ok = fmi2SetReal(c, &in, 1, &u) == fmi2OK && fmi2DoStep(c, k * h, (k + 1) * h - k * h, fmi2True) == fmi2OK
+          && fmi2GetReal(c, &out, 1, &y) == fmi2OK;
+        printf("%.17g\n", y);
+    }
+    fmi2Terminate(c); fmi2FreeInstance(c);
+    return ok ? 0 : 1;
+}
+"""
+
+
+def test_a_host_without_python_runs_our_fmu_with_libpython_preloaded(fmu_dir, tmp_path):
+    """A C program (no Python in it) loads Actuators.fmu as any FMI tool does.
+
+    Without libpython on the loader path the FMU's pythonfmu binary cannot
+    be loaded (``undefined symbol: _Py_NoneStruct``); with it preloaded (and
+    ``PYTHONHOME`` naming its installation) the FMU runs in the interpreter
+    it starts, with the same results as in fmpy (the same FMI calls from
+    Python).
+    """
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    import fmpy
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    (tmp_path / "host.c").write_text(HOST_C)
+    include = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([cc, "-o", str(tmp_path / "host"), str(tmp_path / "host.c"), f"-I{include}", "-ldl"], check=True)
+    fmu = fmu_dir / "Actuators.fmu"
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = Path(extract(str(fmu), unzipdir=str(tmp_path / "actuators")))
+    lib = unzipped / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    args = [str(tmp_path / "host"), str(lib), (unzipped / "resources").as_uri(), md.guid,
+            str(vr["torque_cmd_outer"]), "60", str(vr["tau_outer"]), "200", "0.001"]
+    env = {"PATH": "/usr/bin:/bin"}
+    bare = subprocess.run(args, capture_output=True, text=True, env=env, timeout=60)
+    assert bare.returncode == 4 and "_Py_NoneStruct" in bare.stderr
+    libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
+    if not libpython.is_file() or not str(libpython).endswith(".so"):
+        pytest.skip(f"this Python has no shared libpython ({libpython})")
+    # PYTHONHOME: the interpreter the FMU starts takes its standard library from there, not from
+    # whichever python3 of the same version comes first on PATH (here Debian's, with _struct built in)
+    run = subprocess.run(args, capture_output=True, text=True, timeout=60,
+                         env=env | {"LD_PRELOAD": str(libpython), "PYTHONHOME": sys.base_prefix})
+    assert run.returncode == 0, run.stderr
+    host = np.array([float(x) for x in run.stdout.split()])
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="host")
+    slave.instantiate()
+    try:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        ref = []
+        for k in range(200):
+            slave.setReal([vr["torque_cmd_outer"]], [60.0])
+            slave.doStep(currentCommunicationPoint=k * 0.001, communicationStepSize=(k + 1) * 0.001 - k * 0.001)
+            ref.append(slave.getReal([vr["tau_outer"]])[0])
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+    assert len(host) == 200 and np.array_equal(host, ref)
+    assert host[-1] == pytest.approx(60.0, abs=1e-3)  # the motor follows the command
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(pytest.main([__file__, "-q"]))

@@ -45,6 +45,7 @@ bench: fmus $(BENCH_STAMP)
 	$(PY) bench/bench_design.py
 	$(PY) bench/bench_tracker.py
 	$(PY) bench/bench_tracking.py
+	$(PY) bench/bench_sweep.py
 
 clean:
 	rm -rf fmus/*.fmu results build *.egg-info

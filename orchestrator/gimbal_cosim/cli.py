@@ -10,12 +10,13 @@ def make_parser():
     sub = parser.add_subparsers(dest="command", required=True)
     from gimbal_design import cli as design_cli
 
-    from . import build, commands, ssp, thesis
+    from . import build, commands, ssp, sweep, thesis
     build.add_parser(sub)
     commands.add_parsers(sub)
     design_cli.add_parser(sub)
     thesis.add_parser(sub)
     ssp.add_parser(sub)
+    sweep.add_parser(sub)
     return parser
 
 

@@ -532,6 +532,15 @@ def extra_markdown(err14=(), err15=(), direct=(), motors=(), stab=()):
             "- The thesis gives no stabilisation figures to compare with; these are ours, with causes.",
             "",
         ]
+    lines += [
+        "# Tuning tables 3.1-3.4 and 3.6-3.9, and the tracking Monte Carlo",
+        "",
+        "The thesis's hand-run gain grids are regenerated as Dask sweeps (scenarios/sweeps/,",
+        "`gimbal-cosim sweep --report`), side by side with its figures in docs/SWEEPS.md, with the",
+        "isolating sweeps for their differences and a 60-realisation Monte Carlo of the tracking",
+        "scenario over sea states.",
+        "",
+    ]
     return lines
 
 

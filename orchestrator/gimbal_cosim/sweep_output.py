@@ -1,0 +1,270 @@
+"""What a sweep writes: rows as CSV and Markdown, summary statistics, a plot.
+
+``results.csv``: one row per variant: its index, the overrides, status
+(pass / fail / error / lost), message, wall time, whether it came from the
+cache, the worker, every metric of the base scenario's ``expect:`` block (full
+labels as in metrics.json) and the variant hash. ``summary.csv``: per metric
+over the variants that ran (pass or fail), the count of finite values, mean,
+standard deviation (n - 1), minimum, percentiles 5, 25, 50, 75, 95, maximum;
+the count of infinite values separately (a settling time of ``inf`` is "did
+not settle", not a number to average). ``results.md``: both as tables.
+``plot.png``: every metric against the swept parameter, or histograms for a
+Monte Carlo sweep. ``sweep.json``: how the sweep ran.
+"""
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+PERCENTILES = (5, 25, 50, 75, 95)
+SUMMARY_FIELDS = ("metric", "n", "n_inf", "mean", "std", "min") + tuple(f"p{p}" for p in PERCENTILES) + ("max",)
+
+
+def columns(sweep):
+    """Column names of results.csv."""
+    return (["index"] + sweep.varied + sweep.fixed + ["status", "message", "wall_time_s", "cached", "worker"]
+            + sweep.labels + ["hash"])
+
+
+def _cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return repr(v)  # every digit: a rerun must compare equal
+    return str(v)
+
+
+def row_cells(sweep, variant, row):
+    m = row.get("metrics") or {}
+    return ([variant.index] + [variant.values.get(k) for k in sweep.varied + sweep.fixed]
+            + [row["status"], row.get("message", ""), row.get("wall_time"), bool(row.get("cached")),
+               row.get("worker", "")] + [m.get(lab) for lab in sweep.labels] + [variant.hash])
+
+
+class RowWriter:
+    """Appends rows to results.csv as they finish (flushed: Ctrl-C or a crash keeps them)."""
+
+    def __init__(self, path, sweep):
+        self.sweep = sweep
+        self.f = open(path, "w", newline="", encoding="utf-8")
+        self.w = csv.writer(self.f)
+        self.w.writerow(columns(sweep))
+        self.f.flush()
+
+    def write(self, variant, row):
+        self.w.writerow([_cell(c) for c in row_cells(self.sweep, variant, row)])
+        self.f.flush()
+
+    def close(self):
+        self.f.close()
+
+
+def write_csv(path, sweep, rows):
+    """results.csv in variant order (written through a temporary file, then renamed)."""
+    tmp = Path(path).with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(columns(sweep))
+        for v in sweep.variants:
+            if v.index in rows:
+                w.writerow([_cell(c) for c in row_cells(sweep, v, rows[v.index])])
+    tmp.replace(path)
+
+
+def read_csv(path):
+    """results.csv as a list of dicts (text values)."""
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+# ------------------------------------------------------------------ statistics
+def statistics(values):
+    """Summary of a metric over variants: dict of :data:`SUMMARY_FIELDS` (but ``metric``).
+
+    NaN values (a metric that could not be computed) are dropped; infinite
+    ones are counted in ``n_inf`` and left out of the moments and percentiles.
+    """
+    x = np.array([v for v in values if v is not None and not math.isnan(v)], dtype=float)
+    finite = x[np.isfinite(x)]
+    out = {"n": int(finite.size), "n_inf": int(x.size - finite.size)}
+    if finite.size:
+        out.update(mean=float(finite.mean()), std=float(finite.std(ddof=1)) if finite.size > 1 else float("nan"),
+                   min=float(finite.min()), max=float(finite.max()))
+        for p in PERCENTILES:
+            out[f"p{p}"] = float(np.percentile(finite, p))
+    else:
+        out.update({k: float("nan") for k in SUMMARY_FIELDS[3:]})
+    return out
+
+
+def summary(sweep, rows):
+    """``[{metric, n, n_inf, mean, ...}]`` over the rows that ran (pass or fail)."""
+    ran = [r for r in rows.values() if r["status"] in ("pass", "fail")]
+    return [dict(metric=lab, **statistics([r["metrics"].get(lab) for r in ran])) for lab in sweep.labels]
+
+
+def write_summary_csv(path, stats):
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(SUMMARY_FIELDS)
+        for s in stats:
+            w.writerow([_cell(s[k]) for k in SUMMARY_FIELDS])
+
+
+# ------------------------------------------------------------------ Markdown
+def fmt(v, digits=4):
+    """A number for a Markdown table (``inf`` kept: "did not settle")."""
+    if v is None or v == "":
+        return "-"
+    if isinstance(v, str):
+        return v
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if math.isnan(v):
+        return "nan"
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return f"{v:.{digits}g}"
+
+
+def short_labels(labels):
+    """Labels without their arguments (``overshoot(plant.eps)``) where that keeps them distinct."""
+    def strip(lab):
+        head, _, rest = lab.partition("(")
+        return f"{head}({rest.split(',')[0].rstrip(')')})" if rest else lab
+
+    short = [strip(lab) for lab in labels]
+    return [s if short.count(s) == 1 else lab for s, lab in zip(short, labels)]
+
+
+def markdown(sweep, result):
+    """results.md: the header, one table row per variant, the summary statistics."""
+    rows = result.rows
+    lines = [f"# Sweep {sweep.path.name}", ""]
+    if sweep.description:
+        lines += [sweep.description, ""]
+    lines += [f"Base scenario: `{sweep.scenario.name}`; {len(sweep.variants)} variants; "
+              f"{result.computed} computed, {result.cached} from the cache; "
+              + ", ".join(f"{n} {s}" for s, n in result.statuses.items() if n)
+              + (f"; INTERRUPTED: {len(sweep.variants) - len(rows)} not run" if result.interrupted else "")
+              + f"; {result.executor}, {result.wall_time:.1f} s.", ""]
+    if sweep.fixed:
+        v0 = sweep.variants[0].values
+        lines += ["Every variant: " + ", ".join(f"`{k}` = {fmt(v0[k])}" for k in sweep.fixed) + ".", ""]
+    short = short_labels(sweep.labels)
+    head = ["#"] + [f"`{k}`" for k in sweep.varied] + ["status"] + short + ["wall (s)"]
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    notes = []
+    for v in sweep.variants:
+        r = rows.get(v.index)
+        if r is None:
+            cells = [str(v.index)] + [fmt(v.values.get(k)) for k in sweep.varied] + ["not run"] + ["-"] * (len(short) + 1)
+        else:
+            m = r.get("metrics") or {}
+            status = r["status"] + (" (cached)" if r.get("cached") else "")
+            if r["status"] in ("error", "lost"):
+                notes.append(f"- variant {v.index}: {r['message']}")
+            cells = ([str(v.index)] + [fmt(v.values.get(k)) for k in sweep.varied] + [status]
+                     + [fmt(m.get(lab)) for lab in sweep.labels] + [fmt(r.get("wall_time"), 3)])
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    lines.append("")
+    if notes:
+        lines += ["Errors:", ""] + notes + [""]
+    stats = summary(sweep, rows)
+    lines += ["## Summary over the variants that ran", "",
+              "| metric | n | n inf | mean | std | min | " + " | ".join(f"p{p}" for p in PERCENTILES) + " | max |",
+              "|---|" + "---|" * (5 + len(PERCENTILES) + 1)]
+    for s, lab in zip(stats, short):
+        lines.append(f"| {lab} | {s['n']} | {s['n_inf']} | " + " | ".join(
+            fmt(s[k]) for k in ("mean", "std", "min") + tuple(f"p{p}" for p in PERCENTILES) + ("max",)) + " |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ plot
+def _numeric(vals):
+    return all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in vals)
+
+
+def plot(path, sweep, rows):
+    """plot.png: each metric against the swept parameter (histograms for Monte Carlo).
+
+    Returns the path, or None when nothing ran.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ran = [(v, rows[v.index]) for v in sweep.variants
+           if v.index in rows and rows[v.index]["status"] in ("pass", "fail")]
+    labels = [lab for lab in sweep.labels
+              if not sweep.plot_metrics or any(lab == m or lab.startswith(m + "(") for m in sweep.plot_metrics)]
+    if not ran or not labels:
+        return None
+    x_key = sweep.plot_x
+    if x_key is None:
+        monte_carlo = any(v.origin == "random" for v in sweep.variants)  # seeds are no axis
+        candidates = [k for k in sweep.varied if _numeric([v.values.get(k) for v, _ in ran])]
+        x_key = None if monte_carlo or not candidates else candidates[0]
+    n = len(labels)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n + 0.8), squeeze=False)
+    shorts = dict(zip(sweep.labels, short_labels(sweep.labels)))
+    for ax, lab in zip(axes[:, 0], labels):
+        short = shorts[lab]
+        ys = [r["metrics"].get(lab, float("nan")) for _, r in ran]
+        if x_key is None:
+            finite = [y for y in ys if y is not None and math.isfinite(y)]
+            ax.hist(finite, bins=min(20, max(5, len(finite) // 3)), color="tab:blue", alpha=0.8)
+            ax.set_ylabel("variants")
+        else:
+            others = [k for k in sweep.varied if k != x_key]
+            groups = {}
+            for (v, _r), y in zip(ran, ys):
+                groups.setdefault(tuple(v.values.get(k) for k in others), []).append((v.values[x_key], y))
+            for g, pts in list(groups.items())[:10]:
+                pts.sort()
+                name = ", ".join(f"{k}={fmt(x)}" for k, x in zip(others, g)) or None
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", ms=4, label=name)
+            if len(groups) > 1:
+                ax.legend(fontsize=7)
+            ax.set_xlabel(x_key)
+        ax.set_title(short, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    height = fig.get_figheight()
+    fig.suptitle(f"{sweep.path.name}: {sweep.description}"[:100], fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / height))  # room for the title
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+# ------------------------------------------------------------------ all of it
+def write_all(out, sweep, result):
+    """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png."""
+    out = Path(out)
+    write_csv(out / "results.csv", sweep, result.rows)
+    write_summary_csv(out / "summary.csv", summary(sweep, result.rows))
+    (out / "results.md").write_text(markdown(sweep, result))
+    info = {"sweep": str(sweep.path), "description": sweep.description, "scenario": str(sweep.scenario),
+            "variants": len(sweep.variants), "computed": result.computed, "cached": result.cached,
+            "interrupted": result.interrupted, "statuses": result.statuses, "executor": result.executor,
+            "workers": result.workers, "wall_time_s": result.wall_time,
+            "fmus": {n: r.sha256 for n, r in sweep.system.instances.items()}}
+    (out / "sweep.json").write_text(json.dumps(info, indent=2) + "\n")
+    plot(out / "plot.png", sweep, result.rows)  # last: the slowest (matplotlib), the least needed
+
+
+def summary_line(sweep, result, out):
+    """One line for the terminal."""
+    done = len(result.rows)
+    return (f"{sweep.path.name}: {done} of {len(sweep.variants)} variants ({result.computed} computed, "
+            f"{result.cached} cached; " + ", ".join(f"{n} {s}" for s, n in result.statuses.items() if n)
+            + f") in {result.wall_time:.1f} s on {result.executor}"
+            + ("; INTERRUPTED" if result.interrupted else "") + f"; wrote {out}/results.csv, results.md, "
+            "summary.csv, plot.png")

@@ -1,0 +1,94 @@
+"""What runs inside a Dask worker: one variant's co-simulation, and the Ctrl-C guard.
+
+Kept apart from :mod:`gimbal_cosim.sweep_run` (the client side) so a worker
+imports only this and the master (``run_scenario``). The worker is given the
+variant's scenario text, not a path: it writes it into a temporary directory of
+its own, so workers need to see the base scenario and the FMUs (absolute paths
+in the text; a shared file system for a cluster of several machines), nothing
+of the client's.
+"""
+import logging
+import os
+import signal
+import socket
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from gimbal_common.errors import GimbalCosimError
+
+
+def run_variant(task):
+    """Run one variant's co-simulation; a row dict (status, message, metrics, wall time).
+
+    Runs in a Dask worker (or in this process). A failing run is a row, not an
+    exception: ``error`` with the run's message (an FMU error, a NaN, an
+    invalid parameter), ``fail`` when it ran but missed an expectation,
+    ``pass`` otherwise; ``interrupted`` after Ctrl-C (never cached).
+
+    Parameters
+    ----------
+    task : dict
+        ``hash``, ``text`` (the scenario) and ``fmu_dir`` (str or None).
+
+    Returns
+    -------
+    dict
+        ``hash``, ``worker`` (host:pid), ``status``, ``message``, ``metrics``
+        (expectation label -> value), ``wall_time`` (s, loading included).
+    """
+    from .runner import run_scenario
+
+    t0 = time.perf_counter()
+    row = {"hash": task["hash"], "worker": f"{socket.gethostname()}:{os.getpid()}", "metrics": {}, "message": ""}
+    logger = logging.getLogger("gimbal_cosim")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)  # FMU messages are in the row; keep worker logs quiet
+    try:
+        with tempfile.TemporaryDirectory(prefix="gimbal_variant_") as tmp:
+            path = Path(tmp) / "variant.yaml"
+            path.write_text(task["text"])
+            outcome = run_scenario(path, fmu_dir=task["fmu_dir"], plots=False)
+        res = outcome.result
+        if res.ok:
+            row["metrics"] = {c.label: c.value for c in outcome.checks}
+            unmet = [c for c in outcome.checks if not c.passed]
+            row["status"] = "fail" if unmet else "pass"
+            if unmet:
+                row["message"] = "not met: " + "; ".join(
+                    f"{c.label} = {c.value:.4g}" + (f" ({c.detail})" if c.detail else "") for c in unmet)
+        else:
+            row["status"] = "interrupted" if res.status == "interrupted" else "error"
+            row["message"] = res.message
+    except GimbalCosimError as exc:  # e.g. an FMU that cannot be instantiated
+        row["status"], row["message"] = "error", str(exc)
+    finally:
+        logger.setLevel(level)
+    row["wall_time"] = time.perf_counter() - t0
+    return row
+
+
+def ignore_interrupt():
+    """Ignore SIGINT in this process (a local cluster's worker).
+
+    Ctrl-C in a terminal reaches the whole process group, the local cluster's
+    workers included; they leave it to the client, which cancels the sweep,
+    keeps the finished rows and shuts the cluster down, instead of dying one
+    by one with their tracebacks.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def interrupt_guard():
+    """A Dask WorkerPlugin calling :func:`ignore_interrupt` in every worker, restarted ones too."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class IgnoreInterrupt(WorkerPlugin):
+        name = "gimbal-ignore-sigint"
+
+        def setup(self, worker):
+            ignore_interrupt()
+
+    return IgnoreInterrupt()

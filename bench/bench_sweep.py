@@ -58,6 +58,36 @@ def throughput(workers, timed, warm, repeats, tmp):
     return best, sum(per_variant) / len(per_variant)
 
 
+def _model_work(n=20000):
+    """CPU-bound reference work: the plain plant model stepped n times (no Dask, no FMU); seconds."""
+    import time
+
+    from gimbal_plant import PlantModel
+
+    m = PlantModel()
+    u = (1.0, 0.5) + (0.0,) * 9
+    t0 = time.perf_counter()
+    for _ in range(n):
+        m.step(1e-3, u)
+    return time.perf_counter() - t0
+
+
+def machine_efficiency(repeats=3):
+    """The machine's own two-process scaling: the same work alone and in two processes at once.
+
+    ``time alone / time each when two run together`` (best of ``repeats``): the ceiling for
+    any process-parallel sweep on this machine, whatever the scheduler.
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        pool.map(_model_work, [300, 300])                      # start and warm both processes
+        alone = min(pool.apply(_model_work) for _ in range(repeats))
+        together = min(max(pool.map(_model_work, [20000, 20000])) for _ in range(repeats))
+    return alone / together
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu-dir", default=None, help="FMU directory (default fmus/)")
@@ -76,6 +106,9 @@ def main(argv=None):
         eff = t2 / (2.0 * t1)
         print(f"  scaling efficiency {eff:.2f} (target >= {TARGET}: {'met' if eff >= TARGET else 'NOT met'}); "
               f"load average after {loadavg()}")
+        m = machine_efficiency()
+        print(f"  the machine's own two-process efficiency on the same kind of work (plain model code, "
+              f"no Dask): {m:.2f}; Dask reaches {eff / m:.2f} of it")
 
 
 if __name__ == "__main__":

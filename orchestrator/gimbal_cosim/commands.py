@@ -28,9 +28,10 @@ def cmd_run(args):
         print(f"gimbal-cosim: run {res.status}: {res.message}", file=sys.stderr)
         return 1
     failed = [c for c in outcome.checks if not c.passed]
+    if outcome.checks and not args.quiet:
+        print_table(Path(args.scenario).name, outcome, stream=sys.stderr)
     if failed and not args.quiet:
-        print(f"{len(failed)} expectation(s) not met (see metrics.json; `gimbal-cosim check` prints them)",
-              file=sys.stderr)
+        print(f"{len(failed)} expectation(s) not met (also in metrics.json)", file=sys.stderr)
     return 0
 
 

@@ -43,11 +43,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import crossrun
+from crossrun import ours
 from gimbal_cosim import REPO_ROOT, tube
 from gimbal_cosim.cli import main as cli_main
 from gimbal_cosim.osp import libcosim_scenario, libcosim_seconds, write_libcosim_scenario
-from gimbal_cosim.outputs import results_array
-from gimbal_cosim.runner import load, run_system
+from gimbal_cosim.runner import load
 from gimbal_cosim.ssp import (SspError, export_ssp, fmpy_parameter_set, read_ssp, run_fmpy_ssp, schema_dir,
                               ssd_documents, validate_ssd, validate_ssp)
 
@@ -74,24 +75,7 @@ def scenario(tmp_path_factory):
 
 
 def system(path, fmu_dir, step=STEP, coupling=None):
-    s = load(path, fmu_dir=fmu_dir)
-    sc = s.scenario
-    if coupling:
-        sc.coupling = coupling
-    if step != s.base_ticks:
-        for inst in s.instances.values():
-            inst.spec.step_ticks, inst.spec.step = step, step / 1e9
-        s.base_ticks, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
-        for e in sc.events:
-            e.tick = round((e.time - sc.start_time) * 1e9 / step)
-    return s
-
-
-def ours(s):
-    result, recorder, execution = run_system(s)
-    assert result.ok, result.message
-    names, data = results_array(recorder, execution)
-    return data[:, 0], {n: data[:, i] for i, n in enumerate(names) if i}
+    return crossrun.system(path, fmu_dir, step, coupling)
 
 
 def fmpy_variant(s):

@@ -24,9 +24,9 @@ Tolerances, as in bench/bench_master.py:
 import numpy as np
 import pytest
 
+import crossrun
+from crossrun import ours
 from gimbal_cosim import REPO_ROOT, tube
-from gimbal_cosim.outputs import results_array
-from gimbal_cosim.runner import load, run_system
 
 pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (optional: pip install -e '.[bench]')")
 
@@ -53,24 +53,7 @@ def scenario(tmp_path_factory):
 
 
 def system(scenario, fmu_dir, step=STEP, coupling=None):
-    s = load(scenario, fmu_dir=fmu_dir)
-    sc = s.scenario
-    if coupling:
-        sc.coupling = coupling
-    if step != s.base_ticks:
-        for inst in s.instances.values():
-            inst.spec.step_ticks, inst.spec.step = step, step / 1e9
-        s.base_ticks, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
-        for e in sc.events:
-            e.tick = round((e.time - sc.start_time) * 1e9 / step)
-    return s
-
-
-def ours(s):
-    result, recorder, execution = run_system(s)
-    assert result.ok, result.message
-    names, data = results_array(recorder, execution)
-    return data[:, 0], {n: data[:, i] for i, n in enumerate(names) if i}
+    return crossrun.system(scenario, fmu_dir, step, coupling)
 
 
 def on_grid(t, y, t_grid):

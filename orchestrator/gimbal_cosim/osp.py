@@ -358,15 +358,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
             except KeyError:
                 raise LibcosimError(f"libcosim has no variable {inst}.{var}") from None
 
-        signals = []
-        for sig in record:
-            p = parse_signal(sig)
-            if p is None or p[0] not in index:
-                raise LibcosimError(f"cannot record {sig!r}: not 'instance.variable' of this system")
-            var = system.instances[p[0]].variables.get(p[1])
-            if var is None or var.type != "Real":
-                raise LibcosimError(f"cannot record {sig!r}: {p[0]} has no Real variable {p[1]!r}")
-            signals.append((sig, index[p[0]], vr(*p), var.causality == "input"))
+        signals = _record_plan(system, record, index, vr)
         observer = CosimObserver.create_time_series(buffer_size=stop_tick + 1)
         execution.add_observer(observer)
         for sig, idx, ref, _input in signals:
@@ -411,29 +403,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
         if state.current_time != round(sc.start_time * 1e9) + stop_tick * base:
             raise LibcosimError(f"libcosim stopped at {state.current_time} ns, not at the stop time")
 
-        get = _real_samples_function(libcosimpy)
-        out = {}
-        n_max = stop_tick + 1
-        values = (ctypes.c_double * n_max)()
-        steps = (ctypes.c_int64 * n_max)()
-        times = (ctypes.c_int64 * n_max)()
-        ticks = np.arange(stop_tick + 1)
-        for name, idx, ref, is_input in signals:
-            got = get(observer.ptr(), idx, ref, 0, n_max, values, steps, times)
-            if got < 0:
-                raise LibcosimError(f"cannot read the samples of {name}: {get_last_error_message()}")
-            st = np.frombuffer(steps, dtype=np.int64, count=got).copy()
-            va = np.frombuffer(values, dtype=np.float64, count=got).copy()
-            if got == 0 or st[0] != 0:
-                raise LibcosimError(f"{name}: no sample after initialisation (step 0)")
-            # a slow instance has samples only at its own step ends (step
-            # numbers count base steps): an output holds its value until the
-            # next sample, an input sample stands for the step it ends
-            if is_input:
-                pos = np.minimum(np.searchsorted(st, ticks, side="left"), got - 1)
-            else:
-                pos = np.searchsorted(st, ticks, side="right") - 1
-            out[name] = va[pos]
+        out = _time_series(libcosimpy, observer, signals, stop_tick)
         del execution, observer, manipulator
     t0 = round(sc.start_time * 1e9)
     t = np.array([(t0 + k * base) * 1e-9 for k in range(stop_tick + 1)])  # as our master's time_of
@@ -546,7 +516,8 @@ def _record_plan(system, record, index, vr):
 
 
 def _time_series(libcosimpy, observer, plan, stop_tick):
-    """Samples of a time-series observer on the base-step grid (as :func:`run_libcosim`)."""
+    """Samples of a time-series observer on the base-step grid, a slower instance's values
+    filled in between its steps as our Recorder does (:func:`run_libcosim`, :func:`run_libcosim_ssp`)."""
     from libcosimpy._internal import get_last_error_message
 
     get = _real_samples_function(libcosimpy)
@@ -564,6 +535,9 @@ def _time_series(libcosimpy, observer, plan, stop_tick):
         va = np.frombuffer(values, dtype=np.float64, count=got).copy()
         if got == 0 or st[0] != 0:
             raise LibcosimError(f"{name}: no sample after initialisation (step 0)")
+        # a slow instance has samples only at its own step ends (step numbers
+        # count base steps): an output holds its value until the next sample,
+        # an input sample stands for the step it ends
         if is_input:
             pos = np.minimum(np.searchsorted(st, ticks, side="left"), got - 1)
         else:

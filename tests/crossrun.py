@@ -1,0 +1,27 @@
+"""Helpers shared by the cross-runs against other masters (test_libcosim, test_interop)."""
+from gimbal_cosim.outputs import results_array
+from gimbal_cosim.runner import load, run_system
+
+
+def system(path, fmu_dir, step, coupling=None):
+    """The scenario at ``path`` resolved, with every instance at ``step`` ns and,
+    optionally, another coupling (for step-halving and Jacobi comparisons)."""
+    s = load(path, fmu_dir=fmu_dir)
+    sc = s.scenario
+    if coupling:
+        sc.coupling = coupling
+    if step != s.base_ticks:
+        for inst in s.instances.values():
+            inst.spec.step_ticks, inst.spec.step = step, step / 1e9
+        s.base_ticks, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
+        for e in sc.events:
+            e.tick = round((e.time - sc.start_time) * 1e9 / step)
+    return s
+
+
+def ours(s):
+    """Run with our master: ``(t, {signal: values})``."""
+    result, recorder, execution = run_system(s)
+    assert result.ok, result.message
+    names, data = results_array(recorder, execution)
+    return data[:, 0], {n: data[:, i] for i, n in enumerate(names) if i}

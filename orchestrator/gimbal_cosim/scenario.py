@@ -287,7 +287,7 @@ def _number(d, key, problems, fld, required=False, positive=False, non_negative=
     return float(v)
 
 
-def _unknown_keys(d, allowed, problems, prefix):
+def unknown_keys(d, allowed, problems, prefix):
     for k in d:
         if k not in allowed:
             problems.add(d.at(k), f"{prefix}{k}", f"unknown key (allowed: {', '.join(allowed)})")
@@ -368,7 +368,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         problems.add((str(path), 0), "file", "no such scenario file")
         raise ScenarioError(problems.items)
     d = _load_file(path, problems, [])
-    _unknown_keys(d, TOP_KEYS, problems, "")
+    unknown_keys(d, TOP_KEYS, problems, "")
 
     start_time = _number(d, "start_time", problems, "start_time", non_negative=True, default=0.0)
     stop_time = _number(d, "stop_time", problems, "stop_time", required=True, positive=True)
@@ -395,7 +395,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if not isinstance(spec, MarkedDict):
             problems.add(inst_map.at(name), fld, "must be a mapping with fmu and step")
             continue
-        _unknown_keys(spec, INSTANCE_KEYS, problems, f"{fld}.")
+        unknown_keys(spec, INSTANCE_KEYS, problems, f"{fld}.")
         fmu = spec.get("fmu")
         fmu_path = None
         if not isinstance(fmu, str):
@@ -446,7 +446,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
 
     # algorithm
     alg = _mapping(d, "algorithm", problems, "algorithm")
-    _unknown_keys(alg, ALGORITHM_KEYS, problems, "algorithm.")
+    unknown_keys(alg, ALGORITHM_KEYS, problems, "algorithm.")
     coupling = alg.get("coupling", "gauss-seidel")
     if coupling not in COUPLINGS:
         problems.add(alg.at("coupling"), "algorithm.coupling", f"must be one of {', '.join(COUPLINGS)}, got {coupling!r}")
@@ -493,7 +493,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if not isinstance(e, MarkedDict):
             problems.add(ev_list.at(i), fld, "must be a mapping (time, instance, variable, action, value)")
             continue
-        _unknown_keys(e, EVENT_KEYS, problems, f"{fld}.")
+        unknown_keys(e, EVENT_KEYS, problems, f"{fld}.")
         t = _number(e, "time", problems, f"{fld}.time", required=True, non_negative=True)
         action = e.get("action", "override")
         if action not in ACTIONS:
@@ -521,7 +521,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
 
     # record
     rec = _mapping(d, "record", problems, "record")
-    _unknown_keys(rec, RECORD_KEYS, problems, "record.")
+    unknown_keys(rec, RECORD_KEYS, problems, "record.")
     interval = _number(rec, "interval", problems, "record.interval", positive=True, default=base_step)
     if interval is not None and base_ticks:
         it = to_ticks(interval)
@@ -539,7 +539,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
     # expect
     metrics, reference = [], None
     exp = _mapping(d, "expect", problems, "expect")
-    _unknown_keys(exp, EXPECT_KEYS, problems, "expect.")
+    unknown_keys(exp, EXPECT_KEYS, problems, "expect.")
     mlist = _list(exp, "metrics", problems, "expect.metrics")
     for i, m in enumerate(mlist):
         fld = f"expect.metrics[{i}]"
@@ -586,7 +586,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if not isinstance(ref, MarkedDict):
             problems.add(exp.at("reference"), "expect.reference", "must be a mapping (file, signals, tolerances)")
         else:
-            _unknown_keys(ref, REFERENCE_KEYS, problems, "expect.reference.")
+            unknown_keys(ref, REFERENCE_KEYS, problems, "expect.reference.")
             rfile = ref.get("file")
             rpath = None
             if not isinstance(rfile, str):
@@ -613,7 +613,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if not isinstance(p, MarkedDict):
             problems.add(plist.at(i), fld, "must be a mapping (title, signals, ylabel)")
             continue
-        _unknown_keys(p, PLOT_KEYS, problems, f"{fld}.")
+        unknown_keys(p, PLOT_KEYS, problems, f"{fld}.")
         sig = p.get("signals")
         if not isinstance(sig, list) or not sig or not all(parse_signal(s) for s in sig):
             problems.add(p.at("signals") if "signals" in p else p.where, f"{fld}.signals",
@@ -655,7 +655,7 @@ def _parse_derived(d, problems):
         if not isinstance(e, MarkedDict):
             problems.add(dlist.at(i), fld, "must be a mapping (name, function, args, scale, unit)")
             continue
-        _unknown_keys(e, DERIVED_KEYS, problems, f"{fld}.")
+        unknown_keys(e, DERIVED_KEYS, problems, f"{fld}.")
         name, func = e.get("name"), e.get("function")
         ok = True
         if not isinstance(name, str) or not name.isidentifier():

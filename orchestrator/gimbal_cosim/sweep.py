@@ -30,7 +30,7 @@ import yaml
 from gimbal_common.errors import GimbalCosimError
 
 from . import REPO_ROOT
-from .scenario import Problem, Problems, ScenarioError, parse_signal
+from .scenario import Problem, Problems, ScenarioError, parse_signal, unknown_keys
 from .yamlmarks import MarkedDict, MarkedList, load_marked
 
 SWEEP_KEYS = ("description", "scenario", "set", "grid", "list", "random", "plot")
@@ -235,9 +235,7 @@ def _read(path, problems):
     if not isinstance(doc, MarkedDict):
         problems.add((str(path), 1), "(top level)", "must be a mapping (scenario, set, grid, list, random, plot)")
         return None, []
-    for k in doc:
-        if k not in SWEEP_KEYS:
-            problems.add(doc.at(k), str(k), f"unknown key (allowed: {', '.join(SWEEP_KEYS)})")
+    unknown_keys(doc, SWEEP_KEYS, problems, "")
     blocks = []
     grid = doc.get("grid")
     if grid is not None:
@@ -267,9 +265,7 @@ def _read(path, problems):
         if not isinstance(rnd, MarkedDict):
             problems.add(doc.at("random"), "random", "must be a mapping (samples, seed, parameters)")
         else:
-            for k in rnd:
-                if k not in RANDOM_KEYS:
-                    problems.add(rnd.at(k), f"random.{k}", f"unknown key (allowed: {', '.join(RANDOM_KEYS)})")
+            unknown_keys(rnd, RANDOM_KEYS, problems, "random.")
             n, seed = rnd.get("samples"), rnd.get("seed")
             ok = True
             if not _integer(n) or n < 1:
@@ -499,9 +495,7 @@ def load_sweep(path, fmu_dir=None):
         if not isinstance(pl, MarkedDict):
             problems.add(doc.at("plot"), "plot", "must be a mapping (x, metrics)")
         else:
-            for k in pl:
-                if k not in PLOT_KEYS:
-                    problems.add(pl.at(k), f"plot.{k}", f"unknown key (allowed: {', '.join(PLOT_KEYS)})")
+            unknown_keys(pl, PLOT_KEYS, problems, "plot.")
             plot_x = pl.get("x")
             if plot_x is not None and plot_x not in varied:
                 problems.add(pl.at("x"), "plot.x", f"{plot_x!r} is not varied by this sweep "

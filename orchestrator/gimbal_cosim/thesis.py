@@ -64,14 +64,24 @@ MAX_OVERSHOOT, MAX_SETTLING = 10.0, 2.0
 STOP_TIME = 5.0
 
 
+def _instance_lines(instances):
+    """``  name: {parameters: {k: v, ...}}`` YAML lines of parameter overrides per instance."""
+    return [f"  {name}: {{parameters: {{{', '.join(f'{k}: {v}' for k, v in params.items())}}}}}"
+            for name, params in (instances or {}).items()]
+
+
+def _instances_yaml(instances):
+    """An ``instances:`` section of parameter overrides ("" without any)."""
+    return "\n".join(["instances:"] + _instance_lines(instances)) + "\n" if instances else ""
+
+
 def step_scenario(axis, ref, cutoff_hz, anti_windup="none", stop_time=STOP_TIME, mode="cascade_pi",
                   extra="", instances=None):
     """Scenario text of one step (``axis`` is ``inner`` or ``outer``); ``extra`` adds
     controller parameters (YAML flow text), ``instances`` parameters of other instances."""
     var = "eps" if axis == "inner" else "eta"
     system = REPO_ROOT / "scenarios/systems/closed_loop.yaml"
-    more = "".join("\n  " + name + ": {parameters: {" + ", ".join(f"{k}: {v}" for k, v in p.items()) + "}}"
-                   for name, p in (instances or {}).items())
+    more = "".join("\n" + line for line in _instance_lines(instances))
     return f"""description: thesis step, {axis} {ref} rad, {cutoff_hz} Hz pre-filter, anti-windup {anti_windup}
 include: {system}
 stop_time: {stop_time}
@@ -93,13 +103,8 @@ def run_step(axis, ref, cutoff_hz, anti_windup="none", fmu_dir=None, workdir=Non
              extra="", instances=None):
     """``(overshoot %, settling s)`` of one step run by the master; ``(None, None)``
     when the run diverges (a non-finite output stops it)."""
-    from .runner import run_scenario
-
-    with tempfile.TemporaryDirectory(dir=workdir) as tmp:
-        path = Path(tmp) / "step.yaml"
-        path.write_text(step_scenario(axis, ref, cutoff_hz, anti_windup, mode=mode, extra=extra,
-                                      instances=instances))
-        outcome = run_scenario(path, fmu_dir=fmu_dir)
+    outcome = run_text(step_scenario(axis, ref, cutoff_hz, anti_windup, mode=mode, extra=extra,
+                                     instances=instances), fmu_dir, workdir)
     if not outcome.result.ok:
         if "NaN" in outcome.result.message or "nan" in outcome.result.message or "inf" in outcome.result.message:
             return None, None
@@ -257,16 +262,6 @@ STAB_VARIANTS = (
     ("no gravity, boresight level", {"plant": {"g": 0.0, "eps0": 0.0}}),
     ("calm sea", {"environment": {"preset": "calm"}}),
 )
-
-
-def _instances_yaml(instances):
-    if not instances:
-        return ""
-    lines = ["instances:"]
-    for name, params in instances.items():
-        body = ", ".join(f"{k}: {v}" for k, v in params.items())
-        lines.append(f"  {name}: {{parameters: {{{body}}}}}")
-    return "\n".join(lines) + "\n"
 
 
 def stabilisation_rows(fmu_dir=None):

@@ -53,20 +53,7 @@ from gimbal_plant import PlantModel
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
-TEST_FMUS = {"MtClock": "mt_clock.py", "MtHold": "mt_hold.py", "MtGain": "mt_gain.py", "MtFaulty": "mt_faulty.py"}
-
-
-@pytest.fixture(scope="session")
-def mt_dir(tmp_path_factory):
-    """The test slaves, built once per session (unique script module names)."""
-    from pythonfmu.builder import FmuBuilder
-
-    d = tmp_path_factory.mktemp("test_fmus")
-    src = HERE / "fmus"
-    for name, script in TEST_FMUS.items():
-        FmuBuilder.build_FMU(src / script, dest=d / f"{name}.fmu", project_files=[src / "mt_base.py"],
-                             canHandleVariableCommunicationStepSize=True)
-    return d
+from conftest import TEST_FMUS  # the test slaves; the mt_dir fixture builds them
 
 
 @pytest.mark.parametrize("name", list(TEST_FMUS))
@@ -206,8 +193,19 @@ SAMPLING = {
 }
 
 
+def separate(names, *which):
+    """``separate_process: true`` for the instances in ``which`` (YAML flow-mapping text)."""
+    return {n: (", separate_process: true" if n in which else "") for n in names}
+
+
+#: Where the instances run: all here; the slow one in a worker process (a slow clock has no
+#: inputs, so it runs ahead, gimbal_cosim.remote); both in worker processes. Same expectations.
+PLACES = {"here": (), "slow apart": ("slow",), "both apart": ("clock", "hold")}
+
+
+@pytest.mark.parametrize("place", list(PLACES))
 @pytest.mark.parametrize("case,coupling,order", list(SAMPLING))
-def test_multirate_sampling(tmp_path, mt_dir, case, coupling, order):
+def test_multirate_sampling(tmp_path, mt_dir, case, coupling, order, place):
     """A clock's ``t_end`` (the time its outputs belong to) sampled by a hold.
 
     slow -> fast: the slow clock's output of the step 20j -> 20j + 20 reaches
@@ -220,11 +218,13 @@ def test_multirate_sampling(tmp_path, mt_dir, case, coupling, order):
     time: row m shows its step that ended at 20 floor(m / 20).
     """
     clock_step, hold_step = (0.020, 0.001) if case == "slow->fast" else (0.001, 0.020)
+    slow = "clock" if case == "slow->fast" else "hold"
+    sep = separate(("clock", "hold"), *[slow if w == "slow" else w for w in PLACES[place]])
     path = write_scenario(tmp_path, mt_dir, f"""
         stop_time: 0.060
         instances:
-          clock: {{fmu: @FMUS@/MtClock.fmu, step: {clock_step}}}
-          hold: {{fmu: @FMUS@/MtHold.fmu, step: {hold_step}}}
+          clock: {{fmu: @FMUS@/MtClock.fmu, step: {clock_step}{sep["clock"]}}}
+          hold: {{fmu: @FMUS@/MtHold.fmu, step: {hold_step}{sep["hold"]}}}
         connections:
           - clock.t_end -> hold.u
         algorithm: {{coupling: {coupling}, order: [{order}]}}
@@ -308,16 +308,20 @@ def test_events_on_connected_and_unconnected_inputs(tmp_path, mt_dir):
     assert list(col["h2.u"]) == [7.0] + h2
 
 
+@pytest.mark.parametrize("place", ["here", "clock apart"])
 @pytest.mark.parametrize("coupling", ["gauss-seidel", "jacobi"])
-def test_events_on_an_output(tmp_path, mt_dir, coupling):
+def test_events_on_an_output(tmp_path, mt_dir, coupling, place):
     """clock.t_end (feeding hold.u) overridden to 0.5 from 4 ms, biased by +1
     from 8 ms, reset at 12 ms. The hold sees the manipulated value from the
     step starting at the event time in both couplings; the recorder too
-    (from the row after that step); after reset the live value returns."""
+    (from the row after that step); after reset the live value returns.
+    Alike with the clock in a worker process, running ahead of the master
+    (no inputs): the events act on the outputs here, at their ticks."""
+    sep = ", separate_process: true" if place == "clock apart" else ""
     path = write_scenario(tmp_path, mt_dir, f"""
         stop_time: 0.016
         instances:
-          clock: {{fmu: @FMUS@/MtClock.fmu, step: 0.001}}
+          clock: {{fmu: @FMUS@/MtClock.fmu, step: 0.001{sep}}}
           hold: {{fmu: @FMUS@/MtHold.fmu, step: 0.001}}
         connections:
           - clock.t_end -> hold.u
@@ -347,16 +351,22 @@ FAULTY = """
     stop_time: 0.1
     instances:
       clock: {{fmu: @FMUS@/MtClock.fmu, step: 0.001, parameters: {{marker: {marker}}}}}
-      faulty: {{fmu: @FMUS@/MtFaulty.fmu, step: 0.001, parameters: {{marker: {marker}, {params}}}}}
+      faulty: {{fmu: @FMUS@/MtFaulty.fmu, step: 0.001, parameters: {{marker: {marker}, {params}}}{sep}}}
       hold: {{fmu: @FMUS@/MtHold.fmu, step: 0.001, parameters: {{marker: {marker}}}}}
     connections:
       - faulty.y -> hold.u
 """
 
 
-def _faulty_run(tmp_path, mt_dir, params):
+#: faulty here, or in a worker process, where (having no inputs) it runs ahead of the master
+#: and its failure travels in the stream: the master must report it alike, at its turn.
+FAULTY_PLACES = {"here": "", "faulty apart": ", separate_process: true"}
+
+
+def _faulty_run(tmp_path, mt_dir, params, place="here"):
     marker = tmp_path / "marker.txt"
-    path = write_scenario(tmp_path, mt_dir, FAULTY.format(marker=marker, params=params))
+    path = write_scenario(tmp_path, mt_dir, FAULTY.format(marker=marker, params=params,
+                                                          sep=FAULTY_PLACES[place]))
     out = tmp_path / "out"
     outcome = run_scenario(path, out_dir=out, plots=False)
     return outcome, out, marker
@@ -366,8 +376,9 @@ def _released_all(marker):
     assert markers(marker) == {name: ["terminate", "free"] for name in ("clock", "faulty", "hold")}
 
 
-def test_nan_output_fails_the_run_naming_instance_variable_time(tmp_path, mt_dir):
-    outcome, out, marker = _faulty_run(tmp_path, mt_dir, "t_nan: 0.05")
+@pytest.mark.parametrize("place", list(FAULTY_PLACES))
+def test_nan_output_fails_the_run_naming_instance_variable_time(tmp_path, mt_dir, place):
+    outcome, out, marker = _faulty_run(tmp_path, mt_dir, "t_nan: 0.05", place)
     res = outcome.result
     assert res.status == "failed" and not outcome.passed
     assert res.message.startswith("faulty: ") and "output y" in res.message
@@ -394,8 +405,9 @@ def test_nan_initial_output_fails_naming_initialisation(tmp_path, mt_dir):
     _released_all(marker)
 
 
-def test_refused_step_fails_the_run_naming_fmi2DoStep(tmp_path, mt_dir):
-    outcome, out, marker = _faulty_run(tmp_path, mt_dir, "t_discard: 0.03")
+@pytest.mark.parametrize("place", list(FAULTY_PLACES))
+def test_refused_step_fails_the_run_naming_fmi2DoStep(tmp_path, mt_dir, place):
+    outcome, out, marker = _faulty_run(tmp_path, mt_dir, "t_discard: 0.03", place)
     res = outcome.result
     assert res.status == "failed"
     assert res.message.startswith("faulty: fmi2DoStep returned discard at t = 0.030000 s")
@@ -406,9 +418,10 @@ def test_refused_step_fails_the_run_naming_fmi2DoStep(tmp_path, mt_dir):
     _released_all(marker)
 
 
-def test_warning_is_logged_and_the_run_goes_on(tmp_path, mt_dir, caplog):
+@pytest.mark.parametrize("place", list(FAULTY_PLACES))
+def test_warning_is_logged_and_the_run_goes_on(tmp_path, mt_dir, caplog, place):
     caplog.set_level(logging.WARNING, logger="gimbal_cosim")
-    outcome, out, marker = _faulty_run(tmp_path, mt_dir, "t_warn: 0.02")
+    outcome, out, marker = _faulty_run(tmp_path, mt_dir, "t_warn: 0.02", place)
     assert outcome.result.status == "completed" and outcome.result.ticks == 100
     warnings = [r for r in caplog.records if r.name == "gimbal_cosim" and r.levelno == logging.WARNING]
     assert len(warnings) == 1

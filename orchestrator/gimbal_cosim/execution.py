@@ -38,6 +38,7 @@ import time
 
 from gimbal_common.errors import GimbalCosimError
 
+from .remote import RemoteSlave
 from .slave import Slave, SlaveError
 
 log = logging.getLogger("gimbal_cosim")
@@ -79,6 +80,9 @@ class Instance:
             self.coupled = self.recorded = self.out.values
         self.coupled_at = 0      # tick at which the pending outputs reach ``coupled``
         self.recorded_at = 0     # ... and ``recorded``
+        self.pending = None      # end time of a slower instance's step whose outputs are unread
+        if isinstance(slave, RemoteSlave):
+            slave.step_outputs = self.out   # they come back with each step's reply
         self.out_index = {n: i for i, n in enumerate(self.out_names)}
         self.in_names = []
         self.in_index = {}
@@ -116,7 +120,15 @@ class Instance:
         self.slave.write(self.inp)
 
     def publish(self, coupled, recorded):
-        """Copy the pending outputs into the coupled and/or recorded views."""
+        """Copy the pending outputs into the coupled and/or recorded views.
+
+        A slower instance's outputs are read here, when they are first due
+        (module docstring): an instance in its own process has meanwhile
+        computed them in parallel.
+        """
+        if self.pending is not None:
+            t, self.pending = self.pending, None
+            self.read(t)
         size = ctypes.sizeof(self.coupled)
         if coupled:
             ctypes.memmove(self.coupled, self.out.values, size)
@@ -151,7 +163,10 @@ class GaussSeidel:
                 inst.push()
             t1 = time_of(tick + inst.n)
             inst.slave.do_step(t, inst.fixed_h or t1 - t)
-            inst.read(t1)
+            if inst.n > 1:
+                inst.pending = t1   # read when published
+            else:
+                inst.read(t1)
 
 
 class Jacobi:
@@ -173,7 +188,10 @@ class Jacobi:
             inst.slave.do_step(t, inst.fixed_h or t1 - t)
             ends.append(t1)
         for inst, t1 in zip(due, ends):
-            inst.read(t1)
+            if inst.n > 1:
+                inst.pending = t1   # read when published
+            else:
+                inst.read(t1)
 
 
 ALGORITHMS = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}
@@ -206,10 +224,16 @@ class Execution:
     Parameters
     ----------
     system : gimbal_cosim.system.System
+    separate_processes : bool
+        Run the instances marked ``separate_process: true`` in worker
+        processes (:mod:`gimbal_cosim.remote`); ``False`` runs every instance
+        here (a sweep, which already uses every core for its variants).
     """
 
-    def __init__(self, system):
+    def __init__(self, system, separate_processes=True):
         self.system = system
+        self.separate_processes = separate_processes
+        self.slaves = []         # every slave made, closed at the end even if set-up fails
         sc = system.scenario
         self.start_time = sc.start_time
         self.start_ns = round(sc.start_time * 1e9)
@@ -240,10 +264,18 @@ class Execution:
     # ----------------------------------------------------------- set-up
     def _instantiate(self):
         sys_ = self.system
-        for name in sys_.order:
+        # Worker processes first: they start (and import) while the others load here.
+        remote = {n for n in sys_.order if self.separate_processes and sys_.instances[n].spec.separate_process}
+        slaves = {}
+        for name in sorted(sys_.order, key=lambda n: n not in remote):
             r = sys_.instances[name]
-            slave = Slave(r.spec.fmu, name, logger=_fmu_logger)
-            self.instances[name] = Instance(r, slave, sys_.base_ticks)
+            if name in remote:
+                slaves[name] = RemoteSlave(r.spec.fmu, name, logger=_fmu_logger, reuse_key=r.sha256)
+            else:
+                slaves[name] = Slave(r.spec.fmu, name, logger=_fmu_logger)
+            self.slaves.append(slaves[name])
+        for name in sys_.order:
+            self.instances[name] = Instance(sys_.instances[name], slaves[name], sys_.base_ticks)
         for c in sys_.scenario.connections:
             src, dst = self.instances[c.src[0]], self.instances[c.dst[0]]
             pos = dst.add_input(c.dst[1])
@@ -321,6 +353,19 @@ class Execution:
             if inst.inp is not None:
                 inst.pull()
                 inst.push()
+        self._plan_sources()
+
+    def _plan_sources(self):
+        """Give an instance in its own process without inputs its whole step
+        schedule (the same ``(t, h)`` the algorithm will pass), so it runs
+        ahead (:meth:`gimbal_cosim.remote.RemoteSlave.plan`)."""
+        for inst in self.instances.values():
+            if isinstance(inst.slave, RemoteSlave) and inst.inp is None:
+                steps = []
+                for tick in range(0, self.stop_tick - inst.n + 1, inst.n):
+                    t = self.time_of(tick)
+                    steps.append((t, inst.fixed_h or self.time_of(tick + inst.n) - t))
+                inst.slave.plan(steps)
 
     # ----------------------------------------------------------- running
     def run(self):
@@ -375,8 +420,8 @@ class Execution:
         finally:
             result.ticks = self.tick
             result.simulated_time = self.tick * self.base_step
-            for inst in self.instances.values():
-                inst.slave.close()
+            for slave in self.slaves:
+                slave.close()
             result.wall_time = time.perf_counter() - wall0
             for obs in self.observers:
                 try:

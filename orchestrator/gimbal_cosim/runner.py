@@ -63,14 +63,16 @@ def load(path, fmu_dir=None):
     return resolve(scenario, problems=problems)
 
 
-def run_system(system, quiet=True):
+def run_system(system, quiet=True, separate_processes=True):
     """Execute a resolved system; returns ``(result, recorder, execution)``.
 
     A ``${out}`` placeholder not yet substituted (no output directory) becomes "".
+    ``separate_processes=False`` runs every instance in this process
+    (:class:`gimbal_cosim.execution.Execution`).
     """
     substitute_out_dir(system, None)
     sc = system.scenario
-    execution = Execution(system)
+    execution = Execution(system, separate_processes=separate_processes)
     every = round(sc.record_interval / execution.base_step)
     recorder = Recorder(system.recorded, every)
     execution.add_observer(recorder)
@@ -170,8 +172,11 @@ def metrics_json(checks):
              "pass": c.passed, **({"detail": c.detail} if c.detail else {})} for c in checks]
 
 
-def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True):
+def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True, separate_processes=True):
     """Validate, run, judge and (with ``out_dir``) write everything.
+
+    ``separate_processes=False`` runs the instances marked
+    ``separate_process: true`` in this process too (a sweep's variants).
 
     Returns
     -------
@@ -184,7 +189,7 @@ def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True):
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     substitute_out_dir(system, out)
-    result, recorder, execution = run_system(system, quiet=quiet)
+    result, recorder, execution = run_system(system, quiet=quiet, separate_processes=separate_processes)
     names, data = with_derived(system, *results_array(recorder, execution))
     checks = evaluate(system, names, data) if result.ok else []
     outcome = Outcome(system, result, names, data, checks)

@@ -29,7 +29,7 @@ TICKS_PER_SECOND = 1_000_000_000
 
 TOP_KEYS = ("include", "description", "start_time", "stop_time", "instances", "connections",
             "disconnect", "algorithm", "events", "record", "derived", "expect", "plots")
-INSTANCE_KEYS = ("fmu", "step", "parameters", "start")
+INSTANCE_KEYS = ("fmu", "step", "parameters", "start", "separate_process")
 ALGORITHM_KEYS = ("coupling", "order", "base_step")
 COUPLINGS = ("gauss-seidel", "jacobi")
 EVENT_KEYS = ("time", "instance", "variable", "action", "value")
@@ -89,6 +89,7 @@ class InstanceSpec:
     parameters: dict          # name -> (value, where)
     start: dict               # name -> (value, where)
     where: tuple
+    separate_process: bool = False   # run the FMU in a worker process (gimbal_cosim.remote)
 
 
 @dataclass
@@ -421,7 +422,12 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
                     problems.add(sec.at(k), f"{fld}.{section}.{k}", "must be a number, boolean or text")
                     continue
                 target[k] = (v, sec.at(k))
-        instances[name] = InstanceSpec(name, fmu_path, step, ticks, params, start, inst_map.at(name))
+        separate = spec.get("separate_process", False)
+        if not isinstance(separate, bool):
+            problems.add(spec.at("separate_process"), f"{fld}.separate_process",
+                         f"must be true or false, got {separate!r}")
+            separate = False
+        instances[name] = InstanceSpec(name, fmu_path, step, ticks, params, start, inst_map.at(name), separate)
 
     # connections
     connections = []

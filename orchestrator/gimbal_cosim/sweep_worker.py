@@ -49,7 +49,8 @@ def run_variant(task):
         with tempfile.TemporaryDirectory(prefix="gimbal_variant_") as tmp:
             path = Path(tmp) / "variant.yaml"
             path.write_text(task["text"])
-            outcome = run_scenario(path, fmu_dir=task["fmu_dir"], plots=False)
+            # one process per variant: the sweep already runs a variant per core
+            outcome = run_scenario(path, fmu_dir=task["fmu_dir"], plots=False, separate_processes=False)
         res = outcome.result
         if res.ok:
             row["metrics"] = {c.label: c.value for c in outcome.checks}

@@ -1,8 +1,17 @@
 """pythonfmu script of the Tracker FMU: registration and the video file; logic in gimbal_tracker."""
+import cv2
+
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_tracker.model import INPUTS, OUTPUTS, TrackerModel
 from gimbal_tracker.params import PARAMETERS
 from gimbal_tracker.recording import FrameRecorder
+
+
+# One OpenCV thread: a frame's operations are too small for OpenCV's thread pool
+# to pay (bench/bench_tracker.py --threads 1 is as fast), and its spinning
+# workers would take the core the 1 kHz blocks run on. Process-wide, like
+# every OpenCV setting: the FMU's host (or its own worker process) gets it.
+cv2.setNumThreads(1)
 
 
 class Tracker(GimbalSlave):

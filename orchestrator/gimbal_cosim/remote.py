@@ -1,0 +1,308 @@
+"""An FMU instance in its own process (scenario key ``separate_process: true``).
+
+:class:`RemoteSlave` has the interface of :class:`gimbal_cosim.slave.Slave`
+and forwards every call to a worker process (:mod:`gimbal_cosim.slave_worker`)
+that runs a ``Slave`` of the same FMU: the FMU makes the same calls with the
+same arguments, so a run gives the same numbers in either place. What the
+process buys (libcosim's proxy-fmu has the same purpose):
+
+* **Parallel stepping.** ``do_step`` only sends the request; the reply (the
+  outputs) is received when the master reads them. The master reads a slower
+  instance's outputs when they are first due to the others
+  (:mod:`gimbal_cosim.execution`), so a 50 Hz tracker frame is computed on
+  another core while the 1 kHz instances take their 19 steps.
+* **Running ahead.** An instance without inputs (nothing connected, no input
+  events) computes the same outputs whatever the others do; :meth:`plan`
+  hands it the run's whole step schedule and it streams its outputs in
+  chunks, ahead of the master.
+* **Isolation.** The FMU's own imports and module names stay in its
+  process: two pythonfmu FMUs whose scripts share a module name can run
+  together, and an FMU that crashes ends its process, which the master
+  reports as a failed run naming the instance.
+
+The price is a process start and the FMU's imports (in parallel with the
+master's own set-up), and about 50 us per request and reply; it pays for a
+slow, heavy instance or one without inputs, not for a 1 kHz instance that
+exchanges signals every step.
+"""
+import atexit
+import ctypes
+import os
+import socket
+import subprocess
+import sys
+from multiprocessing.connection import Connection
+from pathlib import Path
+
+from fmpy import read_model_description
+
+from gimbal_common.errors import GimbalCosimError
+
+from .slave import Port, SlaveError
+
+_PACKAGE_PARENT = str(Path(__file__).resolve().parents[1])
+_DOUBLE = ctypes.sizeof(ctypes.c_double)
+
+
+# --------------------------------------------------------------- workers
+#: Released workers by reuse key (the FMU's SHA-256): a worker that has
+#: imported an FMU's modules starts the same FMU again in milliseconds. Only
+#: the same FMU file: a different one with the same script module name would
+#: find the first one's modules.
+_IDLE = {}
+#: Idle workers kept at most (each holds its FMU's imports in memory).
+MAX_IDLE = 4
+
+
+def _spawn_worker():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (_PACKAGE_PARENT, env.get("PYTHONPATH")) if p)
+    ours, theirs = socket.socketpair()
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "gimbal_cosim.slave_worker", str(theirs.fileno())],
+                                pass_fds=(theirs.fileno(),), env=env)
+    finally:
+        theirs.close()
+    return proc, Connection(ours.detach())
+
+
+def _take_worker(key):
+    idle = _IDLE.get(key) if key is not None else None
+    while idle:
+        proc, conn = idle.pop()
+        if proc.poll() is None:
+            return proc, conn
+        conn.close()
+    return _spawn_worker()
+
+
+def _give_back(key, proc, conn):
+    _IDLE.setdefault(key, []).append((proc, conn))
+    while sum(len(v) for v in _IDLE.values()) > MAX_IDLE:
+        oldest = next(k for k, v in _IDLE.items() if v)
+        _stop_worker(*_IDLE[oldest].pop(0))
+        if not _IDLE[oldest]:
+            del _IDLE[oldest]
+
+
+def _stop_worker(proc, conn):
+    """End a worker: ask, then SIGTERM, then SIGKILL."""
+    try:
+        if proc.poll() is None:
+            conn.send(("close",))
+            proc.wait(timeout=30)
+    except Exception:
+        pass
+    finally:
+        if proc.poll() is None:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        try:
+            conn.close()
+        except OSError:
+            pass
+
+
+@atexit.register
+def stop_idle_workers():
+    """End every idle worker (at exit; also for tests)."""
+    while _IDLE:
+        for proc, conn in _IDLE.popitem()[1]:
+            _stop_worker(proc, conn)
+
+
+class _Plan:
+    """A planned run's schedule and the streamed chunk at hand."""
+
+    def __init__(self, steps):
+        self.steps = steps
+        self.next = 0          # index of the next step
+        self.first = 0         # the chunk's first step ...
+        self.count = 0         # ... and its number of steps
+        self.data = b""        # its outputs, step after step (doubles)
+
+
+class RemoteSlave:
+    """A :class:`~gimbal_cosim.slave.Slave` whose FMU runs in a worker process.
+
+    Parameters
+    ----------
+    fmu_path : str or Path
+    instance_name : str
+    logger : callable, optional
+        ``logger(instance, status, category, message)`` for the FMU's log
+        messages, called in this process as they arrive with the replies.
+
+    Attributes
+    ----------
+    step_outputs : Port or None
+        The port the master reads after every step; its values travel back
+        with the step's reply. Set by the master before stepping.
+    """
+
+    def __init__(self, fmu_path, instance_name, logger=None, reuse_key=None):
+        self.name = instance_name
+        self.md = read_model_description(str(fmu_path))
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.messages = []
+        self.time = None
+        self.step_outputs = None
+        self._logger = logger
+        self._writes = []          # (port id, values) sent with the next request
+        self._owed = 0             # replies not yet received (load, a step in flight)
+        self._step_values = None   # outputs of the last step, once received
+        self._plan = None          # a _Plan while running ahead
+        self._key = reuse_key
+        self._proc, self._conn = _take_worker(reuse_key)
+        self._send(("load", str(fmu_path), instance_name), "fmi2Instantiate")
+        self._owed = 1
+
+    # ------------------------------------------------------------ transport
+    def _died(self, what):
+        code = self._proc.poll()
+        state = f"exited with code {code}" if code is not None else "stopped answering"
+        return SlaveError(f"{self.name}: its worker process (pid {self._proc.pid}) {state} during {what}")
+
+    def _send(self, msg, what):
+        try:
+            self._conn.send(msg)
+        except (OSError, EOFError) as exc:
+            raise self._died(what) from exc
+
+    def _receive(self, what):
+        try:
+            reply = self._conn.recv()
+        except (OSError, EOFError) as exc:
+            self._proc.wait(timeout=5)
+            raise self._died(what) from exc
+        for status, category, text in reply[2]:
+            self.messages.append((status, text))
+            if self._logger is not None:
+                self._logger(self.name, status, category, text)
+        if reply[0] == "error":
+            raise SlaveError(reply[1])
+        return reply
+
+    def _settle(self):
+        """Receive what is owed: the load's reply, the step in flight's outputs."""
+        while self._owed:
+            self._owed -= 1
+            result = self._receive("fmi2Instantiate" if self.time is None else "fmi2DoStep")[1]
+            if result is not None:
+                self._step_values = result
+
+    def _call(self, op, *args, what):
+        self._settle()
+        self._send((op,) + args, what)
+        return self._receive(what)[1]
+
+    # ---------------------------------------------------------------- setup
+    def port(self, names):
+        p = Port(names, self.vars)
+        p.remote_id = self._call("port", list(names), what="port set-up")
+        return p
+
+    def set_start_values(self, values):
+        self._call("start_values", dict(values), what="setting start values")
+
+    def setup(self, start_time, stop_time=None):
+        self._call("setup", start_time, stop_time, what="fmi2SetupExperiment")
+        self.time = start_time
+
+    def exit_initialization(self):
+        self._call("exit_init", what="fmi2ExitInitializationMode")
+
+    def initialize(self, start_time, stop_time=None):
+        self.setup(start_time, stop_time)
+        self.exit_initialization()
+
+    # ------------------------------------------------------------- stepping
+    def write(self, port):
+        """Queue the port's current values; they go with the next request."""
+        self._writes.append((port.remote_id, list(port.values)))
+
+    def do_step(self, t, h):
+        """Start the step (or, in a planned run, take its streamed result)."""
+        if self._plan is not None:
+            self._planned_step(t, h)
+        else:
+            self._settle()
+            writes, self._writes = self._writes, []
+            out = self.step_outputs.remote_id if self.step_outputs is not None else None
+            self._send(("step", writes, t, h, out), "fmi2DoStep")
+            self._owed = 1
+            self._step_values = None
+        self.time = t + h
+
+    def read(self, port):
+        """The port's values; for ``step_outputs`` after a step, those the step returned."""
+        if self._plan is not None and port is self.step_outputs:
+            return self._planned_read(port)
+        if port is self.step_outputs and (self._owed or self._step_values is not None):
+            self._settle()
+            values, self._step_values = self._step_values, None
+        else:
+            writes, self._writes = self._writes, []
+            values = self._call("io", writes, port.remote_id, what="fmi2GetReal")
+        port.values[:] = values
+        return port.values
+
+    def plan(self, steps):
+        """Run ahead through ``steps`` ((t, h) for every step to come, in order).
+
+        Only for an instance whose inputs never change: later ``do_step``
+        calls must follow the schedule, and only ``step_outputs`` can be read.
+        """
+        self._settle()
+        steps = list(steps)
+        self._send(("plan", steps, self.step_outputs.remote_id), "fmi2DoStep")
+        self._plan = _Plan(steps)
+
+    def _planned_step(self, t, h):
+        plan = self._plan
+        i = plan.next
+        if i >= len(plan.steps) or plan.steps[i] != (t, h):
+            raise GimbalCosimError(f"{self.name}: step ({t!r}, {h!r}) is not step {i} of its plan")
+        while i >= plan.first + plan.count:   # not in the chunk at hand: the next one
+            reply = self._receive("fmi2DoStep")     # a failed step raises here, at its turn
+            (plan.first, plan.count), plan.data = reply[1], reply[3]
+        plan.next = i + 1
+
+    def _planned_read(self, port):
+        plan, m = self._plan, port.n
+        offset = (plan.next - 1 - plan.first) * m * _DOUBLE
+        ctypes.memmove(port.values, plan.data[offset:offset + m * _DOUBLE], m * _DOUBLE)
+        return port.values
+
+    # ------------------------------------------------------------ teardown
+    def close(self):
+        """Terminate and free the instance; keep the worker for reuse or end it. Never raises."""
+        if self._proc is None:
+            return
+        proc, conn, self._proc, self._conn = self._proc, self._conn, None, None
+        released = False
+        try:
+            if proc.poll() is None:
+                conn.send(("release",))
+                # skip what is still on its way (a step's reply, streamed chunks)
+                while conn.poll(30):
+                    reply = conn.recv()
+                    if reply[0] == "ok" and reply[1] == "released":
+                        released = True
+                        break
+        except Exception:
+            pass
+        if released and self._key is not None:
+            _give_back(self._key, proc, conn)
+        else:
+            _stop_worker(proc, conn)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

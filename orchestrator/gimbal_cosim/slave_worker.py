@@ -1,0 +1,166 @@
+"""The process that hosts one FMU instance for the master (``separate_process: true``).
+
+Started by :class:`gimbal_cosim.remote.RemoteSlave` as ``python -m
+gimbal_cosim.slave_worker FD``, where ``FD`` is this end of a socket pair. It
+loads the FMU with the same :class:`gimbal_cosim.slave.Slave` the master uses
+in-process, so the FMI calls, their order and their arguments are the same
+and so are the results, bit for bit.
+
+Protocol: every request is a tuple ``(operation, *arguments)`` (pickled by
+:class:`multiprocessing.connection.Connection`); every reply is
+``("ok", result, log)`` or ``("error", message, log)``, where ``log`` holds the
+FMU's log messages ``(status, category, text)`` since the previous reply. The
+one exception is ``plan``: the worker then steps through the whole given
+schedule on its own and streams the outputs as ``("chunk", (first step,
+steps), log, bytes of doubles)`` messages (``("error", message, log, step)``
+for a failed step), until the schedule ends or ``close`` arrives.
+
+``release`` frees the instance and keeps the process for the next
+``load`` (of the same FMU: :mod:`gimbal_cosim.remote`). Ctrl-C is ignored here (the master, which gets it too, closes the instance);
+SIGTERM and a vanished master end the process after the instance is freed.
+"""
+import array
+import gc
+import signal
+import sys
+from multiprocessing.connection import Connection
+
+from gimbal_common.errors import GimbalCosimError
+
+from .slave import Slave
+
+#: Steps per streamed chunk of a planned run.
+CHUNK_STEPS = 50
+
+
+class _Terminated(Exception):
+    pass
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+class Host:
+    """Serves one instance over ``conn``."""
+
+    def __init__(self, conn):
+        self.conn = conn
+        self.slave = None
+        self.name = "?"
+        self.ports = []
+        self.log = []
+
+    def _logger(self, instance, status, category, message):
+        self.log.append((status, category, message))
+
+    def _reply(self, kind, payload, *extra):
+        log, self.log = self.log, []
+        self.conn.send((kind, payload, log) + extra)
+
+    # ------------------------------------------------------------ operations
+    def op_load(self, fmu_path, name):
+        self.name = name
+        self.slave = Slave(fmu_path, name, logger=self._logger)
+
+    def op_port(self, names):
+        self.ports.append(self.slave.port(names))
+        return len(self.ports) - 1
+
+    def op_start_values(self, values):
+        self.slave.set_start_values(values)
+
+    def op_setup(self, start_time, stop_time):
+        self.slave.setup(start_time, stop_time)
+
+    def op_exit_init(self):
+        self.slave.exit_initialization()
+
+    def _write(self, writes):
+        for pid, values in writes:
+            port = self.ports[pid]
+            port.values[:] = values
+            self.slave.write(port)
+
+    def _read(self, pid):
+        return None if pid is None else list(self.slave.read(self.ports[pid]))
+
+    def op_io(self, writes, read_id):
+        self._write(writes)
+        return self._read(read_id)
+
+    def op_step(self, writes, t, h, read_id):
+        self._write(writes)
+        self.slave.do_step(t, h)
+        return self._read(read_id)
+
+    def plan(self, steps, read_id):
+        """Step through ``steps`` ((t, h) pairs), streaming the outputs; stop early on ``close``."""
+        port = self.ports[read_id]
+        buf = array.array("d")
+        first = 0
+        for i, (t, h) in enumerate(steps):
+            try:
+                self.slave.do_step(t, h)
+                buf.extend(self.slave.read(port))
+            except GimbalCosimError as exc:
+                if i > first:
+                    self._reply("chunk", (first, i - first), buf.tobytes())
+                self._reply("error", str(exc), i)
+                return
+            if i + 1 - first == CHUNK_STEPS or i + 1 == len(steps):
+                self._reply("chunk", (first, i + 1 - first), buf.tobytes())
+                buf, first = array.array("d"), i + 1
+                if self.conn.poll():
+                    return  # a request (close) arrived: the master stopped early
+
+    # ----------------------------------------------------------------- loop
+    def serve(self):
+        try:
+            while True:
+                try:
+                    msg = self.conn.recv()
+                except (EOFError, OSError):
+                    return  # the master is gone
+                op, args = msg[0], msg[1:]
+                if op == "close":
+                    self._close()
+                    self._reply("ok", None)
+                    return
+                if op == "release":   # the instance ends, the process waits for the next load
+                    self._close()
+                    gc.collect()      # its Python objects sit in reference cycles (pythonfmu)
+                    self.ports, self.name = [], "?"
+                    self._reply("ok", "released")
+                    continue
+                if op == "plan":
+                    self.plan(*args)
+                    continue
+                try:
+                    result = getattr(self, "op_" + op)(*args)
+                except GimbalCosimError as exc:
+                    self._reply("error", str(exc))
+                except Exception as exc:  # a bug here, not in the FMU: say so
+                    self._reply("error", f"{self.name}: slave worker: {op} failed: {type(exc).__name__}: {exc}")
+                else:
+                    self._reply("ok", result)
+        except (_Terminated, BrokenPipeError, ConnectionResetError):
+            pass
+        finally:
+            self._close()
+
+    def _close(self):
+        if self.slave is not None:
+            self.slave.close()
+            self.slave = None
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    Host(Connection(int(argv[0]))).serve()
+
+
+if __name__ == "__main__":
+    main()

@@ -346,6 +346,36 @@ def test_events_on_an_output(tmp_path, mt_dir, coupling, place):
     assert col["clock.t_end"] == pytest.approx(want_clock, abs=1e-12, rel=0)
 
 
+@pytest.mark.parametrize("place", ["here", "clock apart"])
+@pytest.mark.parametrize("coupling", ["gauss-seidel", "jacobi"])
+def test_event_on_a_slow_output_acts_from_its_next_publication(tmp_path, mt_dir, coupling, place):
+    """A 20 ms clock feeding a 1 ms hold; its t_end overridden to 0.5 at 30 ms. The
+    clock's step 20 -> 40 ms was taken at 20 ms, but its output reaches the hold only
+    at 39 ms (Gauss-Seidel, one base step early) or 40 ms (Jacobi) and is read then:
+    the override acts on it. The hold sees 0.5 from its step starting at 39 / 40 ms;
+    the recorder from row 40."""
+    sep = ", separate_process: true" if place == "clock apart" else ""
+    path = write_scenario(tmp_path, mt_dir, f"""
+        stop_time: 0.060
+        instances:
+          clock: {{fmu: @FMUS@/MtClock.fmu, step: 0.020{sep}}}
+          hold: {{fmu: @FMUS@/MtHold.fmu, step: 0.001}}
+        connections:
+          - clock.t_end -> hold.u
+        algorithm: {{coupling: {coupling}}}
+        events:
+          - {{time: 0.030, instance: clock, variable: t_end, action: override, value: 0.5}}
+        record: {{signals: [clock.t_end, hold.y]}}
+    """)
+    result, col, ex = run(path)
+    assert result.status == "completed"
+    lead = 1 if coupling == "gauss-seidel" else 0
+    want_hold = [0.5 if k + lead >= 40 else 20 * ((k + lead) // 20) * 1e-3 for k in range(60)]
+    assert col["hold.y"][1:] == pytest.approx(want_hold, abs=1e-12, rel=0)
+    want_clock = [0.5 if m >= 40 else 20 * (m // 20) * 1e-3 for m in range(61)]
+    assert col["clock.t_end"] == pytest.approx(want_clock, abs=1e-12, rel=0)
+
+
 # ------------------------------------------------------- 5. failure handling
 FAULTY = """
     stop_time: 0.1

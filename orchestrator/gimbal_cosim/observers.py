@@ -85,8 +85,8 @@ class EventPlayer(Manipulator):
     removes either. On an input the manipulated value is what the FMU is given
     from the event's tick on (instead of, or added to, the connected or start
     value); on an output it is what connections and the recorder see, from
-    the event's tick on (for an instance slower than the base step: from its
-    next output on).
+    the event's tick on (for an instance slower than the base step: from the
+    first of its outputs published to the others after the event's tick).
     """
 
     def __init__(self, events):
@@ -114,8 +114,8 @@ class EventPlayer(Manipulator):
                     inst.inp.values[pos] = (float(e.value) if e.action == "override"
                                             else inst.fixed[pos] + float(e.value))
         elif inst.n > 1:
-            # a slower instance's outputs are published at their own time:
-            # the manipulation applies from its next output on
+            # a slower instance's outputs are read when published to the others:
+            # the manipulation applies to the first published after this tick
             pos = inst.out_index[e.variable]
             if e.action == "reset":
                 inst.out_mods.pop(pos, None)

@@ -174,3 +174,67 @@ def test_a_step_size_with_rounding_keeps_the_track():
         t += h
     assert y[OUT["track_state"]] == TRACKING
     assert m.filter.kf.x[2, 0] > 10.0     # the velocity estimate survived (a restart zeroes it)
+
+
+def _info(k):
+    from gimbal_tracker.detect import detect
+
+    return {"t": 0.02 * k, "gate": (540.0, 400.0), "gate_size": 60,
+            "detection": detect(np.zeros((10, 10), np.uint8)), "state": TRACKING}
+
+
+def test_frame_recorder_writes_on_its_thread_in_order(tmp_path):
+    """The writer thread keeps the frames and their order: frame k is painted grey level
+    20 k + 30 and the model's buffer is repainted right after add (the queue holds copies)."""
+    import cv2
+
+    from gimbal_tracker.camera import Camera
+    from gimbal_tracker.recording import FrameRecorder
+
+    rec = FrameRecorder(tmp_path / "v.mp4", Camera(), every=1)
+    buf = np.empty(Camera().shape, np.uint8)
+    for k in range(8):
+        buf[...] = 20 * k + 30
+        rec.add(buf, _info(k))
+        buf[...] = 255          # the tracker's next frame overwrites its buffer
+    written = rec.close()
+    assert written is not None and written.is_file()
+    if written.suffix == ".mp4":
+        cap = cv2.VideoCapture(str(written))
+        means = []
+        while True:
+            ok, frame = cap.read()
+            if not ok:
+                break
+            means.append(float(frame[600:700, 100:300].mean()))   # ground away from the overlays
+        cap.release()
+        # in order, none of them the overwritten 255 (mp4v's colour conversion moves levels by a few)
+        assert len(means) == 8 and np.all(np.diff(means) > 15.0)
+        assert np.allclose(means, [20 * k + 30 for k in range(8)], atol=6.0)
+
+
+def test_frame_recorder_reports_a_writer_error_on_the_next_add_and_at_close(tmp_path):
+    import time
+
+    from gimbal_tracker.camera import Camera
+    from gimbal_tracker.recording import FrameRecorder
+
+    rec = FrameRecorder(tmp_path / "v.mp4", Camera())
+    calls = []
+
+    def failing(image):
+        calls.append(1)
+        raise OSError("disk full (on purpose)")
+
+    rec.writer.write = failing
+    frame = np.zeros(Camera().shape, np.uint8)
+    rec.add(frame, _info(0))
+    deadline = time.monotonic() + 10.0
+    while not calls and time.monotonic() < deadline:   # the thread meets the error
+        time.sleep(0.01)
+    time.sleep(0.05)
+    with pytest.raises(OSError, match="disk full"):
+        rec.add(frame, _info(1))
+    with pytest.raises(OSError, match="disk full"):
+        rec.close()
+    assert len(calls) == 1      # nothing is written after the error

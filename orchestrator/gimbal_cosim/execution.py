@@ -294,6 +294,8 @@ class Execution:
         self.algorithm = ALGORITHMS[sys_.scenario.coupling]()
         self.slow = [i for i in self.instances.values() if i.n > 1]
         self._due = self._due_table()
+        # before this tick no due instance's step can pass the stop time
+        self._unguarded = self.stop_tick - max((i.n for i in self.instances.values()), default=1)
 
     def _due_table(self):
         order = [self.instances[n] for n in self.system.order]
@@ -310,7 +312,7 @@ class Execution:
             due = self._due[tick % len(self._due)]
         else:
             due = [self.instances[n] for n in self.system.order if tick % self.instances[n].n == 0]
-        if any(tick + i.n > self.stop_tick for i in due):
+        if tick > self._unguarded and any(tick + i.n > self.stop_tick for i in due):
             due = [i for i in due if tick + i.n <= self.stop_tick]
         return due
 

@@ -213,3 +213,21 @@ def test_a_sweep_variant_runs_every_instance_in_its_process(tmp_path, mt_dir, mo
     text = textwrap.dedent(HOLD_APART.replace("@FMUS@", str(mt_dir)).replace("@MARKER@", "''"))
     row = run_variant({"hash": "h", "text": text, "fmu_dir": None})
     assert row["status"] == "pass", row["message"]
+
+
+def test_a_recorded_unwritten_input_of_a_worker_instance(tmp_path, mt_dir):
+    """An instance without connections or events whose input is recorded (it keeps its
+    start value, which the recorder reads from the FMU) is stepped in step with the
+    master, not run ahead: the rows are those of the in-process run."""
+    path = write(tmp_path, """
+        stop_time: 0.02
+        instances:
+          g: {fmu: @FMUS@/MtGain.fmu, step: 0.001, separate_process: true, parameters: {k: 2.0}, start: {u: 1.5}}
+        record: {signals: [g.u, g.y]}
+    """, FMUS=mt_dir)
+    apart, names, data, ex = run(path)
+    here, names_h, data_h, _ = run(path, separate_processes=False)
+    assert apart.ok and here.ok, (apart.message, here.message)
+    assert np.array_equal(data, data_h)
+    assert np.all(data[:, names.index("g.u")] == 1.5) and np.all(data[:, names.index("g.y")] == 3.0)
+    assert ex.instances["g"].slave._plan is None

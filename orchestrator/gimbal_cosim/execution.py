@@ -360,9 +360,12 @@ class Execution:
     def _plan_sources(self):
         """Give an instance in its own process without inputs its whole step
         schedule (the same ``(t, h)`` the algorithm will pass), so it runs
-        ahead (:meth:`gimbal_cosim.remote.RemoteSlave.plan`)."""
+        ahead (:meth:`gimbal_cosim.remote.RemoteSlave.plan`). Not one whose
+        unwritten input is recorded: the recorder reads that from the FMU."""
+        read_inputs = {i for i, v in self.system.recorded
+                       if self.instances[i].resolved.variables[v].causality == "input"}
         for inst in self.instances.values():
-            if isinstance(inst.slave, RemoteSlave) and inst.inp is None:
+            if isinstance(inst.slave, RemoteSlave) and inst.inp is None and inst.name not in read_inputs:
                 steps = []
                 for tick in range(0, self.stop_tick - inst.n + 1, inst.n):
                     t = self.time_of(tick)

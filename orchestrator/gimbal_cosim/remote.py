@@ -202,6 +202,8 @@ class RemoteSlave:
 
     # ---------------------------------------------------------------- setup
     def port(self, names):
+        if self._plan is not None:
+            raise GimbalCosimError(f"{self.name}: runs ahead of the master; no new ports")
         p = Port(names, self.vars)
         p.remote_id = self._call("port", list(names), what="port set-up")
         return p
@@ -240,7 +242,9 @@ class RemoteSlave:
 
     def read(self, port):
         """The port's values; for ``step_outputs`` after a step, those the step returned."""
-        if self._plan is not None and port is self.step_outputs:
+        if self._plan is not None:
+            if port is not self.step_outputs:
+                raise GimbalCosimError(f"{self.name}: runs ahead of the master; only its step outputs can be read")
             return self._planned_read(port)
         if port is self.step_outputs and (self._owed or self._step_values is not None):
             self._settle()

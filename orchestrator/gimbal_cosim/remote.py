@@ -41,6 +41,7 @@ from gimbal_common.errors import GimbalCosimError
 from .slave import Port, SlaveError
 
 _PACKAGE_PARENT = str(Path(__file__).resolve().parents[1])
+_OWNER = os.getpid()    # a forked child must not take or end its parent's workers
 _DOUBLE = ctypes.sizeof(ctypes.c_double)
 
 
@@ -67,7 +68,7 @@ def _spawn_worker():
 
 
 def _take_worker(key):
-    idle = _IDLE.get(key) if key is not None else None
+    idle = _IDLE.get(key) if key is not None and os.getpid() == _OWNER else None
     while idle:
         proc, conn = idle.pop()
         if proc.poll() is None:
@@ -77,6 +78,9 @@ def _take_worker(key):
 
 
 def _give_back(key, proc, conn):
+    if os.getpid() != _OWNER:
+        _stop_worker(proc, conn)
+        return
     _IDLE.setdefault(key, []).append((proc, conn))
     while sum(len(v) for v in _IDLE.values()) > MAX_IDLE:
         oldest = next(k for k, v in _IDLE.items() if v)
@@ -110,6 +114,9 @@ def _stop_worker(proc, conn):
 @atexit.register
 def stop_idle_workers():
     """End every idle worker (at exit; also for tests)."""
+    if os.getpid() != _OWNER:   # a forked child's copy of the table: its parent's workers
+        _IDLE.clear()
+        return
     while _IDLE:
         for proc, conn in _IDLE.popitem()[1]:
             _stop_worker(proc, conn)
@@ -153,13 +160,13 @@ class RemoteSlave:
         self.step_outputs = None
         self._logger = logger
         self._writes = []          # (port id, values) sent with the next request
-        self._owed = 0             # replies not yet received (load, a step in flight)
+        self._owed = []            # replies not yet received, in order: "load", "step"
         self._step_values = None   # outputs of the last step, once received
         self._plan = None          # a _Plan while running ahead
         self._key = reuse_key
         self._proc, self._conn = _take_worker(reuse_key)
         self._send(("load", str(fmu_path), instance_name), "fmi2Instantiate")
-        self._owed = 1
+        self._owed.append("load")
 
     # ------------------------------------------------------------ transport
     def _died(self, what):
@@ -190,9 +197,9 @@ class RemoteSlave:
     def _settle(self):
         """Receive what is owed: the load's reply, the step in flight's outputs."""
         while self._owed:
-            self._owed -= 1
-            result = self._receive("fmi2Instantiate" if self.time is None else "fmi2DoStep")[1]
-            if result is not None:
+            kind = self._owed.pop(0)
+            result = self._receive("fmi2Instantiate" if kind == "load" else "fmi2DoStep")[1]
+            if kind == "step":
                 self._step_values = result
 
     def _call(self, op, *args, what):
@@ -236,7 +243,7 @@ class RemoteSlave:
             writes, self._writes = self._writes, []
             out = self.step_outputs.remote_id if self.step_outputs is not None else None
             self._send(("step", writes, t, h, out), "fmi2DoStep")
-            self._owed = 1
+            self._owed.append("step")
             self._step_values = None
         self.time = t + h
 
@@ -246,7 +253,7 @@ class RemoteSlave:
             if port is not self.step_outputs:
                 raise GimbalCosimError(f"{self.name}: runs ahead of the master; only its step outputs can be read")
             return self._planned_read(port)
-        if port is self.step_outputs and (self._owed or self._step_values is not None):
+        if port is self.step_outputs and ("step" in self._owed or self._step_values is not None):
             self._settle()
             values, self._step_values = self._step_values, None
         else:

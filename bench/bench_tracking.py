@@ -16,8 +16,10 @@ metrics.json; no plots):
 * with the annotated camera.mp4 (the demo), once.
 
 Target (issue 5): at least 5 times faster than real time, under 4 s of wall
-time for the 20 s. The machine's load varies from minute to minute; the
-per-block split of a run is printed by ``python bench/bench_tracking.py --split``.
+time for the 20 s. The VM's speed varies by up to a factor of two from one
+quarter of an hour to the next, so the bench first prints a yardstick (the
+plain plant model's step); the per-block split of a run is printed by
+``python bench/bench_tracking.py --split``.
 """
 import argparse
 import json
@@ -69,6 +71,23 @@ def fresh_process():
     return wall, info["wall_time_s"]
 
 
+def machine_speed():
+    """Median time (us) of the plain ``PlantModel.step`` (defaults, no noise): how fast the
+    machine runs Python right now. 22-24 us on this VM at its usual speed."""
+    import statistics
+
+    from gimbal_plant.model import PlantModel
+
+    model, u = PlantModel(), (0.1, 0.2) + (0.0,) * 9
+    times = []
+    for _ in range(7):
+        t0 = time.perf_counter()
+        for _ in range(2000):
+            model.step(0.001, u)
+        times.append((time.perf_counter() - t0) / 2000 * 1e6)
+    return statistics.median(times)
+
+
 def line(label, wall):
     return f"  {label}: {wall:6.2f} s wall, {SIM / wall:5.1f} x real time"
 
@@ -103,6 +122,7 @@ def main(argv=None):
         split()
         return
     print("tracking scenario (scenarios/track_plane.yaml, 20 s simulated; set-up included, no plots):")
+    print(f"  machine speed now: plain PlantModel.step {machine_speed():.1f} us (22-24 us at this VM's usual speed)")
     w = run()
     best = min(w[1:])
     print(line("tracker and environment in workers, first run (starts them)", w[0]))

@@ -137,7 +137,7 @@ def test_a_worker_that_dies_fails_the_run_naming_the_instance(tmp_path, mt_dir):
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
 
-    result, names, data, _ex = run(path, observers=[_At(30, kill)])
+    result, names, data, ex = run(path, observers=[_At(30, kill)])
     assert result.status == "failed"
     assert result.message.startswith("hold: its worker process (pid ")
     assert "exited with code -9 during fmi2" in result.message
@@ -145,6 +145,9 @@ def test_a_worker_that_dies_fails_the_run_naming_the_instance(tmp_path, mt_dir):
     assert data.shape[0] == 31 and data[-1, names.index("hold.count")] == 30
     gc.collect()   # the freed clock's objects sit in reference cycles (tests/test_master.py, markers)
     assert "clock free" in marker.read_text() and "hold free" not in marker.read_text()
+    # the dead worker's extracted FMU is removed by the master
+    extracted = ex.slaves[[s.name for s in ex.slaves].index("hold")]._dir
+    assert extracted is not None and not os.path.exists(extracted)
 
 
 def test_ctrl_c_frees_the_instance_in_its_worker_and_keeps_the_worker(tmp_path, mt_dir):

@@ -28,6 +28,7 @@ exchanges signals every step.
 import atexit
 import ctypes
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -164,6 +165,7 @@ class RemoteSlave:
         self._step_values = None   # outputs of the last step, once received
         self._plan = None          # a _Plan while running ahead
         self._key = reuse_key
+        self._dir = None           # where the worker extracted the FMU
         self._proc, self._conn = _take_worker(reuse_key)
         self._send(("load", str(fmu_path), instance_name), "fmi2Instantiate")
         self._owed.append("load")
@@ -201,6 +203,8 @@ class RemoteSlave:
             result = self._receive("fmi2Instantiate" if kind == "load" else "fmi2DoStep")[1]
             if kind == "step":
                 self._step_values = result
+            else:
+                self._dir = result
 
     def _call(self, op, *args, what):
         self._settle()
@@ -311,6 +315,8 @@ class RemoteSlave:
             _give_back(self._key, proc, conn)
         else:
             _stop_worker(proc, conn)
+        if not released and self._dir is not None:   # a worker that died left its files
+            shutil.rmtree(self._dir, ignore_errors=True)
 
     def __enter__(self):
         return self

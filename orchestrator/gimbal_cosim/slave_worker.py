@@ -62,6 +62,7 @@ class Host:
     def op_load(self, fmu_path, name):
         self.name = name
         self.slave = Slave(fmu_path, name, logger=self._logger)
+        return self.slave._dir   # the master removes it if this process dies
 
     def op_port(self, names):
         self.ports.append(self.slave.port(names))

@@ -22,7 +22,13 @@ until the instance steps again. They are given to the other instances
   that ends at ``t_e``.
 
 The recorder shows at ``t_m`` the newest output that belongs to ``t_m`` or
-earlier. docs/SCENARIOS.md has the timing table.
+earlier. docs/SCENARIOS.md has the timing table. A slower instance's outputs
+are read (``getReal``) when they are first given to the others, not right
+after its ``doStep``: nothing has stepped it since, so the values are the
+same, and an instance in a worker process (``separate_process``,
+:mod:`gimbal_cosim.remote`) computes its step meanwhile, in parallel. An
+instance in a worker without inputs is given its whole step schedule after
+initialisation and runs ahead.
 
 Per macro step no dictionaries or names are looked up: every instance has
 one preallocated ctypes input array and one output array (plus, for an

@@ -109,6 +109,38 @@ def test_fmu_outputs_equal_direct_model_calls(fmu_dir, name):
     assert worst <= 1e-12
 
 
+def test_plant_outputs_computed_when_read_belong_to_the_current_step(fmu_dir):
+    """The plant computes its boresight, quaternion, energy and stop torque when read
+    (lazy_outputs): read after any number of unread steps, and after a state restore,
+    they are those of the model at that step, bit for bit."""
+    ins, outs, inputs, make, step, start = CASES["GimbalPlant"]
+    model = make(start)
+    n_step = 6
+    dt = 1e-3
+    with Slave(fmu_dir / "GimbalPlant.fmu", "lazy") as s:
+        s.set_start_values(start)
+        pin, pcore, pall = s.port(ins), s.port(outs[:n_step]), s.port(outs)
+        s.initialize(0.0, 1.0)
+        for k in range(120):
+            u = inputs(k)
+            pin.values[:] = u
+            s.write(pin)
+            s.do_step(k * dt, dt)
+            want = step(model, dt, u)
+            assert list(s.read(pcore)) == list(want[:n_step])
+            if k % 7 == 6:   # every 7th step: all, after six steps whose lazy ones were not read
+                assert list(s.read(pall)) == list(want)
+        saved = s._fmu.getFMUstate()
+        kept = list(s.read(pall))
+        pin.values[:] = inputs(120)
+        s.write(pin)
+        s.do_step(0.120, dt)
+        s.read(pcore)
+        s._fmu.setFMUstate(saved)
+        assert list(s.read(pall)) == kept
+        s._fmu.freeFMUstate(saved)
+
+
 def _raw(fmu_dir, name, instance="raw"):
     d = extract(str(fmu_dir / f"{name}.fmu"))
     md = read_model_description(d)

@@ -376,6 +376,47 @@ def test_event_on_a_slow_output_acts_from_its_next_publication(tmp_path, mt_dir,
     assert col["clock.t_end"] == pytest.approx(want_clock, abs=1e-12, rel=0)
 
 
+def test_outputs_only_recorded_are_read_when_recorded(tmp_path, mt_dir):
+    """The clock's t_start feeds the hold (read every step); its t_end and count are only
+    recorded, every 5 ms, and read then: the rows are as if read every step (row m
+    shows the step that ended at m ms), and the hold sees t_start of every step."""
+    path = write_scenario(tmp_path, mt_dir, """
+        stop_time: 0.020
+        instances:
+          clock: {fmu: @FMUS@/MtClock.fmu, step: 0.001}
+          hold: {fmu: @FMUS@/MtHold.fmu, step: 0.001}
+        connections:
+          - clock.t_start -> hold.u
+        record: {interval: 0.005, signals: [clock.t_end, clock.count, hold.y]}
+    """)
+    result, col, ex = run(path)
+    assert result.status == "completed"
+    clock = ex.instances["clock"]
+    assert clock.live.names == ("t_start",) and set(clock.rec.names) == {"t_end", "count"}
+    m = np.arange(0, 21, 5)
+    assert list(col["time"]) == pytest.approx(m * 1e-3, abs=1e-15)
+    assert list(col["clock.t_end"]) == pytest.approx(m * 1e-3, abs=1e-15)
+    assert list(col["clock.count"]) == list(m)
+    # Gauss-Seidel, clock first: the hold's step from k - 1 was given t_start of the clock's step k - 1
+    assert list(col["hold.y"][1:]) == pytest.approx((m[1:] - 1) * 1e-3, abs=1e-15)
+
+
+@pytest.mark.parametrize("t_nan,seen", [(0.05, 0.05), (0.053, 0.06)])
+def test_a_nan_in_an_output_only_recorded_fails_when_recorded(tmp_path, mt_dir, t_nan, seen):
+    """An output nothing is connected to is read (and checked) when the recorder samples
+    it: a NaN from 53 ms on is reported at the 60 ms row, the rows before are kept."""
+    path = write_scenario(tmp_path, mt_dir, f"""
+        stop_time: 0.1
+        instances:
+          faulty: {{fmu: @FMUS@/MtFaulty.fmu, step: 0.001, parameters: {{t_nan: {t_nan}}}}}
+        record: {{interval: 0.01, signals: [faulty.y]}}
+    """)
+    result, col, ex = run(path)
+    assert result.status == "failed"
+    assert result.message == f"faulty: output y is nan at t = {seen:.6f} s (after fmi2DoStep)"
+    assert len(col["time"]) == round(seen / 0.01) and np.isfinite(col["faulty.y"]).all()
+
+
 # ------------------------------------------------------- 5. failure handling
 FAULTY = """
     stop_time: 0.1

@@ -11,7 +11,11 @@ What it adds to :class:`pythonfmu.Fmi2Slave`, and nothing more:
   through the FMI logger with status ``fmi2Error``, after which the instance
   refuses to step (see :meth:`GimbalSlave.fail` for why nothing is raised);
 * get/set FMU state covering the model's internal state (integrator, friction
-  and electrical states, RNG), not only the registered variables.
+  and electrical states, RNG), not only the registered variables;
+* outputs computed when read (:attr:`GimbalSlave.lazy_outputs`): a step
+  writes the others, and ``getReal`` of a lazy one first calls
+  :meth:`GimbalSlave.refresh_lazy`, so a master that reads them only when it
+  records them does not pay for them every step.
 
 The physics lives in plain modules; a subclass registers its variables, builds
 its model in :meth:`build_model` and calls it in :meth:`step`.
@@ -152,15 +156,25 @@ class GimbalSlave(Fmi2Slave):
     # registered by then) and kept.
     _real_by_vr = None
 
+    #: Output names (the last ones, in declaration order) computed on demand by
+    #: :meth:`refresh_lazy` when read after a step wrote the others (:meth:`write_step_outputs`).
+    lazy_outputs = ()
+    _stale = False           # the lazy outputs are not yet computed for the current step
+    _lazy_vrs = frozenset()
+
     def _real_names(self):
         names = [v.name if isinstance(v, Real) else None for v in self.vars.values()]
         self._real_by_vr = names
+        self._lazy_vrs = frozenset(vr for vr, n in enumerate(names) if n in self.lazy_outputs)
         return names
 
     def get_real(self, vrs):
         if self._initializing:
             self._evaluate_in_initialization()
         d, names = self.__dict__, self._real_by_vr or self._real_names()
+        if self._stale and not self._lazy_vrs.isdisjoint(vrs):
+            self._stale = False
+            self.refresh_lazy()
         return [d[names[vr]] for vr in vrs]
 
     def set_real(self, vrs, values):
@@ -171,6 +185,17 @@ class GimbalSlave(Fmi2Slave):
     def write_outputs(self, values):
         """Copy ``values`` (``output_names`` order) into the output attributes."""
         self.__dict__.update(zip(self.output_names, values))
+        self._stale = False
+
+    def write_step_outputs(self, values):
+        """Copy the outputs before :attr:`lazy_outputs` (``output_names`` order); the lazy
+        ones follow from :meth:`refresh_lazy` when read."""
+        self.__dict__.update(zip(self.output_names, values))
+        self._stale = True
+
+    def refresh_lazy(self):
+        """Compute and write the :attr:`lazy_outputs` for the current state (subclass hook)."""
+        raise NotImplementedError
 
     def _declare_unit(self, unit):
         if unit not in UNIT_BASES:  # pragma: no cover - programming error
@@ -270,6 +295,7 @@ class GimbalSlave(Fmi2Slave):
     def _set_fmu_state(self, state):
         super()._set_fmu_state(state["vars"])
         self.model = copy.deepcopy(state["model"])
+        self._stale = bool(self.lazy_outputs)   # recomputed from the restored model when read
 
     @staticmethod
     def _fmu_state_to_bytes(state):

@@ -59,9 +59,17 @@ class RunInterrupted(GimbalCosimError):
 
 
 class Instance:
-    """One running FMU instance and its preallocated exchange arrays."""
+    """One running FMU instance and its preallocated exchange arrays.
 
-    def __init__(self, resolved, slave, base_ticks):
+    ``live`` names the outputs the others need at every step (connected ones
+    and those events manipulate; ``None``: all), ``recorded`` those recorded. For an instance in this
+    process stepping every base step, only those are read after each step;
+    the outputs only recorded are read by the recorder when it samples
+    (:meth:`read_recorded`), and the rest never: an FMU computing outputs on
+    demand (the plant's attitude) then does that work at the record rate.
+    """
+
+    def __init__(self, resolved, slave, base_ticks, live=None, recorded=()):
         spec = resolved.spec
         self.name = spec.name
         self.resolved = resolved
@@ -73,8 +81,20 @@ class Instance:
         cs = slave.md.coSimulation
         self.fixed_h = (None if cs is None or cs.canHandleVariableCommunicationStepSize
                         else spec.step_ticks * 1e-9)
-        self.out_names = resolved.outputs()
+        names = resolved.outputs()
+        split = live is not None and self.n == 1 and not isinstance(slave, RemoteSlave)
+        if split:  # the live outputs first, then those recorded, then the rest (each in FMU order)
+            rank = {n: 0 if n in live else 1 if n in recorded else 2 for n in names}
+            names = sorted(names, key=rank.__getitem__)
+        self.out_names = names
         self.out = slave.port(self.out_names)
+        if split:
+            n_live = sum(1 for n in names if rank[n] == 0)
+            n_rec = sum(1 for n in names if rank[n] == 1)
+            self.live = self.out.part(0, n_live)
+            self.rec = self.out.part(n_live, n_live + n_rec) if n_rec else None
+        else:
+            self.live, self.rec = self.out, None
         # What the others (coupled) and the recorder see. For a one-base-step
         # instance that is the output array itself; a slower one publishes
         # copies when time reaches the step's end (module docstring).
@@ -142,16 +162,26 @@ class Instance:
             ctypes.memmove(self.recorded, self.out.values, size)
 
     def read(self, t, after="fmi2DoStep"):
-        vals = self.slave.read(self.out)
+        """Read the live outputs (all, unless split), apply output events, check for NaN/Inf."""
+        vals = self.slave.read(self.live)
         if self.out_mods:
             self.raw_out = list(vals)
             for pos, (action, value) in self.out_mods.items():
                 vals[pos] = value if action == "override" else vals[pos] + value
         if not math.isfinite(sum(vals)):
-            bad = [self.out_names[i] for i, x in enumerate(vals) if not math.isfinite(x)]
-            if bad:
-                raise NonFiniteError(f"{self.name}: output {', '.join(bad)} is {vals[self.out_index[bad[0]]]} "
-                                     f"at t = {t:.6f} s (after {after})")
+            self._non_finite(vals, 0, t, after)
+
+    def read_recorded(self, t):
+        """Read the outputs only the recorder needs (after the live ones in ``out``)."""
+        vals = self.slave.read(self.rec)
+        if not math.isfinite(sum(vals)):
+            self._non_finite(vals, self.live.n, t, "fmi2DoStep")
+
+    def _non_finite(self, vals, offset, t, after):
+        bad = [self.out_names[offset + i] for i, x in enumerate(vals) if not math.isfinite(x)]
+        if bad:
+            raise NonFiniteError(f"{self.name}: output {', '.join(bad)} is "
+                                 f"{vals[self.out_index[bad[0]] - offset]} at t = {t:.6f} s (after {after})")
 
 
 class GaussSeidel:
@@ -280,8 +310,18 @@ class Execution:
             else:
                 slaves[name] = Slave(r.spec.fmu, name, logger=_fmu_logger)
             self.slaves.append(slaves[name])
+        live = {n: set() for n in sys_.order}   # outputs others need at every step
+        for c in sys_.scenario.connections:
+            live[c.src[0]].add(c.src[1])
+        for e in sys_.scenario.events:
+            if sys_.instances[e.instance].variables[e.variable].causality == "output":
+                live[e.instance].add(e.variable)
+        recorded = {n: set() for n in sys_.order}
+        for i, v in sys_.recorded:
+            recorded[i].add(v)
         for name in sys_.order:
-            self.instances[name] = Instance(sys_.instances[name], slaves[name], sys_.base_ticks)
+            self.instances[name] = Instance(sys_.instances[name], slaves[name], sys_.base_ticks,
+                                            live[name], recorded[name])
         for c in sys_.scenario.connections:
             src, dst = self.instances[c.src[0]], self.instances[c.dst[0]]
             pos = dst.add_input(c.dst[1])

@@ -22,6 +22,9 @@ class Recorder(Observer):
         self._getters = None
 
     def started(self, execution):
+        self._execution = execution
+        # outputs read only for the recorder (gimbal_cosim.execution.Instance), before each row
+        self._rec = [inst for inst in execution.instances.values() if inst.rec is not None]
         getters, live = [], []
         for k, (inst_name, var) in enumerate(self.signals):
             inst = execution.instances[inst_name]
@@ -37,6 +40,10 @@ class Recorder(Observer):
         self._sample(0)
 
     def _sample(self, tick):
+        if self._rec:
+            t = self._execution.time_of(tick)
+            for inst in self._rec:
+                inst.read_recorded(t)
         for slave, port in self._live:
             slave.read(port)
         self.rows.append([tick] + [arr[pos] for arr, pos in self._getters])

@@ -6,6 +6,7 @@ cost of ``FMU2Slave.setReal`` and friends, which build arrays and log on
 every call). Status codes are checked on every call; an error or fatal status
 raises :class:`SlaveError` naming the instance, the FMI function and the time.
 """
+import ctypes
 import shutil
 from pathlib import Path
 
@@ -53,6 +54,16 @@ class Port:
         self.vr = (fmi2ValueReference * len(names))(*[md_vars[n].valueReference for n in names])
         self.values = (fmi2Real * len(names))()
         self.n = len(names)
+
+    def part(self, start, stop):
+        """The variables ``start:stop`` as a port of their own that shares this one's memory."""
+        p = Port.__new__(Port)
+        n = stop - start
+        p.names = self.names[start:stop]
+        p.vr = (fmi2ValueReference * n).from_buffer(self.vr, start * ctypes.sizeof(fmi2ValueReference))
+        p.values = (fmi2Real * n).from_buffer(self.values, start * ctypes.sizeof(fmi2Real))
+        p.n = n
+        return p
 
 
 class Slave:

@@ -1,6 +1,7 @@
 """pythonfmu script of the GimbalPlant FMU: registration only, physics in gimbal_plant."""
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_plant import INPUTS, OUTPUTS, PARAMETERS, PlantModel
+from gimbal_plant.model import N_STEP_OUTPUTS
 
 
 class GimbalPlant(GimbalSlave):
@@ -9,6 +10,10 @@ class GimbalPlant(GimbalSlave):
     description = ("Coupled nonlinear 2-DOF (yaw/pitch) gimbal on a moving base: Newton-Euler "
                    "dynamics with full inertia tensors, static and dynamic mass unbalance, "
                    "end stops, gyro noise (gimbal-cosim, thesis Ch. 2)")
+
+    # boresight, quaternion, energy, stop torque: computed when read (a master that
+    # records them at 100 Hz does not pay for them at 1 kHz)
+    lazy_outputs = tuple(v[0] for v in OUTPUTS[N_STEP_OUTPUTS:])
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -21,4 +26,7 @@ class GimbalPlant(GimbalSlave):
         self.write_outputs(self.model.observe(self.read_inputs(self)))
 
     def step(self, current_time, step_size):
-        self.write_outputs(self.model.step(step_size, self.read_inputs(self)))
+        self.write_step_outputs(self.model.advance(step_size, self.read_inputs(self)))
+
+    def refresh_lazy(self):
+        self.__dict__.update(zip(self.lazy_outputs, self.model.state_outputs()))

@@ -56,6 +56,12 @@ OUTPUTS = (
 INPUT_NAMES = tuple(v[0] for v in INPUTS)
 OUTPUT_NAMES = tuple(v[0] for v in OUTPUTS)
 
+#: The first outputs, computed by every step (angles, rates, gyros: what a
+#: controller needs). The rest follow from the state and the held inputs
+#: alone (:meth:`PlantModel.state_outputs`), so an FMU may compute them when
+#: they are read.
+N_STEP_OUTPUTS = 6
+
 
 class PlantModel:
     """Coupled gimbal plant: state, parameters and a fixed-step integrator.
@@ -108,7 +114,8 @@ class PlantModel:
         """
         self.u = tuple(u)
         self._base = self._base_terms(self.u)
-        self.y = self._outputs(self.u, self._base, 0.0)
+        self._step_y = self._step_outputs(self._base, 0.0)
+        self._y = None
         return self.y
 
     def derivative(self, x, tau_eta, tau_eps, base):
@@ -151,6 +158,22 @@ class PlantModel:
         tuple of float
             The outputs at the end of the step (OUTPUT_NAMES order).
         """
+        self.advance(dt, u)
+        return self.y
+
+    @property
+    def y(self):
+        """All outputs at the current time (OUTPUT_NAMES order)."""
+        if self._y is None:
+            self._y = self._step_y + self.state_outputs()
+        return self._y
+
+    def advance(self, dt, u):
+        """:meth:`step`, returning only the first :data:`N_STEP_OUTPUTS` outputs.
+
+        The others are :meth:`state_outputs` (or ``y``), computed on demand
+        from the same state: the same numbers as :meth:`step` returns.
+        """
         n, h = self._substeps(dt)
         base = self._base_terms(u)
         te, tp = u[0], u[1]
@@ -174,22 +197,29 @@ class PlantModel:
         self.u = u
         self._base = base
         sigma = self.p["gyro_arw"] / math.sqrt(dt) if self.p["gyro_arw"] > 0.0 else 0.0
-        self.y = self._outputs(u, base, sigma)
-        return self.y
+        self._step_y = self._step_outputs(base, sigma)
+        self._y = None
+        return self._step_y
 
     # ------------------------------------------------------------------
-    def _outputs(self, u, base, sigma):
-        w, _a, _gb = base
+    def _step_outputs(self, base, sigma):
+        """Angles, rates and the gyros (with noise of standard deviation ``sigma``)."""
         eta, eps, deta, deps = self.x
-        ceta, seta, ceps, seps = math.cos(eta), math.sin(eta), math.cos(eps), math.sin(eps)
-        g_o, g_i = dynamics.gyro_rates(ceta, seta, deta, deps, w)
+        g_o, g_i = dynamics.gyro_rates(math.cos(eta), math.sin(eta), deta, deps, base[0])
         if sigma > 0.0:
             n = self.rng.standard_normal(2)
             g_o += sigma * float(n[0])
             g_i += sigma * float(n[1])
+        return (eta, eps, deta, deps, g_o, g_i)
+
+    def state_outputs(self):
+        """The outputs after the first :data:`N_STEP_OUTPUTS`: boresight, attitude
+        quaternion, kinetic energy and end stop torque, from the state and the held inputs."""
+        u, w = self.u, self._base[0]
+        eta, eps, deta, deps = self.x
+        ceta, seta, ceps, seps = math.cos(eta), math.sin(eta), math.cos(eps), math.sin(eps)
         r = kinematics.inner_attitude(u[4], u[3], u[2], eta, eps)
         q = kinematics.quaternion_from_matrix(r)
         ke = dynamics.kinetic_energy(self.c, ceta, seta, ceps, seps, deta, deps, w)
         stop = dynamics.end_stop_torque(eps, deps, *self._stop)
-        return (eta, eps, deta, deps, g_o, g_i, r[0][0], r[1][0], r[2][0],
-                q[0], q[1], q[2], q[3], ke, stop)
+        return (r[0][0], r[1][0], r[2][0], q[0], q[1], q[2], q[3], ke, stop)

@@ -230,9 +230,8 @@ def test_frame_recorder_reports_a_writer_error_on_the_next_add_and_at_close(tmp_
     frame = np.zeros(Camera().shape, np.uint8)
     rec.add(frame, _info(0))
     deadline = time.monotonic() + 10.0
-    while not calls and time.monotonic() < deadline:   # the thread meets the error
+    while rec._error is None and time.monotonic() < deadline:   # the thread meets the error
         time.sleep(0.01)
-    time.sleep(0.05)
     with pytest.raises(OSError, match="disk full"):
         rec.add(frame, _info(1))
     with pytest.raises(OSError, match="disk full"):

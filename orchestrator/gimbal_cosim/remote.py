@@ -131,7 +131,8 @@ class _Plan:
         self.next = 0          # index of the next step
         self.first = 0         # the chunk's first step ...
         self.count = 0         # ... and its number of steps
-        self.data = b""        # its outputs, step after step (doubles)
+        self.data = None       # its outputs, step after step (a ctypes array of doubles)
+        self.base = 0          # ... and its address
 
 
 class RemoteSlave:
@@ -284,13 +285,15 @@ class RemoteSlave:
             raise GimbalCosimError(f"{self.name}: step ({t!r}, {h!r}) is not step {i} of its plan")
         while i >= plan.first + plan.count:   # not in the chunk at hand: the next one
             reply = self._receive("fmi2DoStep")     # a failed step raises here, at its turn
-            (plan.first, plan.count), plan.data = reply[1], reply[3]
+            (plan.first, plan.count), data = reply[1], reply[3]
+            plan.data = (ctypes.c_double * (len(data) // _DOUBLE)).from_buffer_copy(data)
+            plan.base = ctypes.addressof(plan.data)
         plan.next = i + 1
 
     def _planned_read(self, port):
         plan, m = self._plan, port.n
         offset = (plan.next - 1 - plan.first) * m * _DOUBLE
-        ctypes.memmove(port.values, plan.data[offset:offset + m * _DOUBLE], m * _DOUBLE)
+        ctypes.memmove(port.values, plan.base + offset, m * _DOUBLE)
         return port.values
 
     # ------------------------------------------------------------ teardown

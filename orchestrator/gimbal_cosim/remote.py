@@ -145,6 +145,10 @@ class RemoteSlave:
     logger : callable, optional
         ``logger(instance, status, category, message)`` for the FMU's log
         messages, called in this process as they arrive with the replies.
+    reuse_key : str, optional
+        The FMU file's SHA-256: a released worker that ran the same file is
+        taken if one waits, and this one is kept for reuse when closed.
+        ``None``: a new worker, ended at :meth:`close`.
 
     Attributes
     ----------

@@ -62,8 +62,9 @@ class Instance:
     """One running FMU instance and its preallocated exchange arrays.
 
     ``live`` names the outputs the others need at every step (connected ones
-    and those events manipulate; ``None``: all), ``recorded`` those recorded. For an instance in this
-    process stepping every base step, only those are read after each step;
+    and those events manipulate; ``None``: all), ``recorded`` those recorded.
+    For an instance in this process stepping every base step, only the live
+    ones are read after each step;
     the outputs only recorded are read by the recorder when it samples
     (:meth:`read_recorded`), and the rest never: an FMU computing outputs on
     demand (the plant's attitude) then does that work at the record rate.
@@ -81,6 +82,7 @@ class Instance:
         cs = slave.md.coSimulation
         self.fixed_h = (None if cs is None or cs.canHandleVariableCommunicationStepSize
                         else spec.step_ticks * 1e-9)
+        self.recorded_names = frozenset(recorded)
         names = resolved.outputs()
         split = live is not None and self.n == 1 and not isinstance(slave, RemoteSlave)
         if split:  # the live outputs first, then those recorded, then the rest (each in FMU order)
@@ -145,6 +147,22 @@ class Instance:
     def push(self):
         self.slave.write(self.inp)
 
+    def step_size(self, t, t1):
+        """``h`` of the step from ``t`` to ``t1``: the one constant step for a slave that
+        cannot handle variable steps, else ``t1 - t`` (see ``fixed_h``)."""
+        return self.fixed_h or t1 - t
+
+    def do_step(self, t, t1):
+        self.slave.do_step(t, self.step_size(t, t1))
+
+    def stepped(self, t1):
+        """After the step to ``t1``: read the outputs now or, for a slower instance,
+        when they are published (:meth:`publish`)."""
+        if self.n > 1:
+            self.pending = t1
+        else:
+            self.read(t1)
+
     def publish(self, coupled, recorded):
         """Copy the pending outputs into the coupled and/or recorded views.
 
@@ -198,11 +216,8 @@ class GaussSeidel:
                 inst.pull()
                 inst.push()
             t1 = time_of(tick + inst.n)
-            inst.slave.do_step(t, inst.fixed_h or t1 - t)
-            if inst.n > 1:
-                inst.pending = t1   # read when published
-            else:
-                inst.read(t1)
+            inst.do_step(t, t1)
+            inst.stepped(t1)
 
 
 class Jacobi:
@@ -221,13 +236,10 @@ class Jacobi:
             if inst.inp is not None:
                 inst.push()
             t1 = time_of(tick + inst.n)
-            inst.slave.do_step(t, inst.fixed_h or t1 - t)
+            inst.do_step(t, t1)
             ends.append(t1)
         for inst, t1 in zip(due, ends):
-            if inst.n > 1:
-                inst.pending = t1   # read when published
-            else:
-                inst.read(t1)
+            inst.stepped(t1)
 
 
 ALGORITHMS = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}
@@ -408,15 +420,12 @@ class Execution:
         schedule (the same ``(t, h)`` the algorithm will pass), so it runs
         ahead (:meth:`gimbal_cosim.remote.RemoteSlave.plan`). Not one whose
         unwritten input is recorded: the recorder reads that from the FMU."""
-        read_inputs = {i for i, v in self.system.recorded
-                       if self.instances[i].resolved.variables[v].causality == "input"}
         for inst in self.instances.values():
-            if isinstance(inst.slave, RemoteSlave) and inst.inp is None and inst.name not in read_inputs:
-                steps = []
-                for tick in range(0, self.stop_tick - inst.n + 1, inst.n):
-                    t = self.time_of(tick)
-                    steps.append((t, inst.fixed_h or self.time_of(tick + inst.n) - t))
-                inst.slave.plan(steps)
+            reads_inputs = any(inst.resolved.variables[v].causality == "input" for v in inst.recorded_names)
+            if isinstance(inst.slave, RemoteSlave) and inst.inp is None and not reads_inputs:
+                ticks = range(0, self.stop_tick - inst.n + 1, inst.n)
+                inst.slave.plan([(self.time_of(k), inst.step_size(self.time_of(k), self.time_of(k + inst.n)))
+                                 for k in ticks])
 
     # ----------------------------------------------------------- running
     def run(self):

@@ -4,7 +4,7 @@ The standard system (environment, actuators, plant, all at 1 ms; rough sea)
 for 5 s with torque command steps (``bench/standard_5s.yaml``), recording
 plant.eta and plant.eps only. Prints microseconds per 1 ms macro step:
 
-* our master (``gimbal_cosim.execution``, ``coupling: gauss-seidel``): the
+* our master (``gimbal_cosim.master.execution``, ``coupling: gauss-seidel``): the
   stepping loop (wall time / steps) and the whole run including loading,
   initialisation and freeing;
 * our master with the FMI calls stubbed out: its own work per step (links,
@@ -17,11 +17,11 @@ plant.eta and plant.eps only. Prints microseconds per 1 ms macro step:
   (same inputs, same order; the bench checks the equality), not by
   profiling; the difference is the cost of the FMI boundary (fmpy's ctypes
   call, pythonfmu's C++ -> Python dispatch, variable get/set);
-* libcosim (libcosimpy, ``gimbal_cosim.osp.run_libcosim``) on the same FMUs
+* libcosim (libcosimpy, ``gimbal_cosim.interop.osp.run_libcosim``) on the same FMUs
   at the same step sizes, and the ratio ours / libcosim (target <= 0.7);
 * the ratio of our co-simulated run to the direct loop (target <= 2).
 
-It then compares the results: tube (gimbal_cosim.tube) of libcosim's
+It then compares the results: tube (gimbal_cosim.results.tube) of libcosim's
 plant.eta and plant.eps around ours, time tolerance one base step, value
 tolerance = the sum of both couplings' own first-order coupling errors,
 estimated by step halving (Richardson: error(h) ~ 2 |y_h - y_h/2|) -- two
@@ -40,10 +40,13 @@ import time
 import numpy as np
 
 from gimbal_actuators import ActuatorModel
-from gimbal_cosim import REPO_ROOT, tube
-from gimbal_cosim.execution import Execution, Observer
-from gimbal_cosim.observers import EventPlayer, Recorder
-from gimbal_cosim.outputs import results_array
+from gimbal_cosim import REPO_ROOT
+from gimbal_cosim.results import tube
+from gimbal_cosim.master.execution import Execution
+from gimbal_cosim.master.observers import Observer
+from gimbal_cosim.master.manipulators import EventPlayer
+from gimbal_cosim.master.observers import Recorder
+from gimbal_cosim.results.files import results_array
 from gimbal_cosim.runner import load
 from gimbal_environment import EnvironmentModel
 from gimbal_plant import PlantModel
@@ -54,20 +57,20 @@ REPEATS = 3
 
 
 # ------------------------------------------------------------------ set-up
-def system_at(base_ticks=None, coupling=None, fmu_dir=None):
-    """The bench system, optionally with every step and the base step set to ``base_ticks`` ns."""
+def system_at(base_ns=None, coupling=None, fmu_dir=None):
+    """The bench system, optionally with every step and the base step set to ``base_ns`` ns."""
     s = load(SCENARIO, fmu_dir=fmu_dir)
     sc = s.scenario
     if coupling is not None:
         sc.coupling = coupling
-    if base_ticks is not None:
+    if base_ns is not None:
         for inst in s.instances.values():
-            inst.spec.step_ticks = base_ticks
-            inst.spec.step = base_ticks / 1e9
-        s.base_ticks = base_ticks
-        sc.base_step = sc.record_interval = base_ticks / 1e9
+            inst.spec.step_ns = base_ns
+            inst.spec.step = base_ns / 1e9
+        s.base_ns = base_ns
+        sc.base_step = sc.record_interval = base_ns / 1e9
         for e in sc.events:
-            e.tick = round((e.time - sc.start_time) * 1e9 / base_ticks)
+            e.tick = round((e.time - sc.start_time) * 1e9 / base_ns)
     s.recorded = [tuple(x.split(".")) for x in SIGNALS]
     return s
 
@@ -151,8 +154,8 @@ def direct_loop(system, timed=False):
     sc = system.scenario
     params = {n: {k: v for k, (v, _w) in i.spec.parameters.items()} for n, i in system.instances.items()}
     assert system.order == ["environment", "actuators", "plant"], system.order
-    base = system.base_ticks / 1e9
-    h = system.instances["plant"].spec.step_ticks // system.base_ticks * base
+    base = system.base_ns / 1e9
+    h = system.instances["plant"].spec.step_ns // system.base_ns * base
     stop = round((sc.stop_time - sc.start_time) / base)
     cmd = {}
     for e in sc.events:
@@ -204,13 +207,13 @@ def on_grid(t, y, t_grid):
 
 def main():
     try:
-        from gimbal_cosim.osp import LibcosimRun, run_libcosim
+        from gimbal_cosim.interop.osp import LibcosimRun, run_libcosim
         import libcosimpy  # noqa: F401
     except ImportError as exc:
         raise SystemExit(f"bench_master needs libcosimpy (pip install -e '.[bench]'): {exc}")
 
     system = system_at()
-    h = system.base_ticks / 1e9
+    h = system.base_ns / 1e9
     steps = round((system.scenario.stop_time - system.scenario.start_time) / h)
 
     # ours and libcosim, best of REPEATS each, interleaved (the machine's load drifts)
@@ -244,7 +247,7 @@ def main():
 
     # results: ours (Jacobi) against libcosim; both at h/2 for the coupling errors
     _tj, jac, _l, _tt, _n = run_ours(system_at(coupling="jacobi"))
-    half = system.base_ticks // 2
+    half = system.base_ns // 2
     t2, ours2, _l, _tt, _n = run_ours(system_at(half))
     t_lc2, lc2 = run_libcosim(system_at(half), SIGNALS)
 

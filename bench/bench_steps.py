@@ -18,7 +18,7 @@ from gimbal_actuators import ActuatorModel
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.runner import load, run_system
 from gimbal_environment import EnvironmentModel
-from gimbal_cosim.slave import Slave
+from gimbal_cosim.master.slave import Slave
 from gimbal_plant import PlantModel
 
 N = 5000

@@ -3,7 +3,7 @@
 The sweep: the thesis's inner position step (scenarios/sweeps/base/
 position_step_inner.yaml, 5 s simulated at 1 kHz, about 0.7 s of work) over
 a grid of position-loop gains, every variant a whole co-simulation in a
-worker (``gimbal_cosim.sweep_run.run_sweep``, no cache). For each worker
+worker (``gimbal_cosim.sweeps.run.run_sweep``, no cache). For each worker
 count a LocalCluster (one single-threaded process per worker) is started and
 warmed up (each worker imports the master and loads the FMUs once, as a long
 sweep amortises it), then the grid is timed from the first submission to the
@@ -20,8 +20,8 @@ import tempfile
 from pathlib import Path
 
 from gimbal_cosim import REPO_ROOT
-from gimbal_cosim.sweep import load_sweep
-from gimbal_cosim.sweep_run import executor, run_sweep
+from gimbal_cosim.sweeps.spec import load_sweep
+from gimbal_cosim.sweeps.run import executor, run_sweep
 
 BASE = REPO_ROOT / "scenarios/sweeps/base/position_step_inner.yaml"
 TARGET = 0.85

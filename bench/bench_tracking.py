@@ -94,7 +94,7 @@ def line(label, wall):
 
 def split():
     """Time spent in each instance's FMI calls (as seen by the master) in one warm run."""
-    from gimbal_cosim import remote, slave
+    from gimbal_cosim.master import remote, slave
 
     spent = defaultdict(float)
     for cls in (slave.Slave, remote.RemoteSlave):

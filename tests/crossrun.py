@@ -1,5 +1,5 @@
 """Helpers shared by the cross-runs against other masters (test_libcosim, test_interop)."""
-from gimbal_cosim.outputs import results_array
+from gimbal_cosim.results.files import results_array
 from gimbal_cosim.runner import load, run_system
 
 
@@ -10,10 +10,10 @@ def system(path, fmu_dir, step, coupling=None):
     sc = s.scenario
     if coupling:
         sc.coupling = coupling
-    if step != s.base_ticks:
+    if step != s.base_ns:
         for inst in s.instances.values():
-            inst.spec.step_ticks, inst.spec.step = step, step / 1e9
-        s.base_ticks, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
+            inst.spec.step_ns, inst.spec.step = step, step / 1e9
+        s.base_ns, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
         for e in sc.events:
             e.tick = round((e.time - sc.start_time) * 1e9 / step)
     return s

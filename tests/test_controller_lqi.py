@@ -9,7 +9,7 @@ import pytest
 from gimbal_controller import ControllerModel
 from gimbal_controller.gains import GainsError, load_gains, validate_gains
 from gimbal_controller.lqi import scheduled_command, schedule_weights, subsystem_command
-from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_cosim.master.slave import Slave, SlaveError
 
 
 def test_schedule_weights_eq_3_12():

@@ -1,9 +1,9 @@
-"""Derived-signal functions (gimbal_cosim.derived) against hand-worked cases."""
+"""Derived-signal functions (gimbal_cosim.results.derived) against hand-worked cases."""
 import math
 
 import numpy as np
 
-from gimbal_cosim import derived
+from gimbal_cosim.results import derived
 
 
 def _dir(az, el):

@@ -19,7 +19,7 @@ from fmpy.validation import validate_fmu
 REPO = Path(__file__).resolve().parents[1]
 
 from gimbal_common.errors import ParameterError
-from gimbal_cosim.slave import Slave, SlaveError, free_instance
+from gimbal_cosim.master.slave import Slave, SlaveError, free_instance
 from gimbal_environment import (BASE_MOTION_NAMES, EnvironmentModel, OUTPUT_NAMES, PARAMETERS,
                                 TARGET_NAMES, validate)
 from gimbal_environment import motion

@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 
 from gimbal_actuators import ActuatorModel
 from gimbal_environment import EnvironmentModel
-from gimbal_cosim.slave import Slave, SlaveError, free_instance
+from gimbal_cosim.master.slave import Slave, SlaveError, free_instance
 from gimbal_plant import INPUT_NAMES as PLANT_IN, OUTPUT_NAMES as PLANT_OUT, PlantModel
 from gimbal_actuators import INPUTS as ACT_INPUTS, OUTPUT_NAMES as ACT_OUT
 from gimbal_controller import ControllerModel, INPUT_NAMES as CTL_IN, OUTPUT_NAMES as CTL_OUT

@@ -45,11 +45,12 @@ import pytest
 
 import crossrun
 from crossrun import ours
-from gimbal_cosim import REPO_ROOT, tube
+from gimbal_cosim import REPO_ROOT
+from gimbal_cosim.results import tube
 from gimbal_cosim.cli import main as cli_main
-from gimbal_cosim.osp import libcosim_scenario, libcosim_seconds, write_libcosim_scenario
+from gimbal_cosim.interop.osp import libcosim_scenario, libcosim_seconds, write_libcosim_scenario
 from gimbal_cosim.runner import load
-from gimbal_cosim.ssp import (SspError, export_ssp, fmpy_parameter_set, read_ssp, run_fmpy_ssp, schema_dir,
+from gimbal_cosim.interop.ssp import (SspError, export_ssp, fmpy_parameter_set, read_ssp, run_fmpy_ssp, schema_dir,
                               ssd_documents, validate_ssd, validate_ssp)
 
 STEP = 1_000_000  # ns
@@ -183,7 +184,7 @@ def test_libcosim_scenario_refuses_ambiguous_events(scenario, fmu_dir, tmp_path)
     path = tmp_path / "twice.yaml"
     event = "  - {time: 0.5, instance: controller, variable: eta_ref, action: "
     path.write_text(scenario_text(extra=f"events:\n{event}override, value: 1}}\n{event}reset}}\n"))
-    from gimbal_cosim.osp import LibcosimError
+    from gimbal_cosim.interop.osp import LibcosimError
     with pytest.raises(LibcosimError, match="no defined order"):
         libcosim_scenario(load(path, fmu_dir=fmu_dir))
 
@@ -192,13 +193,13 @@ def test_libcosim_scenario_refuses_ambiguous_events(scenario, fmu_dir, tmp_path)
 @pytest.fixture(scope="module")
 def libcosim():
     pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (test extra: pip install -e '.[test]')")
-    from gimbal_cosim import osp
+    from gimbal_cosim.interop import osp
     return osp
 
 
 def libcosim_from_ssp(osp, s, folder, signals=SIGNALS):
-    ssp = export_ssp(s, folder / f"{s.scenario.path.stem}_{s.base_ticks}.ssp")
-    scen = write_libcosim_scenario(s, folder / f"{s.scenario.path.stem}_{s.base_ticks}.json")
+    ssp = export_ssp(s, folder / f"{s.scenario.path.stem}_{s.base_ns}.ssp")
+    scen = write_libcosim_scenario(s, folder / f"{s.scenario.path.stem}_{s.base_ns}.json")
     return osp.run_libcosim_ssp(s, ssp, signals, scenario_file=scen)
 
 

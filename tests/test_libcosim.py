@@ -2,7 +2,7 @@
 
 The bench scenario (bench/standard_5s.yaml: rough sea, torque command steps
 at 0.2 s) shortened to 1 s, run by our master and, from the same FMUs at the
-same step sizes, by libcosim (gimbal_cosim.osp). Skipped when libcosimpy is
+same step sizes, by libcosim (gimbal_cosim.interop.osp). Skipped when libcosimpy is
 not installed (it is the optional ``bench`` extra).
 
 Tolerances, as in bench/bench_master.py:
@@ -26,11 +26,12 @@ import pytest
 
 import crossrun
 from crossrun import ours
-from gimbal_cosim import REPO_ROOT, tube
+from gimbal_cosim import REPO_ROOT
+from gimbal_cosim.results import tube
 
 pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (optional: pip install -e '.[bench]')")
 
-from gimbal_cosim.osp import run_libcosim, write_osp_config  # noqa: E402
+from gimbal_cosim.interop.osp import run_libcosim, write_osp_config  # noqa: E402
 
 SIGNALS = ["plant.eta", "plant.eps"]
 STEP = 1_000_000  # ns

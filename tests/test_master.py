@@ -1,4 +1,4 @@
-"""The master (gimbal_cosim.execution, observers, runner) on tiny test FMUs.
+"""The master (gimbal_cosim.master.execution, observers, runner) on tiny test FMUs.
 
 The test slaves (tests/fmus/, built once per session into a temporary
 directory) make the master's behaviour visible: MtClock reports the time
@@ -43,9 +43,10 @@ import numpy as np
 import pytest
 
 from gimbal_actuators import ActuatorModel
-from gimbal_cosim.execution import Execution, Observer
-from gimbal_cosim.observers import Recorder
-from gimbal_cosim.outputs import read_results_csv, results_array
+from gimbal_cosim.master.execution import Execution
+from gimbal_cosim.master.observers import Observer
+from gimbal_cosim.master.observers import Recorder
+from gimbal_cosim.results.files import read_results_csv, results_array
 from gimbal_cosim.runner import load, run_scenario, run_system
 from gimbal_cosim.scenario import ScenarioError
 from gimbal_environment import EnvironmentModel
@@ -114,7 +115,7 @@ def test_base_step_is_the_gcd_and_times_are_exact_products(tmp_path, mt_dir):
     """)
     result, col, ex = run(path)
     assert result.status == "completed" and ex.stop_tick == 60
-    assert ex.system.base_ticks == 1_953_125 and ex.base_step == 1 / 512
+    assert ex.system.base_ns == 1_953_125 and ex.base_step == 1 / 512
     k = np.arange(61)
     assert np.array_equal(col["time"], 0.5 + k / 512)
     for name, n in (("c3", 3), ("c2", 2)):
@@ -141,7 +142,7 @@ def test_decimal_steps_gcd_and_no_step_past_the_stop_time(tmp_path, mt_dir):
     """)
     result, col, ex = run(path)
     assert result.status == "completed"
-    assert ex.system.base_ticks == 1_000_000 and ex.base_step == 0.001
+    assert ex.system.base_ns == 1_000_000 and ex.base_step == 0.001
     # times from integer nanoseconds, formed as libcosim forms them (ns * 1e-9)
     assert np.array_equal(col["time"], np.arange(11) * 1_000_000 * 1e-9)
     base = 0.001
@@ -199,7 +200,7 @@ def separate(names, *which):
 
 
 #: Where the instances run: all here; the slow one in a worker process (a slow clock has no
-#: inputs, so it runs ahead, gimbal_cosim.remote); both in worker processes. Same expectations.
+#: inputs, so it runs ahead, gimbal_cosim.master.remote); both in worker processes. Same expectations.
 PLACES = {"here": (), "slow apart": ("slow",), "both apart": ("clock", "hold")}
 
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from gimbal_cosim import metrics as m
-from gimbal_cosim.metrics import MetricError
+from gimbal_cosim.results import metrics as m
+from gimbal_cosim.results.metrics import MetricError
 from gimbal_common.errors import GimbalCosimError
 
 ZETA, WN = 0.3, 2.0           # underdamped second order, rad/s

@@ -1,4 +1,4 @@
-"""Instances in worker processes (``separate_process: true``, gimbal_cosim.remote).
+"""Instances in worker processes (``separate_process: true``, gimbal_cosim.master.remote).
 
 The sampling, event and failure semantics with instances in worker processes
 are checked against the same hand-derived expectations as in one process in
@@ -18,13 +18,14 @@ import zipfile
 import numpy as np
 import pytest
 
-from gimbal_cosim import remote
-from gimbal_cosim.execution import Execution, Observer
-from gimbal_cosim.observers import Recorder
-from gimbal_cosim.outputs import results_array
+from gimbal_cosim.master import remote
+from gimbal_cosim.master.execution import Execution
+from gimbal_cosim.master.observers import Observer
+from gimbal_cosim.master.observers import Recorder
+from gimbal_cosim.results.files import results_array
 from gimbal_cosim.runner import load, run_system
 from gimbal_cosim.scenario import ScenarioError
-from gimbal_cosim.sweep_worker import run_variant
+from gimbal_cosim.sweeps.worker import run_variant
 
 from conftest import HERE, TEST_FMUS
 

@@ -4,7 +4,8 @@ reference tubes (``gimbal-cosim check`` does the same from the shell)."""
 import pytest
 
 from gimbal_cosim import REPO_ROOT
-from gimbal_cosim.commands import print_table, scenarios_with_expectations
+from gimbal_cosim.cli import print_table
+from gimbal_cosim.runner import scenarios_with_expectations
 from gimbal_cosim.runner import run_scenario
 
 SCENARIOS = scenarios_with_expectations(REPO_ROOT / "scenarios")

@@ -1,4 +1,4 @@
-"""Sweeps (gimbal_cosim.sweep*): the file format and its checks, variant expansion, the
+"""Sweeps (gimbal_cosim.sweeps): the file format and its checks, variant expansion, the
 cache, and runs on a Dask LocalCluster of two worker processes against the same variants
 run one after another in this process, with a variant that fails on purpose (an invalid
 plant parameter) and one whose FMU kills its worker process.
@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from gimbal_cosim import REPO_ROOT
-from gimbal_cosim.sweep import SweepError, add_parser, load_sweep, random_samples
-from gimbal_cosim.sweep_output import markdown, read_csv, short_labels, statistics
-from gimbal_cosim.sweep_run import ALLOWED_FAILURES, executor, run_sweep
+from gimbal_cosim.cli import make_parser
+from gimbal_cosim.sweeps.spec import SweepError, load_sweep, random_samples
+from gimbal_cosim.sweeps.output import markdown, read_csv, short_labels, statistics
+from gimbal_cosim.sweeps.run import ALLOWED_FAILURES, executor, run_sweep
 
 CLOSED_LOOP = REPO_ROOT / "scenarios/systems/closed_loop.yaml"
 
@@ -317,7 +318,7 @@ def test_short_labels_stay_distinct():
 
 
 def test_markdown_of_an_unfinished_sweep(tmp_path, base, fmu_dir):
-    from gimbal_cosim.sweep_run import SweepResult
+    from gimbal_cosim.sweeps.run import SweepResult
 
     sw = load_sweep(failing_sweep(tmp_path), fmu_dir=fmu_dir)
     res = SweepResult({0: {"status": "pass", "metrics": {lab: 0.1 for lab in sw.labels}, "wall_time": 1.0,
@@ -328,20 +329,14 @@ def test_markdown_of_an_unfinished_sweep(tmp_path, base, fmu_dir):
 
 
 def test_the_subcommand_parses():
-    import argparse
-
-    parser = argparse.ArgumentParser()
-    add_parser(parser.add_subparsers(dest="command"))
+    parser = make_parser()
     a = parser.parse_args(["sweep", "x.yaml", "--scheduler", "tcp://h:8786", "--no-cache"])
     assert a.sweeps == ["x.yaml"] and a.scheduler == "tcp://h:8786" and a.no_cache and a.report is None
     assert parser.parse_args(["sweep", "--report"]).report.endswith("docs/SWEEPS.md")
 
 
 def test_the_command_runs_a_sweep_and_exits_1_on_a_failed_variant(tmp_path, base, fmu_dir, capsys):
-    import argparse
-
-    parser = argparse.ArgumentParser()
-    add_parser(parser.add_subparsers(dest="command"))
+    parser = make_parser()
     args = parser.parse_args(["sweep", str(failing_sweep(tmp_path)), "--sequential", "--quiet",
                               "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "cache"),
                               "--fmu-dir", str(fmu_dir)])
@@ -354,7 +349,7 @@ def test_the_command_runs_a_sweep_and_exits_1_on_a_failed_variant(tmp_path, base
 
 
 def test_the_documented_example_is_a_valid_sweep(tmp_path, fmu_dir):
-    from gimbal_cosim.sweep_thesis import FORMAT
+    from gimbal_cosim.thesis.sweeps import FORMAT
 
     example = FORMAT.split("```yaml\n")[1].split("```")[0]
     base = REPO_ROOT / "scenarios/sweeps/base/rate_step_inner.yaml"

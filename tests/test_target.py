@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from gimbal_common.errors import ParameterError
-from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_cosim.master.slave import Slave, SlaveError
 from gimbal_environment import (EnvironmentModel, OUTPUT_NAMES, TARGET_NAMES, make_path,
                                 target_acceleration, target_state, validate)
 from gimbal_environment.target import DEFAULT_POSITION, DEFAULT_VELOCITY, parse_path

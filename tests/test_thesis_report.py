@@ -2,7 +2,7 @@
 ours, and the isolating run doing what the report says it shows."""
 import math
 
-from gimbal_cosim import thesis
+from gimbal_cosim.thesis import report as thesis
 
 
 def test_quick_report_rows_and_the_anti_windup_isolation(fmu_dir, tmp_path):

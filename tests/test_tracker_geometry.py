@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from gimbal_plant.kinematics import inner_attitude
-from gimbal_cosim.derived import angle_between as pointing_error  # the pointing-error metric
+from gimbal_cosim.results.derived import angle_between as pointing_error  # the pointing-error metric
 from gimbal_tracker.geometry import (GeometryError, base_components,
                                      pointing_references, unwrap_near)
 

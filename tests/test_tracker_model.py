@@ -8,7 +8,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from gimbal_common.errors import ParameterError
-from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_cosim.master.slave import Slave, SlaveError
 from gimbal_plant.kinematics import inner_attitude
 from gimbal_tracker.estimate import plane_from_direction
 from gimbal_tracker.geometry import pointing_references

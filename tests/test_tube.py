@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from gimbal_cosim.tube import TubeError, TubeResult, compare
+from gimbal_cosim.results.tube import TubeError, TubeResult, compare
 from gimbal_common.errors import GimbalCosimError
 
 

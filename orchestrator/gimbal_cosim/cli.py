@@ -1,26 +1,296 @@
-"""The ``gimbal-cosim`` command: each module contributes its own subcommand."""
+"""The ``gimbal-cosim`` command line: every subcommand's parser, and the commands.
+
+Each command imports what it needs when it runs (OpenCV, Dask, matplotlib and
+the master are heavy), so ``gimbal-cosim --help`` starts at once.
+"""
 import argparse
+import logging
 import sys
+from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
+from . import REPO_ROOT
+
+log = logging.getLogger("gimbal_cosim")
+
+DOCS = REPO_ROOT / "docs"
+FMU_DIR = REPO_ROOT / "fmus"
+SWEEP_CACHE = REPO_ROOT / "results/sweeps/cache"
+
+
+def _setup_logging(quiet):
+    logging.basicConfig(level=logging.ERROR if quiet else logging.WARNING, format="%(levelname)s %(message)s")
+
+
+def _fmt(x):
+    return "-" if x is None else f"{x:.6g}"
+
+
+def print_table(name, outcome, stream=sys.stdout):
+    """The judged expectations of a run as a table: metric, bounds, value, unit, verdict."""
+    rows = [(c.label, _fmt(c.min), _fmt(c.max), _fmt(c.value), c.unit, "pass" if c.passed else "FAIL", c.detail)
+            for c in outcome.checks]
+    head = ("metric", "min", "max", "value", "unit", "", "")
+    widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(6)]
+    print(f"== {name}: run {outcome.result.status}", file=stream)
+    if not outcome.result.ok:
+        print(f"   {outcome.result.message}", file=stream)
+    print("   " + "  ".join(str(h).ljust(w) for h, w in zip(head, widths)), file=stream)
+    for r in rows:
+        line = "   " + "  ".join(str(c).ljust(w) for c, w in zip(r[:6], widths))
+        print(line + (f"  {r[6]}" if r[6] else ""), file=stream)
+
+
+# ------------------------------------------------------------ run, check
+def cmd_run(args):
+    from .runner import run_scenario
+
+    _setup_logging(args.quiet)
+    outcome = run_scenario(args.scenario, out_dir=args.out, quiet=args.quiet)
+    res = outcome.result
+    out = Path(args.out)
+    if not args.quiet or not res.ok:
+        print(f"{Path(args.scenario).name}: {res.status}, {res.simulated_time:.3f} s simulated in "
+              f"{res.wall_time:.2f} s (real-time factor {res.real_time_factor:.1f}); wrote "
+              f"{out / 'results.csv'}, metrics.json, run.json and plots", file=sys.stderr)
+    if not res.ok:
+        print(f"gimbal-cosim: run {res.status}: {res.message}", file=sys.stderr)
+        return 1
+    failed = [c for c in outcome.checks if not c.passed]
+    if outcome.checks and not args.quiet:
+        print_table(Path(args.scenario).name, outcome, stream=sys.stderr)
+    if failed and not args.quiet:
+        print(f"{len(failed)} expectation(s) not met (also in metrics.json)", file=sys.stderr)
+    return 0
+
+
+def cmd_check(args):
+    from .runner import run_scenario, scenarios_with_expectations, update_reference
+
+    _setup_logging(True)
+    paths = [Path(p) for p in args.scenarios] or scenarios_with_expectations(REPO_ROOT / "scenarios")
+    if args.update_reference:
+        for p in paths:
+            f = update_reference(p)
+            print(f"{p.name}: " + (f"wrote {f}" if f else "no reference traces"))
+        return 0
+    failures = 0
+    for p in paths:
+        out = Path(args.out) / p.stem if args.out else None
+        outcome = run_scenario(p, out_dir=out, quiet=True, plots=bool(args.out))
+        print_table(p.name, outcome)
+        failures += not outcome.passed
+    print(f"{len(paths) - failures} of {len(paths)} scenario(s) passed")
+    return 1 if failures else 0
+
+
+# ------------------------------------------------------------ build, report, design
+def cmd_build(args):
+    from .build import build_all
+
+    for f in build_all(args.dest, args.names or None):
+        print(f)
+    return 0
+
+
+def cmd_report(args):
+    if args.which == "blocks":
+        from .blocks import report
+
+        out = args.out or str(DOCS / "BLOCKS.md")
+        report(out, args.fmu_dir)
+    else:
+        from .thesis.report import report
+
+        out = args.out or str(DOCS / "THESIS-COMPARISON.md")
+        report(out, quick=args.quick)
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_design(args):
+    from gimbal_design.cli import run_command
+
+    return run_command(args)
+
+
+# ------------------------------------------------------------ export-ssp
+def cmd_export_ssp(args):
+    from .interop.osp import write_libcosim_scenario, write_osp_config
+    from .interop.ssp import export_ssp
+    from .runner import load, substitute_out_dir
+
+    system = load(args.scenario, fmu_dir=args.fmu_dir)
+    substitute_out_dir(system, None)  # ${out}: no output directory in another tool ("" = none)
+    out = Path(args.output)
+    export_ssp(system, out, separate_ssv=args.ssv)
+    written = [out]
+    if args.osp_dir:
+        d = Path(args.osp_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        written.append(write_osp_config(system, d / "OspSystemStructure.xml"))
+        written.append(write_libcosim_scenario(system, d / "scenario.json"))
+    print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
+    if system.scenario.coupling != "jacobi":
+        print(f"note: the scenario couples {system.scenario.coupling}; libcosim and fmpy.ssp couple Jacobi "
+              "(docs/INTEROP.md)", file=sys.stderr)
+    return 0
+
+
+# ------------------------------------------------------------ sweep
+def cmd_sweep(args):
+    """Run sweep files, or (``--report``) the thesis sweeps and their report."""
+    from .sweeps import output as sweep_output
+    from .sweeps import run as sweep_run
+    from .sweeps.spec import SweepError, load_sweep
+
+    logging.basicConfig(level=logging.ERROR, format="%(levelname)s %(message)s")
+    if args.report is not None:
+        from .thesis import sweeps as thesis_sweeps
+
+        if args.sweeps:
+            print("gimbal-cosim sweep: --report runs the thesis sweeps; give no sweep files with it", file=sys.stderr)
+            return 2
+        out = Path(args.report)
+        try:
+            text = thesis_sweeps.report(out, results=Path(args.out) if args.out else None, fmu_dir=args.fmu_dir,
+                                        cache=None if args.no_cache else args.cache, workers=args.workers,
+                                        scheduler=args.scheduler, sequential=args.sequential, quiet=args.quiet)
+        except KeyboardInterrupt:
+            print("gimbal-cosim sweep: interrupted; the finished rows are in the sweeps' results.csv and the "
+                  "cache, a rerun computes the rest", file=sys.stderr)
+            return 130
+        print(f"wrote {out} ({len(text.splitlines())} lines)")
+        return 0
+    if not args.sweeps:
+        print("gimbal-cosim sweep: give sweep files, or --report", file=sys.stderr)
+        return 2
+    sweeps, problems = [], []
+    for p in args.sweeps:  # check every file before running any
+        try:
+            sweeps.append(load_sweep(p, fmu_dir=args.fmu_dir))
+        except SweepError as exc:
+            problems += exc.problems
+    if problems:
+        raise SweepError(problems)
+    status = 0
+    with sweep_run.executor(workers=args.workers, scheduler=args.scheduler, sequential=args.sequential) as ex:
+        for sw in sweeps:
+            out = Path(args.out) / sw.path.stem if args.out and len(sweeps) > 1 else \
+                Path(args.out) if args.out else REPO_ROOT / "results/sweeps" / sw.path.stem
+            res = sweep_run.run_sweep(sw, out, ex, cache=None if args.no_cache else Path(args.cache),
+                                      fmu_dir=args.fmu_dir, progress=not args.quiet)
+            print(sweep_output.summary_line(sw, res, out), file=sys.stderr)
+            if res.interrupted:
+                return 130
+            status = max(status, 1 if res.count("error", "lost") else 0)
+    return status
+
+
+# ------------------------------------------------------------ parsers
+def _add_run(sub):
+    p = sub.add_parser("run", help="run a scenario: results.csv, metrics.json, run.json, plots")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.set_defaults(func=cmd_run)
+    c = sub.add_parser("check", help="run scenarios and judge their expect: blocks")
+    c.add_argument("scenarios", nargs="*", help="scenario files (default: every scenarios/*.yaml with expect:)")
+    c.add_argument("--out", help="also write each run's outputs into OUT/<scenario>/")
+    c.add_argument("--update-reference", action="store_true",
+                   help="rerun and rewrite the reference traces instead of checking them")
+    c.set_defaults(func=cmd_check)
+
+
+def _add_build(sub):
+    p = sub.add_parser("build", help="build the FMUs into fmus/ from the current sources")
+    p.add_argument("--dest", default=str(FMU_DIR), help="output directory")
+    p.add_argument("names", nargs="*", help="FMU names (default: all)")
+    p.set_defaults(func=cmd_build)
+
+
+def _add_report(sub):
+    p = sub.add_parser("report", help="reports: `report thesis` reruns the thesis's tables "
+                       "(docs/THESIS-COMPARISON.md); `report blocks` documents the FMU interfaces "
+                       "(docs/BLOCKS.md)")
+    p.add_argument("which", choices=["thesis", "blocks"], help="which report")
+    p.add_argument("--out", default=None, help="Markdown file to write (default: the docs/ file)")
+    p.add_argument("--quick", action="store_true", help="thesis: one row per table (for tests)")
+    p.add_argument("--fmu-dir", default=str(FMU_DIR), help="blocks: where the built FMUs are")
+    p.set_defaults(func=cmd_report)
+
+
+def _add_design(sub):
+    gains = REPO_ROOT / "controller_src/gains/default_gains.json"
+    report = DOCS / "DESIGN-REPORT.md"
+    p = sub.add_parser(
+        "design", help="LQI design: trims, clustering, linearisation, gains file",
+        description="Trim grid (thesis 2.8.3), K-means + Calinski-Harabasz, complex-step "
+                    "Jacobians and gain-scheduled LQI (3.2); writes the gains file the "
+                    "Controller FMU reads and a Markdown report.")
+    p.add_argument("--out", type=Path, default=gains, help=f"gains file to write (default: {gains})")
+    p.add_argument("--report", type=Path, default=report, help=f"Markdown report to write (default: {report})")
+    p.add_argument("--quick", action="store_true", help="coarse grid (2^8 disturbances x 5 x 5 angles), for tests")
+    p.add_argument("--scaling", choices=("standardised", "raw"), default="standardised",
+                   help="clustering feature scaling (both are swept and reported)")
+    p.add_argument("--k", type=int, default=None, metavar="N",
+                   help="clusters (subsystems) per model instead of the Calinski-Harabasz "
+                        "choice; 1 gives one LTI controller per model")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_design)
+
+
+def _add_export_ssp(sub):
+    p = sub.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive (and libcosim's files)",
+                       description="Write SCENARIO's system as an SSP 1.0 archive: SystemStructure.ssd "
+                                   "(validated against the SSP 1.0 schema) and the FMUs in resources/.")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.ssp", help="the archive to write")
+    p.add_argument("--ssv", action="store_true",
+                   help="parameter values in resources/<instance>.ssv files instead of inline")
+    p.add_argument("--osp-dir", metavar="DIR",
+                   help="also write DIR/OspSystemStructure.xml and DIR/scenario.json (libcosim's "
+                        "scenario file with the events; it works with the .ssp too)")
+    p.add_argument("--fmu-dir", metavar="DIR", help="take the FMUs from DIR instead of the scenario's paths")
+    p.set_defaults(func=cmd_export_ssp)
+
+
+def _add_sweep(sub):
+    p = sub.add_parser(
+        "sweep", help="run parameter sweeps / Monte Carlo of a scenario on Dask (docs/SWEEPS.md)",
+        description="Run every variant of a sweep file (a whole co-simulation each) on a Dask "
+                    "cluster; write results.csv, results.md, summary.csv and plot.png per sweep.")
+    p.add_argument("sweeps", nargs="*", help="sweep YAML files (scenarios/sweeps/)")
+    p.add_argument("--out", help="output directory (default results/sweeps/<sweep name>; with several "
+                                 "sweeps or --report, one subdirectory per sweep)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes of the local Dask cluster (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="use a running Dask cluster, e.g. tcp://10.0.0.5:8786 (`dask scheduler`, `dask worker`)")
+    p.add_argument("--sequential", action="store_true", help="no Dask: run the variants one after another here")
+    p.add_argument("--cache", default=str(SWEEP_CACHE), help="result cache directory (default results/sweeps/cache)")
+    p.add_argument("--no-cache", action="store_true", help="compute every variant, read and write no cache")
+    p.add_argument("--fmu-dir", default=None, help="take the FMUs from this directory instead of fmus/")
+    p.add_argument("--report", nargs="?", const=str(DOCS / "SWEEPS.md"), default=None, metavar="FILE",
+                   help="run the thesis sweeps (scenarios/sweeps/) and write the comparison (default docs/SWEEPS.md)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
+
 
 def make_parser():
-    parser = argparse.ArgumentParser(prog="gimbal-cosim", description=__doc__)
+    """The ``gimbal-cosim`` parser with every subcommand."""
+    parser = argparse.ArgumentParser(prog="gimbal-cosim", description="FMI 2.0 co-simulation of a stabilised "
+                                     "two-axis camera gimbal: build the FMUs, run and check scenarios, sweep, "
+                                     "design, export, report.")
     sub = parser.add_subparsers(dest="command", required=True)
-    from gimbal_design import cli as design_cli
-
-    from . import build, commands, ssp, sweep, thesis
-    build.add_parser(sub)
-    commands.add_parsers(sub)
-    design_cli.add_parser(sub)
-    thesis.add_parser(sub)
-    ssp.add_parser(sub)
-    sweep.add_parser(sub)
+    for add in (_add_build, _add_run, _add_design, _add_report, _add_export_ssp, _add_sweep):
+        add(sub)
     return parser
 
 
 def main(argv=None):
+    """Run the command line; returns the exit status (2 for an error the user can fix)."""
     args = make_parser().parse_args(argv)
     try:
         return args.func(args) or 0

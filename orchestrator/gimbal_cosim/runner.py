@@ -11,15 +11,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from . import derived as derived_mod
-from . import metrics as metrics_mod
-from . import tube
-from .execution import Execution
-from .observers import EventPlayer, ProgressBar, Recorder
-from .outputs import plot_results, read_results_csv, results_array, run_info, write_json, write_results_csv
-from .scenario import Problems, load_scenario, parse_signal
-from .system import resolve
+from .master.execution import Execution
+from .master.manipulators import EventPlayer
+from .master.observers import ProgressBar, Recorder
+from .results import derived as derived_mod
+from .results import metrics as metrics_mod
+from .results import tube
+from .results.files import read_results_csv, results_array, run_info, write_json, write_results_csv
+from .results.plots import plot_results
+from .scenario.loader import load_scenario, parse_signal
+from .scenario.problems import Problems
+from .scenario.system import resolve
 
 log = logging.getLogger("gimbal_cosim")
 
@@ -68,7 +72,7 @@ def run_system(system, quiet=True, separate_processes=True):
 
     A ``${out}`` placeholder not yet substituted (no output directory) becomes "".
     ``separate_processes=False`` runs every instance in this process
-    (:class:`gimbal_cosim.execution.Execution`).
+    (:class:`gimbal_cosim.master.execution.Execution`).
     """
     substitute_out_dir(system, None)
     sc = system.scenario
@@ -221,4 +225,25 @@ def update_reference(path, fmu_dir=None):
     return ref.file
 
 
-__all__ = ["run_scenario", "evaluate", "load", "update_reference", "Outcome", "Check", "parse_signal"]
+def scenarios_with_expectations(root):
+    """Every scenario file under ``root`` (systems excluded) with an ``expect:`` block,
+    its own or one it includes."""
+    def has_expect(path, depth=0):
+        try:
+            doc = yaml.safe_load(Path(path).read_text()) or {}
+        except (OSError, yaml.YAMLError):
+            return True  # let the checker report the problem
+        if not isinstance(doc, dict):
+            return False
+        if doc.get("expect"):
+            return True
+        inc = doc.get("include") or []
+        inc = [inc] if isinstance(inc, str) else inc
+        return depth < 8 and any(isinstance(i, str) and has_expect(Path(path).parent / i, depth + 1)
+                                 for i in inc)
+
+    return [p for p in sorted(Path(root).glob("*.yaml")) if has_expect(p)]
+
+
+__all__ = ["run_scenario", "run_system", "evaluate", "load", "update_reference", "scenarios_with_expectations",
+           "Outcome", "Check"]

@@ -1,9 +1,20 @@
-"""Observers and manipulators of an execution: the recorder, the progress
-bar and the scenario's event player (libcosim's observer/manipulator roles)."""
+"""Observers of an execution (libcosim's observer role): the recorder and the progress bar."""
 import sys
 import time
 
-from .execution import Manipulator, Observer
+
+class Observer:
+    """Base observer: ``started`` after initialisation, ``stepped`` after each
+    macro step (with the new tick), ``finished`` after the instances are freed."""
+
+    def started(self, execution):
+        pass
+
+    def stepped(self, execution, tick):
+        pass
+
+    def finished(self, execution, result):
+        pass
 
 
 class Recorder(Observer):
@@ -23,7 +34,7 @@ class Recorder(Observer):
 
     def started(self, execution):
         self._execution = execution
-        # outputs read only for the recorder (gimbal_cosim.execution.Instance), before each row
+        # outputs read only for the recorder (gimbal_cosim.master.execution.Instance), before each row
         self._rec = [inst for inst in execution.instances.values() if inst.rec is not None]
         getters, live = [], []
         for k, (inst_name, var) in enumerate(self.signals):
@@ -83,60 +94,3 @@ class ProgressBar(Observer):
     def finished(self, execution, result):
         if self._bar is not None:
             self._bar.close()
-
-
-class EventPlayer(Manipulator):
-    """Plays the scenario's time events (libcosim's scenario vocabulary).
-
-    ``override`` replaces a variable's value, ``bias`` adds to it, ``reset``
-    removes either. On an input the manipulated value is what the FMU is given
-    from the event's tick on (instead of, or added to, the connected or start
-    value); on an output it is what connections and the recorder see, from
-    the event's tick on (for an instance slower than the base step: from the
-    first of its outputs published to the others after the event's tick).
-    """
-
-    def __init__(self, events):
-        self.events = sorted(events, key=lambda e: e.tick)
-        self.next = 0
-
-    def before_step(self, execution, tick):
-        events = self.events
-        while self.next < len(events) and events[self.next].tick <= tick:
-            self._apply(execution, events[self.next])
-            self.next += 1
-
-    @staticmethod
-    def _apply(execution, e):
-        inst = execution.instances[e.instance]
-        if e.variable in inst.in_index and inst.resolved.variables[e.variable].causality == "input":
-            pos = inst.in_index[e.variable]
-            if e.action == "reset":
-                inst.in_mods.pop(pos, None)
-                if pos not in inst.linked:
-                    inst.inp.values[pos] = inst.fixed[pos]
-            else:
-                inst.in_mods[pos] = (e.action, float(e.value))
-                if pos not in inst.linked:
-                    inst.inp.values[pos] = (float(e.value) if e.action == "override"
-                                            else inst.fixed[pos] + float(e.value))
-        elif inst.n > 1:
-            # a slower instance's outputs are read when published to the others:
-            # the manipulation applies to the first published after this tick
-            pos = inst.out_index[e.variable]
-            if e.action == "reset":
-                inst.out_mods.pop(pos, None)
-            else:
-                inst.out_mods[pos] = (e.action, float(e.value))
-        else:
-            pos = inst.out_index[e.variable]
-            vals = inst.out.values
-            if not inst.out_mods:
-                inst.raw_out = list(vals)  # nothing manipulated yet: these are raw
-            raw = inst.raw_out[pos]
-            if e.action == "reset":
-                inst.out_mods.pop(pos, None)
-                vals[pos] = raw
-            else:
-                inst.out_mods[pos] = (e.action, float(e.value))
-                vals[pos] = float(e.value) if e.action == "override" else raw + float(e.value)

@@ -1,6 +1,6 @@
 """What runs inside a Dask worker: one variant's co-simulation, and the Ctrl-C guard.
 
-Kept apart from :mod:`gimbal_cosim.sweep_run` (the client side) so a worker
+Kept apart from :mod:`gimbal_cosim.sweeps.run` (the client side) so a worker
 imports only this and the master (``run_scenario``). The worker is given the
 variant's scenario text, not a path: it writes it into a temporary directory of
 its own, so workers need to see the base scenario and the FMUs (absolute paths
@@ -38,7 +38,7 @@ def run_variant(task):
         ``hash``, ``worker`` (host:pid), ``status``, ``message``, ``metrics``
         (expectation label -> value), ``wall_time`` (s, loading included).
     """
-    from .runner import run_scenario
+    from ..runner import run_scenario
 
     t0 = time.perf_counter()
     row = {"hash": task["hash"], "worker": f"{socket.gethostname()}:{os.getpid()}", "metrics": {}, "message": ""}

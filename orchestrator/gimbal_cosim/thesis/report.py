@@ -21,7 +21,7 @@ import math
 import tempfile
 from pathlib import Path
 
-from . import REPO_ROOT
+from .. import REPO_ROOT
 
 #: (reference rad, pre-filter Hz, thesis overshoot %, thesis settling s; None = "> 3 s")
 TABLE_3_5 = (
@@ -115,7 +115,7 @@ def run_step(axis, ref, cutoff_hz, anti_windup="none", fmu_dir=None, workdir=Non
 
 def run_text(text, fmu_dir=None, workdir=None):
     """Run a scenario given as YAML text; returns the :class:`~gimbal_cosim.runner.Outcome`."""
-    from .runner import run_scenario
+    from ..runner import run_scenario
 
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
         path = Path(tmp) / "scenario.yaml"
@@ -559,25 +559,3 @@ def report(out, fmu_dir=None, quick=False):
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     return text
-
-
-def add_parser(subparsers):
-    p = subparsers.add_parser("report", help="reports: `report thesis` reruns the thesis's tables "
-                              "(docs/THESIS-COMPARISON.md); `report blocks` documents the FMU interfaces "
-                              "(docs/BLOCKS.md)")
-    p.add_argument("which", choices=["thesis", "blocks"], help="which report")
-    p.add_argument("--out", default=None, help="Markdown file to write (default: the docs/ file)")
-    p.add_argument("--quick", action="store_true", help="thesis: one row per table (for tests)")
-    p.add_argument("--fmu-dir", default=str(REPO_ROOT / "fmus"), help="blocks: where the built FMUs are")
-
-    def _run(a):
-        if a.which == "blocks":
-            from . import blocks
-
-            out = a.out or str(REPO_ROOT / "docs/BLOCKS.md")
-            blocks.report(out, a.fmu_dir)
-        else:
-            out = a.out or str(REPO_ROOT / "docs/THESIS-COMPARISON.md")
-            report(out, quick=a.quick)
-        print(f"wrote {out}")
-    p.set_defaults(func=_run)

@@ -16,7 +16,7 @@ from statistics import median
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import REPO_ROOT
+from .. import REPO_ROOT
 
 SWEEPS = REPO_ROOT / "scenarios/sweeps"
 GT = math.inf  # the thesis's "> 4": did not settle within its record
@@ -92,8 +92,8 @@ def run_all(results=None, fmu_dir=None, cache=REPO_ROOT / "results/sweeps/cache"
     dict
         sweep name -> ``(Sweep, SweepResult)``.
     """
-    from .sweep import SweepError, load_sweep
-    from .sweep_run import executor, run_sweep
+    from ..sweeps.spec import SweepError, load_sweep
+    from ..sweeps.run import executor, run_sweep
 
     results = Path(results) if results is not None else REPO_ROOT / "results/sweeps"
     sweeps, problems = {}, []
@@ -211,7 +211,7 @@ def table_markdown(t, runs):
 # ------------------------------------------------------------------ Monte Carlo
 def monte_carlo_markdown(sw, res):
     """Statistics of the tracking metrics over the random realisations, beside the bounds."""
-    from .sweep_output import short_labels, statistics
+    from ..sweeps.output import short_labels, statistics
 
     rnd = [res.rows[v.index] for v in sw.variants if v.origin == "random" and v.index in res.rows]
     nominal = next((res.rows.get(v.index) for v in sw.variants if v.origin == "list"), None)
@@ -307,7 +307,7 @@ samples keeps its first 50 variants. An integer given for a Real variable is tha
 and 750.0 are one variant).
 
 Each variant becomes a scenario that includes the base and adds its overrides, as
-`gimbal_cosim.thesis.run_text` runs the thesis report's variants. Everything is checked before
+`gimbal_cosim.thesis.report.run_text` runs the thesis report's variants. Everything is checked before
 anything runs: unknown keys, malformed values and distributions, overrides of instances or
 variables the base scenario does not have or of outputs, a key both set and varied, then
 every variant's scenario against the FMUs like any scenario (value types, `stop_time` on the
@@ -527,7 +527,7 @@ def reading_markdown(runs):
 
 def monte_carlo_reading(sw, res):
     """The reading of the Monte Carlo, from its rows."""
-    from .sweep_output import statistics
+    from ..sweeps.output import statistics
 
     rnd = [res.rows[v.index] for v in sw.variants if v.origin == "random" and v.index in res.rows
            and res.rows[v.index]["status"] in ("pass", "fail")]

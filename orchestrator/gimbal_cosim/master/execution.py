@@ -26,7 +26,7 @@ earlier. docs/SCENARIOS.md has the timing table. A slower instance's outputs
 are read (``getReal``) when they are first given to the others, not right
 after its ``doStep``: nothing has stepped it since, so the values are the
 same, and an instance in a worker process (``separate_process``,
-:mod:`gimbal_cosim.remote`) computes its step meanwhile, in parallel. An
+:mod:`gimbal_cosim.master.remote`) computes its step meanwhile, in parallel. An
 instance in a worker without inputs is given its whole step schedule after
 initialisation and runs ahead.
 
@@ -35,7 +35,7 @@ one preallocated ctypes input array and one output array (plus, for an
 instance slower than the base step, copies for what the others and the
 recorder see), connections are ``(destination index, source array, source
 index)`` triples, and the FMI calls are fmpy's raw functions
-(:mod:`gimbal_cosim.slave`).
+(:mod:`gimbal_cosim.master.slave`).
 """
 import ctypes
 import logging
@@ -44,205 +44,14 @@ import time
 
 from gimbal_common.errors import GimbalCosimError
 
+from .algorithms import COUPLINGS
+from .errors import RunInterrupted, SlaveError
+from .instance import Instance
 from .remote import RemoteSlave
-from .slave import Slave, SlaveError
+from .slave import Slave
+from ..timebase import round_ns, seconds
 
 log = logging.getLogger("gimbal_cosim")
-
-
-class NonFiniteError(GimbalCosimError, FloatingPointError):
-    """An FMU output became NaN or infinite."""
-
-
-class RunInterrupted(GimbalCosimError):
-    """The run was stopped by Ctrl-C."""
-
-
-class Instance:
-    """One running FMU instance and its preallocated exchange arrays.
-
-    ``live`` names the outputs the others need at every step (connected ones
-    and those events manipulate; ``None``: all), ``recorded`` those recorded.
-    For an instance in this process stepping every base step, only the live
-    ones are read after each step;
-    the outputs only recorded are read by the recorder when it samples
-    (:meth:`read_recorded`), and the rest never: an FMU computing outputs on
-    demand (the plant's attitude) then does that work at the record rate.
-    """
-
-    def __init__(self, resolved, slave, base_ticks, live=None, recorded=()):
-        spec = resolved.spec
-        self.name = spec.name
-        self.resolved = resolved
-        self.slave = slave
-        self.n = spec.step_ticks // base_ticks
-        # A slave that cannot handle variable step sizes gets the one constant step
-        # n * base (the same double every time); the others get t_{k+n} - t_k from
-        # integer nanoseconds, as libcosim passes it (it varies in the last bits).
-        cs = slave.md.coSimulation
-        self.fixed_h = (None if cs is None or cs.canHandleVariableCommunicationStepSize
-                        else spec.step_ticks * 1e-9)
-        self.recorded_names = frozenset(recorded)
-        names = resolved.outputs()
-        split = live is not None and self.n == 1 and not isinstance(slave, RemoteSlave)
-        if split:  # the live outputs first, then those recorded, then the rest (each in FMU order)
-            rank = {n: 0 if n in live else 1 if n in recorded else 2 for n in names}
-            names = sorted(names, key=rank.__getitem__)
-        self.out_names = names
-        self.out = slave.port(self.out_names)
-        if split:
-            n_live = sum(1 for n in names if rank[n] == 0)
-            n_rec = sum(1 for n in names if rank[n] == 1)
-            self.live = self.out.part(0, n_live)
-            self.rec = self.out.part(n_live, n_live + n_rec) if n_rec else None
-        else:
-            self.live, self.rec = self.out, None
-        # What the others (coupled) and the recorder see. For a one-base-step
-        # instance that is the output array itself; a slower one publishes
-        # copies when time reaches the step's end (module docstring).
-        if self.n > 1:
-            m = len(self.out_names)
-            self.coupled = (ctypes.c_double * m)()
-            self.recorded = (ctypes.c_double * m)()
-        else:
-            self.coupled = self.recorded = self.out.values
-        self.coupled_at = 0      # tick at which the pending outputs reach ``coupled``
-        self.recorded_at = 0     # ... and ``recorded``
-        self.pending = None      # end time of a slower instance's step whose outputs are unread
-        if isinstance(slave, RemoteSlave):
-            slave.step_outputs = self.out   # they come back with each step's reply
-        self.out_index = {n: i for i, n in enumerate(self.out_names)}
-        self.in_names = []
-        self.in_index = {}
-        self.links = []          # (dst position, source values array, source position)
-        self.linked = set()      # input positions fed by a connection
-        self.fixed = {}          # unconnected input position -> its unmanipulated value
-        self.in_mods = {}        # position -> (action, value)
-        self.out_mods = {}
-        self.raw_out = None      # outputs before manipulation (only while out_mods exist)
-        self.inp = None
-
-    def add_input(self, name):
-        if name not in self.in_index:
-            self.in_index[name] = len(self.in_names)
-            self.in_names.append(name)
-        return self.in_index[name]
-
-    def finish_setup(self):
-        self.inp = self.slave.port(self.in_names) if self.in_names else None
-
-    # ---------------------------------------------------------- per step
-    def pull(self):
-        """Copy connected outputs (and manipulated values) into the input array."""
-        v = self.inp.values
-        for dst, arr, src in self.links:
-            v[dst] = arr[src]
-        if self.in_mods:
-            for pos, (action, value) in self.in_mods.items():
-                if action == "override":
-                    v[pos] = value
-                else:  # bias
-                    v[pos] = (v[pos] if pos in self.linked else self.fixed[pos]) + value
-
-    def push(self):
-        self.slave.write(self.inp)
-
-    def step_size(self, t, t1):
-        """``h`` of the step from ``t`` to ``t1``: the one constant step for a slave that
-        cannot handle variable steps, else ``t1 - t`` (see ``fixed_h``)."""
-        return self.fixed_h or t1 - t
-
-    def do_step(self, t, t1):
-        self.slave.do_step(t, self.step_size(t, t1))
-
-    def stepped(self, t1):
-        """After the step to ``t1``: read the outputs now or, for a slower instance,
-        when they are published (:meth:`publish`)."""
-        if self.n > 1:
-            self.pending = t1
-        else:
-            self.read(t1)
-
-    def publish(self, coupled, recorded):
-        """Copy the pending outputs into the coupled and/or recorded views.
-
-        A slower instance's outputs are read here, when they are first due
-        (module docstring): an instance in its own process has meanwhile
-        computed them in parallel.
-        """
-        if self.pending is not None:
-            t, self.pending = self.pending, None
-            self.read(t)
-        size = ctypes.sizeof(self.coupled)
-        if coupled:
-            ctypes.memmove(self.coupled, self.out.values, size)
-        if recorded:
-            ctypes.memmove(self.recorded, self.out.values, size)
-
-    def read(self, t, after="fmi2DoStep"):
-        """Read the live outputs (all, unless split), apply output events, check for NaN/Inf."""
-        vals = self.slave.read(self.live)
-        if self.out_mods:
-            self.raw_out = list(vals)
-            for pos, (action, value) in self.out_mods.items():
-                vals[pos] = value if action == "override" else vals[pos] + value
-        if not math.isfinite(sum(vals)):
-            self._non_finite(vals, 0, t, after)
-
-    def read_recorded(self, t):
-        """Read the outputs only the recorder needs (after the live ones in ``out``)."""
-        vals = self.slave.read(self.rec)
-        if not math.isfinite(sum(vals)):
-            self._non_finite(vals, self.live.n, t, "fmi2DoStep")
-
-    def _non_finite(self, vals, offset, t, after):
-        bad = [self.out_names[offset + i] for i, x in enumerate(vals) if not math.isfinite(x)]
-        if bad:
-            raise NonFiniteError(f"{self.name}: output {', '.join(bad)} is "
-                                 f"{vals[self.out_index[bad[0]] - offset]} at t = {t:.6f} s (after {after})")
-
-
-class GaussSeidel:
-    """Due instances step one after another in the system's order; each takes
-    the newest outputs visible to it (module docstring)."""
-
-    name = "gauss-seidel"
-    lead = 1  # outputs are coupled one base step before their time
-
-    def step(self, tick, due, time_of):
-        t = time_of(tick)
-        for inst in due:
-            if inst.inp is not None:
-                inst.pull()
-                inst.push()
-            t1 = time_of(tick + inst.n)
-            inst.do_step(t, t1)
-            inst.stepped(t1)
-
-
-class Jacobi:
-    """All due instances take their inputs first, then all step."""
-
-    name = "jacobi"
-    lead = 0  # outputs are coupled at their time
-
-    def step(self, tick, due, time_of):
-        t = time_of(tick)
-        for inst in due:
-            if inst.inp is not None:
-                inst.pull()
-        ends = []
-        for inst in due:
-            if inst.inp is not None:
-                inst.push()
-            t1 = time_of(tick + inst.n)
-            inst.do_step(t, t1)
-            ends.append(t1)
-        for inst, t1 in zip(due, ends):
-            inst.stepped(t1)
-
-
-ALGORITHMS = {"gauss-seidel": GaussSeidel, "jacobi": Jacobi}
 
 
 class RunResult:
@@ -271,10 +80,10 @@ class Execution:
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
     separate_processes : bool
         Run the instances marked ``separate_process: true`` in worker
-        processes (:mod:`gimbal_cosim.remote`); ``False`` runs every instance
+        processes (:mod:`gimbal_cosim.master.remote`); ``False`` runs every instance
         here (a sweep, which already uses every core for its variants).
     """
 
@@ -284,9 +93,9 @@ class Execution:
         self.slaves = []         # every slave made, closed at the end even if set-up fails
         sc = system.scenario
         self.start_time = sc.start_time
-        self.start_ns = round(sc.start_time * 1e9)
-        self.base_ns = system.base_ticks
-        self.base_step = system.base_ticks / 1e9
+        self.start_ns = round_ns(sc.start_time)
+        self.base_ns = system.base_ns
+        self.base_step = seconds(system.base_ns)
         self.stop_tick = round((sc.stop_time - sc.start_time) / self.base_step)
         self.tick = 0
         self.instances = {}
@@ -297,7 +106,7 @@ class Execution:
     def time_of(self, tick):
         """Simulation time of ``tick`` (s) from integer nanoseconds, formed as
         libcosim forms it (``ns * 1e-9``), so both pass the same doubles."""
-        return (self.start_ns + tick * self.base_ns) * 1e-9
+        return seconds(self.start_ns + tick * self.base_ns)
 
     @property
     def time(self):
@@ -332,7 +141,7 @@ class Execution:
         for i, v in sys_.recorded:
             recorded[i].add(v)
         for name in sys_.order:
-            self.instances[name] = Instance(sys_.instances[name], slaves[name], sys_.base_ticks,
+            self.instances[name] = Instance(sys_.instances[name], slaves[name], sys_.base_ns,
                                             live[name], recorded[name])
         for c in sys_.scenario.connections:
             src, dst = self.instances[c.src[0]], self.instances[c.dst[0]]
@@ -349,7 +158,7 @@ class Execution:
                     inst.fixed[pos] = float(start if start is not None else (var.start or 0.0))
         for inst in self.instances.values():
             inst.finish_setup()
-        self.algorithm = ALGORITHMS[sys_.scenario.coupling]()
+        self.algorithm = COUPLINGS[sys_.scenario.coupling]()
         self.slow = [i for i in self.instances.values() if i.n > 1]
         self._due = self._due_table()
         # before this tick no due instance's step can pass the stop time
@@ -418,7 +227,7 @@ class Execution:
     def _plan_sources(self):
         """Give an instance in its own process without inputs its whole step
         schedule (the same ``(t, h)`` the algorithm will pass), so it runs
-        ahead (:meth:`gimbal_cosim.remote.RemoteSlave.plan`). Not one whose
+        ahead (:meth:`gimbal_cosim.master.remote.RemoteSlave.plan`). Not one whose
         unwritten input is recorded: the recorder reads that from the FMU."""
         for inst in self.instances.values():
             reads_inputs = any(inst.resolved.variables[v].causality == "input" for v in inst.recorded_names)
@@ -496,24 +305,3 @@ _LEVELS = {0: logging.DEBUG, 1: logging.WARNING, 2: logging.WARNING, 3: logging.
 
 def _fmu_logger(instance, status, category, message):
     log.log(_LEVELS.get(status, logging.INFO), "[%s] %s: %s", instance, category, message)
-
-
-class Observer:
-    """Base observer: ``started`` after initialisation, ``stepped`` after each
-    macro step (with the new tick), ``finished`` after the instances are freed."""
-
-    def started(self, execution):
-        pass
-
-    def stepped(self, execution, tick):
-        pass
-
-    def finished(self, execution, result):
-        pass
-
-
-class Manipulator:
-    """Base manipulator: ``before_step`` runs before the macro step at ``tick``."""
-
-    def before_step(self, execution, tick):
-        pass

@@ -19,8 +19,10 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from .derived import PREFIX as DERIVED
-from .scenario import Problems, ScenarioError, parse_signal
+from ..results.derived import PREFIX as DERIVED
+from ..timebase import round_ns
+from .loader import parse_signal
+from .problems import Problems, ScenarioError
 
 _TYPE_CHECK = {
     "Real": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
@@ -53,7 +55,7 @@ class System:
     scenario: object
     instances: dict                 # name -> ResolvedInstance, in scenario order
     order: list                     # Gauss-Seidel order (instance names)
-    base_ticks: int                 # base step in ns
+    base_ns: int                 # base step in ns
     recorded: list = field(default_factory=list)  # [(inst, var)]
 
 
@@ -237,8 +239,8 @@ def resolve(scenario, problems=None):
     problems.raise_if_any()
     names = list(instances)
     order = scenario.order or gauss_seidel_order(names, scenario.connections)
-    base_ticks = round(scenario.base_step * 1_000_000_000)  # valid: no problems left
-    return System(scenario, instances, order, base_ticks, recorded)
+    base_ns = round_ns(scenario.base_step)  # valid: no problems left
+    return System(scenario, instances, order, base_ns, recorded)
 
 
 __all__ = ["System", "ResolvedInstance", "resolve", "gauss_seidel_order", "ScenarioError"]

@@ -16,11 +16,9 @@ from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2C
 
 from gimbal_common.errors import GimbalCosimError
 
+from .errors import SlaveError
+
 _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
-
-
-class SlaveError(GimbalCosimError, RuntimeError):
-    """An FMU returned error/fatal (or discard) from an FMI call."""
 
 
 def free_instance(fmu):

@@ -31,7 +31,7 @@ from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
-from .sweep_worker import interrupt_guard, run_variant
+from .worker import interrupt_guard, run_variant
 
 #: Bumped when a cached row would no longer mean the same thing.
 CACHE_VERSION = 1
@@ -44,26 +44,53 @@ _master_digest = None
 
 
 def master_modules(entry="runner"):
-    """The master's modules a run executes: ``entry`` and every module of this package it
-    imports, directly or not (relative imports, also those inside functions), found by
-    parsing the sources (so the answer does not depend on what this process imported)."""
+    """The master's modules a run executes: ``entry`` and every module of the
+    ``gimbal_cosim`` package it imports, directly or not (relative and absolute
+    imports, also those inside functions), found by parsing the sources (so the
+    answer does not depend on what this process imported).
+
+    Returns
+    -------
+    list of str
+        Dotted module names relative to the package (``"master.execution"``;
+        a package's ``__init__`` as the package's name).
+    """
     import ast
 
-    here = Path(__file__).parent
-    seen, todo = set(), [entry]
+    root = Path(__file__).resolve().parents[1]
+
+    def source(parts):
+        path = root.joinpath(*parts)
+        if path.is_dir() and (path / "__init__.py").is_file():
+            return path / "__init__.py"
+        path = path.with_suffix(".py")
+        return path if path.is_file() else None
+
+    seen, todo = set(), [tuple(entry.split("."))]
     while todo:
-        name = todo.pop()
-        path = here / f"{name}.py"
-        if name in seen or not path.is_file():
+        parts = todo.pop()
+        path = source(parts)
+        if not parts or parts in seen or path is None:
             continue
-        seen.add(name)
+        seen.add(parts)
+        package = parts if path.name == "__init__.py" else parts[:-1]
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            if isinstance(node, ast.ImportFrom) and node.level == 1:
-                if node.module:
-                    todo.append(node.module.split(".")[0])
+            if isinstance(node, ast.ImportFrom):
+                module = tuple(node.module.split(".")) if node.module else ()
+                if node.level:
+                    target = package[:len(package) - (node.level - 1)] + module
+                elif module[:1] == (root.name,):
+                    target = module[1:]
                 else:
-                    todo += [a.name for a in node.names]
-    return sorted(seen)
+                    continue
+                todo += [target[:k] for k in range(1, len(target) + 1)]  # the packages run their __init__
+                todo += [target + (a.name,) for a in node.names]  # a submodule imported by name
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    parts = tuple(a.name.split("."))
+                    if parts[0] == root.name:
+                        todo += [parts[1:k] for k in range(2, len(parts) + 1)]
+    return sorted(".".join(p) for p in seen if p)
 
 
 def master_digest():
@@ -77,15 +104,17 @@ def master_digest():
     global _master_digest
     if _master_digest is None:
         h = hashlib.sha256()
-        here = Path(__file__).parent
+        root = Path(__file__).resolve().parents[1]
         for name in master_modules():
-            h.update(name.encode() + b"\0" + (here / f"{name}.py").read_bytes() + b"\0")
+            path = root.joinpath(*name.split("."))
+            path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+            h.update(name.encode() + b"\0" + path.read_bytes() + b"\0")
         _master_digest = h.hexdigest()
     return _master_digest
 
 
 def variant_hash(variant):
-    """Cache key of a variant (after :func:`gimbal_cosim.sweep.load_sweep` has resolved it).
+    """Cache key of a variant (after :func:`gimbal_cosim.sweeps.spec.load_sweep` has resolved it).
 
     ``description`` and ``plots`` are left out of the scenario document: they do
     not change a result.
@@ -271,7 +300,7 @@ def run_sweep(sweep, out, executor_, cache=None, fmu_dir=None, progress=True, on
 
     Parameters
     ----------
-    sweep : gimbal_cosim.sweep.Sweep
+    sweep : gimbal_cosim.sweeps.spec.Sweep
     out : Path
     executor_ : Executor
         Entered (``with``).
@@ -288,7 +317,7 @@ def run_sweep(sweep, out, executor_, cache=None, fmu_dir=None, progress=True, on
     """
     from tqdm import tqdm
 
-    from . import sweep_output
+    from . import output as sweep_output
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -176,7 +176,7 @@ def _component(etree, elements, name, inst, source, connected_in, separate_ssv, 
             etree.SubElement(binding, _q("ssd", "ParameterValues")).append(ps)
     ann = etree.SubElement(etree.SubElement(comp, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
                            type=OSP_ANNOTATION_TYPE)
-    etree.SubElement(ann, _q("osp", "StepSizeHint"), value=libcosim_seconds(spec.step_ticks))
+    etree.SubElement(ann, _q("osp", "StepSizeHint"), value=libcosim_seconds(spec.step_ns))
 
 
 def ssd_documents(system, separate_ssv=False):
@@ -184,7 +184,7 @@ def ssd_documents(system, separate_ssv=False):
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
     separate_ssv : bool
         Parameter values in ``resources/<instance>.ssv`` files instead of inline.
 
@@ -240,7 +240,7 @@ def ssd_documents(system, separate_ssv=False):
     ann = etree.SubElement(etree.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
                            type=OSP_ANNOTATION_TYPE)
     etree.SubElement(etree.SubElement(ann, _q("osp", "Algorithm")), _q("osp", "FixedStepAlgorithm"),
-                     baseStepSize=libcosim_seconds(system.base_ticks))
+                     baseStepSize=libcosim_seconds(system.base_ns))
     if problems:
         raise SspError(problems, f"{sc.path.name} cannot be exported as SSP")
     ssd = etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
@@ -324,7 +324,7 @@ def export_ssp(system, path, separate_ssv=False):
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
         String parameters holding ``${out}`` (an output directory) should
         be substituted first (``runner.substitute_out_dir``).
     path : str or Path
@@ -553,43 +553,6 @@ def run_fmpy_ssp(path, stop_time=None):
     return FmpySspRun(np.asarray(result["time"]), t_end, {n: np.asarray(result[n], dtype=float) for n in names})
 
 
-# --------------------------------------------------------------------- CLI
-def cmd_export_ssp(args):
-    from .osp import write_libcosim_scenario, write_osp_config
-    from .runner import load, substitute_out_dir
-
-    system = load(args.scenario, fmu_dir=args.fmu_dir)
-    substitute_out_dir(system, None)  # ${out}: no output directory in another tool ("" = none)
-    out = Path(args.output)
-    export_ssp(system, out, separate_ssv=args.ssv)
-    written = [out]
-    if args.osp_dir:
-        d = Path(args.osp_dir)
-        d.mkdir(parents=True, exist_ok=True)
-        written.append(write_osp_config(system, d / "OspSystemStructure.xml"))
-        written.append(write_libcosim_scenario(system, d / "scenario.json"))
-    print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
-    if system.scenario.coupling != "jacobi":
-        print(f"note: the scenario couples {system.scenario.coupling}; libcosim and fmpy.ssp couple Jacobi "
-              "(docs/INTEROP.md)", file=sys.stderr)
-    return 0
-
-
-def add_parser(sub):
-    p = sub.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive (and libcosim's files)",
-                       description="Write SCENARIO's system as an SSP 1.0 archive: SystemStructure.ssd "
-                                   "(validated against the SSP 1.0 schema) and the FMUs in resources/.")
-    p.add_argument("scenario", help="scenario YAML file")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.ssp", help="the archive to write")
-    p.add_argument("--ssv", action="store_true",
-                   help="parameter values in resources/<instance>.ssv files instead of inline")
-    p.add_argument("--osp-dir", metavar="DIR",
-                   help="also write DIR/OspSystemStructure.xml and DIR/scenario.json (libcosim's "
-                        "scenario file with the events; it works with the .ssp too)")
-    p.add_argument("--fmu-dir", metavar="DIR", help="take the FMUs from DIR instead of the scenario's paths")
-    p.set_defaults(func=cmd_export_ssp)
-
-
 __all__ = ["export_ssp", "ssd_documents", "validate_ssd", "validate_ssp", "read_ssp", "run_fmpy_ssp",
            "fmpy_parameter_set", "SspDescription", "SspComponent", "FmpySspRun", "SspError",
-           "OSP_ANNOTATIONS", "schema_dir", "add_parser"]
+           "OSP_ANNOTATIONS", "schema_dir"]

@@ -1,7 +1,7 @@
 """The same system in the Open Simulation Platform's libcosim (libcosimpy).
 
 :func:`write_osp_config` writes an ``OspSystemStructure.xml`` for a resolved
-:class:`gimbal_cosim.system.System` and validates it against the schema that
+:class:`gimbal_cosim.scenario.system.System` and validates it against the schema that
 libcosim itself embeds; :func:`run_libcosim` runs the system in libcosim
 (``CosimExecution.from_osp_config_file``) to the scenario's stop time, plays
 the scenario's events with libcosim's override manipulator and returns the
@@ -71,7 +71,7 @@ import numpy as np
 
 from gimbal_common.errors import GimbalCosimError
 
-from .scenario import parse_signal
+from ..scenario.loader import parse_signal
 
 OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
@@ -122,13 +122,13 @@ def osp_config_xml(system):
     root = ET.Element(f"{q}OspSystemStructure", version="0.1")
     ET.SubElement(root, f"{q}StartTime").text = repr(float(sc.start_time))
     ET.SubElement(root, f"{q}EndTime").text = repr(float(sc.stop_time))
-    ET.SubElement(root, f"{q}BaseStepSize").text = _seconds(system.base_ticks)
+    ET.SubElement(root, f"{q}BaseStepSize").text = _seconds(system.base_ns)
     ET.SubElement(root, f"{q}Algorithm").text = "fixedStep"
     sims = ET.SubElement(root, f"{q}Simulators")
     for name, inst in system.instances.items():
         spec = inst.spec
         sim = ET.SubElement(sims, f"{q}Simulator", name=name, source=Path(spec.fmu).resolve().as_uri(),
-                            stepSize=_seconds(spec.step_ticks))
+                            stepSize=_seconds(spec.step_ns))
         values = {k: v for k, (v, _w) in spec.parameters.items()}
         values.update({k: v for k, (v, _w) in spec.start.items()})
         if values:
@@ -208,7 +208,7 @@ def write_osp_config(system, path):
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
     path : str or Path
         The file to write; a directory gets ``OspSystemStructure.xml`` in it.
 
@@ -296,7 +296,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
     record : list of str
         ``"instance.variable"`` signals (Real) to return.
     config_dir : Path, optional
@@ -333,7 +333,7 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
 
     log_output_level(getattr(CosimLogLevel, log_level.upper()))
     sc = system.scenario
-    base = system.base_ticks
+    base = system.base_ns
     stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
     info = LibcosimRun() if info is None else info
     with tempfile.TemporaryDirectory(prefix="gimbal_osp_") as tmp:
@@ -452,7 +452,7 @@ def libcosim_scenario(system):
         Naming every pair of events that libcosim could play in either order.
     """
     sc = system.scenario
-    base = system.base_ticks
+    base = system.base_ns
     stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
     problems, seen, events = [], {}, []
     for e in sorted(sc.events, key=lambda e: e.tick):
@@ -478,7 +478,7 @@ def write_libcosim_scenario(system, path):
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
     path : str or Path
         The file; a directory gets ``scenario.json`` in it.
 
@@ -558,7 +558,7 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
 
     Parameters
     ----------
-    system : gimbal_cosim.system.System
+    system : gimbal_cosim.scenario.system.System
         The system the SSP was exported from (stop time, variable types).
     ssp_path : str or Path
         The ``.ssp`` archive, an SSP directory or a ``.ssd`` file.
@@ -584,7 +584,7 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
 
     log_output_level(getattr(CosimLogLevel, log_level.upper()))
     sc = system.scenario
-    base = system.base_ticks
+    base = system.base_ns
     stop_tick = round((sc.stop_time - sc.start_time) * 1e9 / base)
     try:
         execution = CosimExecution.from_ssp_file(str(ssp_path))

@@ -3,7 +3,7 @@
 A scenario is YAML (docs/SCENARIOS.md is the reference). It may ``include``
 system files (the standard wiring) and override them; the result is checked
 for unknown keys, wrong types and missing fields here, and against the FMUs'
-model descriptions in :mod:`gimbal_cosim.system`. Every problem is collected
+model descriptions in :mod:`gimbal_cosim.scenario.system`. Every problem is collected
 with its file, line and field, and all of them are raised at once as a
 :class:`ScenarioError`.
 
@@ -14,187 +14,32 @@ Paths (``include``, ``fmu``, reference files) resolve relative to the file in
 which they are written.
 """
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 
 from gimbal_common.errors import GimbalCosimError
 
-from . import derived as derived_mod
+from ..master.algorithms import COUPLINGS
+from ..master.manipulators import ACTIONS
+from ..results import derived as derived_mod
+from ..timebase import seconds, to_ns
+from .problems import Problem, Problems, ScenarioError
+from .specs import (ConnectionSpec, DerivedSpec, EventSpec, InstanceSpec, MetricSpec, PlotSpec, ReferenceSpec,
+                    Scenario)
 from .yamlmarks import MarkedDict, MarkedList, load_marked
-
-#: Time resolution of the master: integer nanoseconds, as libcosim.
-TICKS_PER_SECOND = 1_000_000_000
 
 TOP_KEYS = ("include", "description", "start_time", "stop_time", "instances", "connections",
             "disconnect", "algorithm", "events", "record", "derived", "expect", "plots")
 INSTANCE_KEYS = ("fmu", "step", "parameters", "start", "separate_process")
 ALGORITHM_KEYS = ("coupling", "order", "base_step")
-COUPLINGS = ("gauss-seidel", "jacobi")
 EVENT_KEYS = ("time", "instance", "variable", "action", "value")
-ACTIONS = ("override", "bias", "reset")
 RECORD_KEYS = ("interval", "signals")
 EXPECT_KEYS = ("metrics", "reference")
 METRIC_FIXED_KEYS = ("metric", "signal", "minus", "min", "max")
 REFERENCE_KEYS = ("file", "signals", "time_tol", "value_tol", "rel_tol")
 PLOT_KEYS = ("title", "signals", "ylabel", "file", "x", "equal_axes", "t_from")
 DERIVED_KEYS = ("name", "function", "args", "scale", "unit")
-
-
-class ScenarioError(GimbalCosimError, ValueError):
-    """One or more problems in a scenario; ``problems`` lists them all."""
-
-    def __init__(self, problems):
-        self.problems = list(problems)
-        lines = [str(p) for p in self.problems]
-        n = len(lines)
-        super().__init__(f"{n} problem{'s' if n != 1 else ''} in the scenario:\n  " + "\n  ".join(lines))
-
-
-@dataclass(frozen=True)
-class Problem:
-    """A problem at ``file:line`` in ``field``."""
-
-    where: tuple
-    field: str
-    message: str
-
-    def __str__(self):
-        f, line = self.where if self.where else ("?", 0)
-        return f"{f}:{line}: {self.field}: {self.message}"
-
-
-class Problems:
-    """Collects problems; :meth:`raise_if_any` raises them together."""
-
-    def __init__(self):
-        self.items = []
-
-    def add(self, where, fld, message):
-        self.items.append(Problem(where, fld, message))
-
-    def raise_if_any(self):
-        if self.items:
-            raise ScenarioError(self.items)
-
-
-# ------------------------------------------------------------------ specs
-@dataclass
-class InstanceSpec:
-    name: str
-    fmu: Path
-    step: float
-    step_ticks: int
-    parameters: dict          # name -> (value, where)
-    start: dict               # name -> (value, where)
-    where: tuple
-    separate_process: bool = False   # run the FMU in a worker process (gimbal_cosim.remote)
-
-
-@dataclass
-class ConnectionSpec:
-    src: tuple                # (instance, variable)
-    dst: tuple
-    where: tuple
-
-    def __str__(self):
-        return f"{self.src[0]}.{self.src[1]} -> {self.dst[0]}.{self.dst[1]}"
-
-
-@dataclass
-class EventSpec:
-    time: float
-    tick: int
-    instance: str
-    variable: str
-    action: str
-    value: object
-    where: tuple
-
-
-@dataclass
-class MetricSpec:
-    metric: str
-    signal: str
-    minus: object             # "inst.var" subtracted from signal, or None
-    kwargs: dict
-    min: float
-    max: float
-    where: tuple
-
-    @property
-    def label(self):
-        sig = self.signal + (f" - {self.minus}" if self.minus else "")
-        extra = ", ".join(f"{k}={v}" for k, v in sorted(self.kwargs.items()))
-        return f"{self.metric}({sig}{', ' + extra if extra else ''})"
-
-
-@dataclass
-class ReferenceSpec:
-    file: Path
-    signals: list
-    time_tol: float
-    value_tol: float
-    rel_tol: float
-    where: tuple
-
-
-@dataclass
-class DerivedSpec:
-    """A signal computed after the run (:mod:`gimbal_cosim.derived`)."""
-
-    name: str
-    function: str
-    args: dict                # {argument: "inst.var" or [3 x "inst.var"]}
-    scale: float
-    unit: str
-    where: tuple
-    index: int = 0            # position in the file's derived list, for messages
-
-    @property
-    def signal(self):
-        return f"{derived_mod.PREFIX}.{self.name}"
-
-    def inputs(self):
-        """Every recorded signal the computation reads."""
-        out = []
-        for v in self.args.values():
-            out += v if isinstance(v, list) else [v]
-        return out
-
-
-@dataclass
-class PlotSpec:
-    title: str
-    signals: list
-    ylabel: str
-    file: str
-    where: tuple
-    x: list = None            # x-y plot: one x signal per entry of signals (None: against time)
-    equal_axes: bool = False
-    t_from: float = None      # plot only the samples from this time on
-
-
-@dataclass
-class Scenario:
-    path: Path
-    description: str
-    start_time: float
-    stop_time: float
-    instances: dict
-    connections: list
-    coupling: str
-    order: list
-    base_step: float
-    events: list
-    record_interval: float
-    record_signals: object    # list of "inst.var" or None (every output)
-    metrics: list
-    reference: object
-    plots: list
-    derived: list = field(default_factory=list)
-    data: dict = field(repr=False, default=None)  # merged document, for run.json
 
 
 # ------------------------------------------------------------------ loading
@@ -263,13 +108,6 @@ def _merge(base, top, problems, path=""):
 
 
 # ------------------------------------------------------------------ checks
-def to_ticks(seconds):
-    """Integer nanoseconds for ``seconds``; None if not a whole number of ns."""
-    x = seconds * TICKS_PER_SECOND
-    n = round(x)
-    return n if abs(x - n) < 1e-3 else None
-
-
 def _number(d, key, problems, fld, required=False, positive=False, non_negative=False, default=None):
     if key not in d:
         if required:
@@ -344,7 +182,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
     path : str or Path
     metric_arguments : dict, optional
         ``{metric name: set of keyword names}`` accepted in ``expect.metrics``
-        (from :func:`gimbal_cosim.metrics.describe`); unknown names are errors.
+        (from :func:`gimbal_cosim.results.metrics.describe`); unknown names are errors.
 
     problems : Problems, optional
         Collect the problems here instead of raising them, so that the
@@ -409,10 +247,10 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
                 problems.add(spec.at("fmu"), f"{fld}.fmu", f"FMU not found: {fmu_path}"
                              + (" (run `make fmus`)" if "fmus" in fmu_path.parts else ""))
         step = _number(spec, "step", problems, f"{fld}.step", required=True, positive=True)
-        ticks = None
+        step_ns = None
         if step is not None:
-            ticks = to_ticks(step)
-            if ticks is None:
+            step_ns = to_ns(step)
+            if step_ns is None:
                 problems.add(spec.at("step"), f"{fld}.step", f"{step!r} s is not a whole number of nanoseconds")
         params, start = {}, {}
         for section, target in (("parameters", params), ("start", start)):
@@ -427,7 +265,7 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
             problems.add(spec.at("separate_process"), f"{fld}.separate_process",
                          f"must be true or false, got {separate!r}")
             separate = False
-        instances[name] = InstanceSpec(name, fmu_path, step, ticks, params, start, inst_map.at(name), separate)
+        instances[name] = InstanceSpec(name, fmu_path, step, step_ns, params, start, inst_map.at(name), separate)
 
     # connections
     connections = []
@@ -471,23 +309,23 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
             if len(set(order)) != len(order):
                 problems.add(alg.at("order"), "algorithm.order", "lists an instance twice")
     base_step = _number(alg, "base_step", problems, "algorithm.base_step", positive=True)
-    steps = {n: s.step_ticks for n, s in instances.items() if s.step_ticks}
+    steps = {n: s.step_ns for n, s in instances.items() if s.step_ns}
     if base_step is not None:
-        base_ticks = to_ticks(base_step)
-        if base_ticks is None:
+        base_ns = to_ns(base_step)
+        if base_ns is None:
             problems.add(alg.at("base_step"), "algorithm.base_step", "not a whole number of nanoseconds")
         else:
             for n, t in steps.items():
-                if t % base_ticks:
+                if t % base_ns:
                     problems.add(inst_map[n].at("step"), f"instances.{n}.step",
                                  f"{instances[n].step} s is not an integer multiple of the base step {base_step} s")
     else:
-        base_ticks = math.gcd(*steps.values()) if steps else None
-        base_step = base_ticks / TICKS_PER_SECOND if base_ticks else None
+        base_ns = math.gcd(*steps.values()) if steps else None
+        base_step = seconds(base_ns) if base_ns else None
 
-    if base_ticks and stop_time is not None and start_time is not None:
-        span = to_ticks(stop_time - start_time)
-        if span is None or span % base_ticks:
+    if base_ns and stop_time is not None and start_time is not None:
+        span = to_ns(stop_time - start_time)
+        if span is None or span % base_ns:
             problems.add(d.at("stop_time"), "stop_time",
                          f"the run ({stop_time - start_time} s) is not a whole number of base steps ({base_step} s)")
 
@@ -517,21 +355,21 @@ def load_scenario(path, metric_arguments=None, problems=None, fmu_dir=None):
         if t is not None and stop_time is not None and start_time is not None:
             if t < start_time or t > stop_time:
                 problems.add(e.at("time"), f"{fld}.time", f"{t} s is outside the run [{start_time}, {stop_time}] s")
-            elif base_ticks:
-                rel = to_ticks(t - start_time)
-                if rel is None or rel % base_ticks:
+            elif base_ns:
+                rel = to_ns(t - start_time)
+                if rel is None or rel % base_ns:
                     problems.add(e.at("time"), f"{fld}.time", f"{t} s is not on the base step grid ({base_step} s)")
                 else:
-                    tick = rel // base_ticks
+                    tick = rel // base_ns
         events.append(EventSpec(t, tick, e.get("instance"), e.get("variable"), action, e.get("value"), ev_list.at(i)))
 
     # record
     rec = _mapping(d, "record", problems, "record")
     unknown_keys(rec, RECORD_KEYS, problems, "record.")
     interval = _number(rec, "interval", problems, "record.interval", positive=True, default=base_step)
-    if interval is not None and base_ticks:
-        it = to_ticks(interval)
-        if it is None or it % base_ticks:
+    if interval is not None and base_ns:
+        it = to_ns(interval)
+        if it is None or it % base_ns:
             problems.add(rec.at("interval"), "record.interval",
                          f"{interval} s is not an integer multiple of the base step {base_step} s")
     signals = rec.get("signals")

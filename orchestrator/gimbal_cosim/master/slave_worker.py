@@ -1,8 +1,8 @@
 """The process that hosts one FMU instance for the master (``separate_process: true``).
 
-Started by :class:`gimbal_cosim.remote.RemoteSlave` as ``python -m
-gimbal_cosim.slave_worker FD``, where ``FD`` is this end of a socket pair. It
-loads the FMU with the same :class:`gimbal_cosim.slave.Slave` the master uses
+Started by :class:`gimbal_cosim.master.remote.RemoteSlave` as ``python -m
+gimbal_cosim.master.slave_worker FD``, where ``FD`` is this end of a socket pair. It
+loads the FMU with the same :class:`gimbal_cosim.master.slave.Slave` the master uses
 in-process, so the FMI calls, their order and their arguments are the same
 and so are the results, bit for bit.
 
@@ -16,7 +16,7 @@ steps), log, bytes of doubles)`` messages (``("error", message, log, step)``
 for a failed step), until the schedule ends or ``close`` arrives.
 
 ``release`` frees the instance and keeps the process for the next
-``load`` (of the same FMU: :mod:`gimbal_cosim.remote`). Ctrl-C is ignored here (the master, which gets it too, closes the instance);
+``load`` (of the same FMU: :mod:`gimbal_cosim.master.remote`). Ctrl-C is ignored here (the master, which gets it too, closes the instance);
 SIGTERM and a vanished master end the process after the instance is freed.
 """
 import array

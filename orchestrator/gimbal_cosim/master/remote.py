@@ -1,7 +1,7 @@
 """An FMU instance in its own process (scenario key ``separate_process: true``).
 
-:class:`RemoteSlave` has the interface of :class:`gimbal_cosim.slave.Slave`
-and forwards every call to a worker process (:mod:`gimbal_cosim.slave_worker`)
+:class:`RemoteSlave` has the interface of :class:`gimbal_cosim.master.slave.Slave`
+and forwards every call to a worker process (:mod:`gimbal_cosim.master.slave_worker`)
 that runs a ``Slave`` of the same FMU: the FMU makes the same calls with the
 same arguments, so a run gives the same numbers in either place. What the
 process buys (libcosim's proxy-fmu has the same purpose):
@@ -9,7 +9,7 @@ process buys (libcosim's proxy-fmu has the same purpose):
 * **Parallel stepping.** ``do_step`` only sends the request; the reply (the
   outputs) is received when the master reads them. The master reads a slower
   instance's outputs when they are first due to the others
-  (:mod:`gimbal_cosim.execution`), so a 50 Hz tracker frame is computed on
+  (:mod:`gimbal_cosim.master.execution`), so a 50 Hz tracker frame is computed on
   another core while the 1 kHz instances take their 19 steps.
 * **Running ahead.** An instance without inputs (nothing connected, no input
   events) computes the same outputs whatever the others do; :meth:`plan`
@@ -39,9 +39,10 @@ from fmpy import read_model_description
 
 from gimbal_common.errors import GimbalCosimError
 
-from .slave import Port, SlaveError
+from .errors import SlaveError
+from .slave import Port
 
-_PACKAGE_PARENT = str(Path(__file__).resolve().parents[1])
+_PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
 _OWNER = os.getpid()    # a forked child must not take or end its parent's workers
 _DOUBLE = ctypes.sizeof(ctypes.c_double)
 
@@ -61,7 +62,7 @@ def _spawn_worker():
     env["PYTHONPATH"] = os.pathsep.join(p for p in (_PACKAGE_PARENT, env.get("PYTHONPATH")) if p)
     ours, theirs = socket.socketpair()
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "gimbal_cosim.slave_worker", str(theirs.fileno())],
+        proc = subprocess.Popen([sys.executable, "-m", "gimbal_cosim.master.slave_worker", str(theirs.fileno())],
                                 pass_fds=(theirs.fileno(),), env=env)
     finally:
         theirs.close()
@@ -136,7 +137,7 @@ class _Plan:
 
 
 class RemoteSlave:
-    """A :class:`~gimbal_cosim.slave.Slave` whose FMU runs in a worker process.
+    """A :class:`~gimbal_cosim.master.slave.Slave` whose FMU runs in a worker process.
 
     Parameters
     ----------

@@ -9,7 +9,7 @@ controller's.
 
 The master must work with any FMU 2.0 co-simulation slave. NtSlave
 (tests/native/nt_slave.c, built here into a temporary directory with
-gimbal_cosim.native) has compile-time variants that each lack one
+gimbal_build.native_fmu) has compile-time variants that each lack one
 capability: no get/set state, a fixed step size, instance names that must be
 unique in the process, printf-style log messages. Expected values follow
 from the documented semantics (docs/SCENARIOS.md): with Gauss-Seidel, a
@@ -25,11 +25,11 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from gimbal_build.native_fmu import (NativeBuildError, NativeFmu, Variable, build_native_fmu, compile_library,
+                                     model_description, stable_guid)
 from gimbal_controller import ControllerModel
 from gimbal_controller.params import PARAMETERS
 from gimbal_cosim import REPO_ROOT, tube
-from gimbal_cosim.native import (NativeBuildError, NativeFmu, Variable, build_native_fmu, compile_library,
-                                 model_description, stable_guid)
 from gimbal_cosim.runner import load, run_scenario, run_system
 from gimbal_cosim.outputs import results_array
 from gimbal_cosim.slave import Slave, SlaveError
@@ -364,7 +364,7 @@ NT_VARIABLES = (
 
 @pytest.fixture(scope="session")
 def nt_dir(tmp_path_factory):
-    """Every NtSlave variant, compiled with gimbal_cosim.native into a temporary directory."""
+    """Every NtSlave variant, compiled with gimbal_build.native_fmu into a temporary directory."""
     d = tmp_path_factory.mktemp("native_fmus")
     for name, (defines, caps) in VARIANTS.items():
         cosim = {"canHandleVariableCommunicationStepSize": True, "canGetAndSetFMUstate": True,

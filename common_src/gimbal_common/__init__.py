@@ -5,9 +5,10 @@ This package is bundled into each FMU (pythonfmu project files), so it must not
 import anything from the orchestrator.
 """
 from .errors import (
+    BuildError,
     GimbalCosimError,
     ParameterError,
     ModelStateError,
 )
 
-__all__ = ["GimbalCosimError", "ParameterError", "ModelStateError"]
+__all__ = ["GimbalCosimError", "ParameterError", "ModelStateError", "BuildError"]

@@ -34,3 +34,7 @@ class ParameterError(GimbalCosimError, ValueError):
 
 class ModelStateError(GimbalCosimError, RuntimeError):
     """A model was used out of order (stepped before initialisation, ...)."""
+
+
+class BuildError(GimbalCosimError, RuntimeError):
+    """A block's FMU could not be built, or a block's build declaration is wrong."""

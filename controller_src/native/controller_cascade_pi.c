@@ -19,7 +19,7 @@
  * model's observe(): the rate loop's proportional part only.
  *
  * The variables (names, value references, start values) come from the
- * generated controller_c_interface.h (controller_src/native/fmu_spec.py).
+ * generated controller_c_interface.h (controller_src/native/fmu_build.py).
  */
 #include <math.h>
 #include <stdarg.h>

@@ -18,13 +18,13 @@ to the last bit, docs/NATIVE.md). A missing compiler or a failed command
 raises :class:`NativeBuildError` naming the compiler, the command and its
 output.
 
-:func:`build_native_fmu` builds one FMU from a :class:`NativeFmu`;
-:func:`build_from_directory` builds the one a source directory describes in
-its ``fmu_spec.py`` (``spec(work_dir) -> NativeFmu``), which is how
-``gimbal-cosim build`` builds ``ControllerC.fmu`` (controller_src/native/).
+:func:`build_native_fmu` builds one FMU from a :class:`NativeFmu`. A native
+block declares itself with a :class:`NativeSpec` (``BUILD`` in its
+``fmu_build.py``), whose ``describe(work_dir)`` writes the generated files and
+returns the :class:`NativeFmu`; that is how ``gimbal-cosim build`` builds
+``ControllerC.fmu`` (controller_src/native/).
 """
 import hashlib
-import importlib.util
 import logging
 import os
 import shlex
@@ -33,15 +33,16 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import fmpy
 
-from gimbal_common.errors import GimbalCosimError
+from gimbal_common.errors import BuildError
 
-log = logging.getLogger("gimbal_cosim")
+log = logging.getLogger("gimbal_build")
 
 #: The FMI 2.0 headers (fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h).
 FMI2_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
@@ -52,7 +53,7 @@ CFLAGS = ("-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c11", "-Wall", "
 _PLATFORMS = ("linux64", "darwin64")
 
 
-class NativeBuildError(GimbalCosimError, RuntimeError):
+class NativeBuildError(BuildError):
     """A native FMU could not be built; the message names the compiler and the command."""
 
 
@@ -237,19 +238,39 @@ def build_native_fmu(fmu, dest, cc=None):
     return target
 
 
-def build_from_directory(source_dir, dest, cc=None):
-    """Build the native FMU that ``source_dir/fmu_spec.py`` describes into ``dest``.
+@dataclass(frozen=True, kw_only=True)
+class NativeSpec:
+    """How one native (C) block is built: the ``BUILD`` of its ``fmu_build.py``.
 
-    ``fmu_spec.py`` defines ``spec(work_dir)``, which may write generated
-    files into ``work_dir`` and returns a :class:`NativeFmu`.
+    Attributes
+    ----------
+    name : str
+        FMU name, equal to the model identifier: the file is ``<name>.fmu``.
+    describe : callable
+        ``describe(work_dir) -> NativeFmu``; may write generated files (headers)
+        into ``work_dir``, a temporary directory that lives for the build.
+    order : int
+        Place of the block in the build and in docs/BLOCKS.md (ascending).
+    notes : str
+        Markdown for docs/BLOCKS.md: the block's role, wiring and what a replacement must do.
     """
-    source_dir = Path(source_dir)
-    path = source_dir / "fmu_spec.py"
-    module_name = f"_gimbal_native_spec_{source_dir.name}"
-    loader = importlib.util.spec_from_file_location(module_name, path)
-    if loader is None:
-        raise NativeBuildError(f"no native FMU description {path}")
-    module = importlib.util.module_from_spec(loader)
-    loader.loader.exec_module(module)
-    with tempfile.TemporaryDirectory(prefix="gimbal_native_gen_") as work:
-        return build_native_fmu(module.spec(Path(work)), dest, cc)
+
+    name: str
+    describe: Callable[[Path], NativeFmu]
+    order: int
+    notes: str = ""
+
+    def build(self, dest, cc=None):
+        """Generate, compile and package the FMU into directory ``dest``; returns its path.
+
+        Raises
+        ------
+        NativeBuildError
+            When the description names another model identifier, or compilation fails.
+        """
+        with tempfile.TemporaryDirectory(prefix="gimbal_native_gen_") as work:
+            fmu = self.describe(Path(work))
+            if fmu.model_identifier != self.name:
+                raise NativeBuildError(f"{self.name}: describe() returned the model identifier "
+                                       f"{fmu.model_identifier!r}")
+            return build_native_fmu(fmu, dest, cc)

@@ -1,0 +1,101 @@
+"""A block built as a pythonfmu FMU: :class:`FmuSpec` and :func:`build_fmu`.
+
+Each FMU bundles, as pythonfmu project files, its own model package, the
+shared ``gimbal_common`` package and a ``requirements.txt`` naming the
+third-party packages it imports, so it runs in any Python environment that has
+those (``pythonfmu deploy`` installs them). Every FMU script has a unique module
+name, because two pythonfmu FMUs whose scripts share a module name cannot be
+loaded in one process. A package's build declaration (``fmu_build.py``) and its
+byte-code caches are left out of the FMU: they are not needed to run it.
+"""
+import importlib.util
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from gimbal_common.errors import BuildError
+
+from . import SPEC_MODULE
+
+
+@dataclass(frozen=True, kw_only=True)
+class FmuSpec:
+    """How one pythonfmu FMU is built: its script, bundled packages and requirements.
+
+    Attributes
+    ----------
+    name : str
+        FMU name: the file is ``<name>.fmu``; ``gimbal-cosim build NAME`` builds it alone.
+    script : Path
+        The pythonfmu script (the slave class), with a module name unique among the FMUs.
+    packages : tuple of Path
+        Directories bundled into the FMU's resources (packages and data).
+    requirements : tuple of str
+        Third-party requirements the bundled code imports (``requirements.txt``).
+    order : int
+        Place of the block in the build and in docs/BLOCKS.md (ascending).
+    notes : str
+        Markdown for docs/BLOCKS.md: the block's role, wiring and what a replacement must do.
+    """
+
+    name: str
+    script: Path
+    packages: tuple
+    requirements: tuple = ()
+    order: int
+    notes: str = ""
+
+    def build(self, dest):
+        """Build the FMU into directory ``dest``; returns its path (:func:`build_fmu`)."""
+        return build_fmu(self, dest)
+
+
+def package_dir(name):
+    """The directory of the top-level package ``name``, as Python finds it (not imported).
+
+    Raises
+    ------
+    BuildError
+        When ``name`` is not an importable package.
+    """
+    spec = importlib.util.find_spec(name)
+    if spec is None or not spec.submodule_search_locations:
+        raise BuildError(f"package {name!r} not found (is the project installed?)")
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+def build_fmu(spec, dest):
+    """Build the FMU ``spec`` (an :class:`FmuSpec`) into directory ``dest``.
+
+    Returns
+    -------
+    Path
+        ``dest/<spec.name>.fmu``.
+
+    Raises
+    ------
+    BuildError
+        When a bundled directory is missing or two have the same name.
+    """
+    from pythonfmu.builder import FmuBuilder
+
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    names = [Path(p).name for p in spec.packages]
+    if len(set(names)) != len(names):
+        raise BuildError(f"{spec.name}: two bundled directories share a name: {names}")
+    with tempfile.TemporaryDirectory(prefix="gimbal_fmu_") as tmp:
+        files = []
+        for package in map(Path, spec.packages):
+            if not package.is_dir():
+                raise BuildError(f"{spec.name}: bundled directory {package} does not exist")
+            staged = Path(tmp) / package.name
+            shutil.copytree(package, staged, ignore=shutil.ignore_patterns("__pycache__", SPEC_MODULE))
+            files.append(staged)
+        req = Path(tmp) / "requirements.txt"
+        req.write_text("".join(r + "\n" for r in spec.requirements))
+        return FmuBuilder.build_FMU(
+            spec.script, dest=dest / f"{spec.name}.fmu", project_files=[*files, req],
+            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+            canHandleVariableCommunicationStepSize=True)

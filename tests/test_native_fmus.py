@@ -29,10 +29,11 @@ from gimbal_build.native_fmu import (NativeBuildError, NativeFmu, Variable, buil
                                      model_description, stable_guid)
 from gimbal_controller import ControllerModel
 from gimbal_controller.params import PARAMETERS
-from gimbal_cosim import REPO_ROOT, tube
+from gimbal_cosim import REPO_ROOT
+from gimbal_cosim.results import tube
 from gimbal_cosim.runner import load, run_scenario, run_system
-from gimbal_cosim.outputs import results_array
-from gimbal_cosim.slave import Slave, SlaveError
+from gimbal_cosim.results.files import results_array
+from gimbal_cosim.master.slave import Slave, SlaveError
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = REPO_ROOT / "scenarios"
@@ -313,7 +314,7 @@ def test_closed_loop_with_controller_c_matches_the_pythonfmu_controller(fmu_dir)
     assert sys_c.scenario.instances["controller"].fmu.name == "ControllerC.fmu"
     for name, spec in sys_py.scenario.instances.items():
         other = sys_c.scenario.instances[name]
-        assert (other.step_ticks, other.parameters, other.start) == (spec.step_ticks, spec.parameters, spec.start)
+        assert (other.step_ns, other.parameters, other.start) == (spec.step_ns, spec.parameters, spec.start)
     assert sys_c.scenario.connections == sys_py.scenario.connections
     assert sys_c.scenario.events == sys_py.scenario.events
     assert sys_c.order == sys_py.order

@@ -15,7 +15,7 @@ metrics.json; no plots):
   imports, and the plots), with the run's own wall time from run.json;
 * with the annotated camera.mp4 (the demo), once.
 
-Target (issue 5): at least 5 times faster than real time, under 4 s of wall
+Target: at least 5 times faster than real time, under 4 s of wall
 time for the 20 s. The VM's speed varies by up to a factor of two from one
 quarter of an hour to the next, so the bench first prints a yardstick (the
 plain plant model's step); the per-block split of a run is printed by

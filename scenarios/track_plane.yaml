@@ -1,5 +1,5 @@
 description: tracking a light aircraft from a ship on a rough sea (thesis Chapter 4)
-# The thesis's scene (THESIS-NOTES.md): the aircraft starts 5000 m ahead at 21.8 deg left and
+# The thesis's scene (thesis Chapter 4, docs/TRACKER.md): the aircraft starts 5000 m ahead at 21.8 deg left and
 # 15.6 deg up of the initial boresight and flies to starboard at 55 m/s, climbing 2.5 m/s
 # (a Cessna 172 at cruise; gimbal_environment/target.py). Rough sea (79-93 % of the Table 2.6
 # bounds), gyro noise on, Dahl friction; cascade PI (thesis gains); the camera at 50 Hz.

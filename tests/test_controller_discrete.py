@@ -1,5 +1,5 @@
 """The controller's discrete PI and pre-filter against hand-computed sequences
-and closed forms (issue 4, first part: cascade PI)."""
+and closed forms (the cascade PI)."""
 import math
 
 import pytest

@@ -1,4 +1,4 @@
-"""Our FMUs and scenarios in tools this project did not write (issue 6).
+"""Our FMUs and scenarios in tools this project did not write.
 
 The standard closed-loop step (scenarios/pi_step_outer_0p5.yaml: environment,
 controller, actuators, plant, all at 1 kHz; 0.5 rad on the outer axis),

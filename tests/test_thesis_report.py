@@ -58,7 +58,7 @@ def test_direct_form_lqi_fails_the_large_steps_the_velocity_form_meets(fmu_dir):
 
 
 def test_motors_as_labelled_do_not_reproduce_the_outer_steps(fmu_dir):
-    """THESIS-NOTES' single-axis argument for the motor swap, on the full model: with the
+    """The single-axis argument for the motor swap (docs/MODEL.md), on the full model: with the
     35.3 N m motor on the outer axis the 0.5 rad step overshoots beyond 10 %, against the
     thesis's 1.3 %; with our assignment it meets the criteria."""
     (row,) = [r for r in thesis.motor_rows(fmu_dir) if r["ref"] == 0.5]

@@ -1,7 +1,7 @@
 # The standard wiring of gimbal-cosim: every block at its standard rate.
 # Scenarios include this file and override what they need (a few lines).
-# So far: platform motion -> plant <-> actuators. The controller and the
-# tracker (issues 4 and 5) join here.
+# Platform motion -> plant <-> actuators; closed_loop.yaml adds the controller
+# and tracking.yaml the tracker.
 description: standard system (environment, actuators, plant)
 instances:
   environment:

@@ -34,11 +34,10 @@ its ``fixed_step_algorithm.cpp`` and measured with our FMUs):
   ``t_k + n h``; between its steps they hold the value of its last step end.
   Our master does the same with ``coupling: jacobi`` (and records them at
   their time with either coupling; Gauss-Seidel couples them one base step
-  earlier). Before it did, it made them visible right after the
-  ``fmi2DoStep`` at ``t_k``, ``n - 1`` base steps early, which cost 2.5e-3
-  rad in eta over 2 s with the environment at 4 ms and the plant at 2 ms;
-  with the outputs visible at the step end, our Jacobi matched libcosim bit
-  for bit there too.
+  earlier). Outputs made visible right after the ``fmi2DoStep`` at ``t_k``,
+  ``n - 1`` base steps early, would cost 2.5e-3 rad in eta over 2 s with
+  the environment at 4 ms and the plant at 2 ms; with the outputs visible
+  at the step end, our Jacobi matches libcosim bit for bit there too.
 * **Initialisation.** Start values in the instantiated state, then
   setupExperiment (start, ``EndTime``) and enterInitializationMode, N =
   number of simulators rounds of setReal/getReal with the connections

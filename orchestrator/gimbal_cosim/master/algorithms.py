@@ -1,6 +1,27 @@
 """Coupling algorithms: who steps when, in which order, with whose outputs."""
 
 
+def gauss_seidel_order(names, connections):
+    """Instance order for Gauss-Seidel: Kahn's topological sort of the instance graph.
+
+    An edge for every connection, source before destination; where the
+    remaining instances form a loop, the one listed first in the scenario is
+    taken next, so its inputs from the loop are the values of the previous
+    macro step.
+    """
+    deps = {n: set() for n in names}
+    for c in connections:
+        if c.src[0] != c.dst[0]:
+            deps[c.dst[0]].add(c.src[0])
+    order, left = [], list(names)
+    while left:
+        ready = [n for n in left if not (deps[n] & set(left))]
+        pick = ready[0] if ready else left[0]  # loop: cut at the first listed
+        order.append(pick)
+        left.remove(pick)
+    return order
+
+
 class GaussSeidel:
     """Due instances step one after another in the system's order; each takes
     the newest outputs visible to it (module docstring)."""

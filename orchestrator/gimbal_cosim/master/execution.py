@@ -1,6 +1,6 @@
 """The master: an execution that owns the instances and the clock, an
 algorithm that decides who steps when, and observers / manipulators that
-plug in (libcosim's structure, shared/STYLE.md).
+plug in (libcosim's structure).
 
 Time is an integer count of base steps (``tick``) over integer nanoseconds:
 the time of tick ``k`` is ``(start_ns + k * base_ns) * 1e-9``, computed, never
@@ -216,7 +216,7 @@ class Execution:
                     inst.publish(True, True)
         for inst in order:
             inst.slave.exit_initialization()
-            # initial outputs: name the call they came from (was always "fmi2DoStep")
+            # initial outputs: a NaN here is named as coming from fmi2ExitInitializationMode
             inst.read(self.start_time, "fmi2ExitInitializationMode")
         for inst in order:
             if inst.inp is not None:

@@ -7,11 +7,8 @@ driven twice), types match, values have the variables' types, event targets
 can be manipulated, and recorded, measured and plotted signals exist. All
 problems are reported together (:class:`gimbal_cosim.scenario.ScenarioError`).
 
-It also fixes the Gauss-Seidel order: Kahn's topological sort of the
-instance graph (an edge for every connection, source before destination);
-where the remaining instances form a loop, the one listed first in the
-scenario is taken next, so its inputs from the loop are the values of the
-previous macro step. ``algorithm.order`` overrides the rule.
+It also fixes the instances' order (:func:`gimbal_cosim.master.algorithms.gauss_seidel_order`;
+``algorithm.order`` overrides the rule).
 """
 import hashlib
 from dataclasses import dataclass, field
@@ -19,6 +16,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
+from ..master.algorithms import gauss_seidel_order
 from ..results.derived import PREFIX as DERIVED
 from ..timebase import round_ns
 from .loader import parse_signal
@@ -75,21 +73,6 @@ def _sha256(path):
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
-
-
-def gauss_seidel_order(names, connections):
-    """Instance order for Gauss-Seidel (see module docstring)."""
-    deps = {n: set() for n in names}
-    for c in connections:
-        if c.src[0] != c.dst[0]:
-            deps[c.dst[0]].add(c.src[0])
-    order, left = [], list(names)
-    while left:
-        ready = [n for n in left if not (deps[n] & set(left))]
-        pick = ready[0] if ready else left[0]  # loop: cut at the first listed
-        order.append(pick)
-        left.remove(pick)
-    return order
 
 
 def resolve(scenario, problems=None):
@@ -243,4 +226,4 @@ def resolve(scenario, problems=None):
     return System(scenario, instances, order, base_ns, recorded)
 
 
-__all__ = ["System", "ResolvedInstance", "resolve", "gauss_seidel_order", "ScenarioError"]
+__all__ = ["System", "ResolvedInstance", "resolve"]

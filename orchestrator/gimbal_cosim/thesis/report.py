@@ -6,8 +6,8 @@ the closed-loop standard system (scenarios/systems/closed_loop.yaml: level
 base, gyro noise on, Dahl friction, 1 kHz). For every row the thesis's
 overshoot and 2 % settling time stand next to ours, and next to a run that
 isolates the cause of the main difference: the same step with the clamping
-anti-windup on (the thesis has none; THESIS-NOTES.md reads the overshoot
-growing with the step size as integrator wind-up under motor saturation).
+anti-windup on (the thesis has none; the overshoot growing with the step
+size reads as integrator wind-up under motor saturation, docs/THESIS-COMPARISON.md).
 
 Tables 3.11-3.13: the same steps with the gain-scheduled LQI modes and the
 gains of ``gimbal-cosim design`` (controller_src/gains/default_gains.json).
@@ -479,7 +479,7 @@ def extra_markdown(err14=(), err15=(), direct=(), motors=(), stab=()):
             "",
             "As labelled, the small motor saturates on the outer axis (about 24 kg m^2 with the",
             "inner gimbal, 18.1 N m Coulomb friction) and the steps overshoot far beyond the thesis's",
-            "1-2 %: the swap (THESIS-NOTES.md, docs/MODEL.md) is what reproduces the thesis.",
+            "1-2 %: the swap (docs/MODEL.md, "Departures from the thesis") is what reproduces the thesis.",
             "",
         ]
     if stab:

@@ -479,7 +479,7 @@ def extra_markdown(err14=(), err15=(), direct=(), motors=(), stab=()):
             "",
             "As labelled, the small motor saturates on the outer axis (about 24 kg m^2 with the",
             "inner gimbal, 18.1 N m Coulomb friction) and the steps overshoot far beyond the thesis's",
-            "1-2 %: the swap (docs/MODEL.md, "Departures from the thesis") is what reproduces the thesis.",
+            "1-2 %: the swap (docs/MODEL.md, 'Departures from the thesis') is what reproduces the thesis.",
             "",
         ]
     if stab:

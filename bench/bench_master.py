@@ -41,11 +41,10 @@ import numpy as np
 
 from gimbal_actuators import ActuatorModel
 from gimbal_cosim import REPO_ROOT
-from gimbal_cosim.results import tube
 from gimbal_cosim.master.execution import Execution
-from gimbal_cosim.master.observers import Observer
 from gimbal_cosim.master.manipulators import EventPlayer
-from gimbal_cosim.master.observers import Recorder
+from gimbal_cosim.master.observers import Observer, Recorder
+from gimbal_cosim.results import tube
 from gimbal_cosim.results.files import results_array
 from gimbal_cosim.runner import load
 from gimbal_environment import EnvironmentModel
@@ -304,7 +303,7 @@ def main():
     for sig in SIGNALS:
         print(f"  {sig}: ours with coupling: jacobi against libcosim: max |dev| = "
               f"{np.abs(jac[sig] - lc[sig]).max():.1e} rad (libcosim couples Jacobi; the rest is how "
-              "doStep's t and h are rounded, gimbal_cosim/osp.py)")
+              "doStep's t and h are rounded, gimbal_cosim/interop/osp.py)")
 
 
 if __name__ == "__main__":

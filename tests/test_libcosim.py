@@ -19,7 +19,7 @@ Tolerances, as in bench/bench_master.py:
   stay below 2e-3 rad, or the tolerance would hide a real discrepancy.
 * Our master with ``coupling: jacobi`` is libcosim's algorithm: the two must
   agree to rounding (measured 4e-14 rad over 5 s; the rest is how the
-  doStep arguments t and h are rounded, see gimbal_cosim/osp.py).
+  doStep arguments t and h are rounded, see gimbal_cosim/interop/osp.py).
 """
 import numpy as np
 import pytest

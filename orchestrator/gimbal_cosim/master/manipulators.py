@@ -1,5 +1,10 @@
 """Manipulators of an execution (libcosim's manipulator role): the scenario's event player."""
 
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
 
 class Manipulator:
     """Base manipulator: ``before_step`` runs before the macro step at ``tick``."""
@@ -64,5 +69,39 @@ class EventPlayer(Manipulator):
                 inst.out_mods[pos] = (e.action, float(e.value))
                 vals[pos] = float(e.value) if e.action == "override" else raw + float(e.value)
 
-#: What an event does to its variable: ``override`` replaces the value, ``bias`` adds to it, ``reset`` removes either.
-ACTIONS = ("override", "bias", "reset")
+@dataclass(frozen=True)
+class EventAction:
+    """What a scenario event does to its variable.
+
+    Attributes
+    ----------
+    name : str
+        The action's name in a scenario file (``events[i].action``).
+    takes_value : bool
+        Whether the event carries a ``value`` (override, bias) or must not (reset).
+    modify : callable or None
+        ``modify(v, value) -> float``: the manipulated value from the unmanipulated
+        value ``v`` and the event's ``value`` (both in the variable's unit); ``None``
+        when the action removes the variable's modifier.
+    """
+
+    name: str
+    takes_value: bool
+    modify: Callable[[float, float], float] | None
+
+
+def _override(v: float, value: float) -> float:
+    return value
+
+
+def _bias(v: float, value: float) -> float:
+    return v + value
+
+
+#: The event actions by name: ``override`` replaces the value, ``bias`` adds to it,
+#: ``reset`` removes either.
+ACTIONS: dict[str, EventAction] = {a.name: a for a in (
+    EventAction("override", True, _override),
+    EventAction("bias", True, _bias),
+    EventAction("reset", False, None),
+)}

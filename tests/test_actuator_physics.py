@@ -51,8 +51,8 @@ def quiet(**extra):
 
 
 def run(model, n, dt, tq=(0.0, 0.0), ang=(0.0, 0.0), rate=(0.0, 0.0)):
-    return np.array([model.step(dt, tq[0], tq[1], ang[0], ang[1], rate[0], rate[1])
-                     for _ in range(n)])
+    return np.array([model.step(k * dt, dt, (tq[0], tq[1], ang[0], ang[1], rate[0], rate[1]))
+                     for k in range(n)])
 
 
 # ------------------------------------------------------------------ Dahl
@@ -110,7 +110,7 @@ def model_dahl():
     m = ActuatorModel({"ripple_pct_outer": 0.0})
 
     def update(v, dt):
-        return m.step(dt, 0.0, 0.0, 0.0, 0.0, v, 0.0)[IDX["friction_outer"]]
+        return m.step(0.0, dt, (0.0, 0.0, 0.0, 0.0, v, 0.0))[IDX["friction_outer"]]
     return update
 
 
@@ -227,7 +227,7 @@ def test_lugre_smooth_sine_matches_solve_ivp():
     zb, f_model, f_ref = [], [], []
     for k in range(n):
         v = v_of_t((k + 0.5) * dt)
-        y = m.step(dt, 0.0, 0.0, 0.0, 0.0, v, 0.0)
+        y = m.step(k * dt, dt, (0.0, 0.0, 0.0, 0.0, v, 0.0))
         zb.append(m.state[0][3])
         f_model.append(y[IDX["friction_outer"]])
         f_ref.append(lugre_force(z_ref[k], v, b))
@@ -250,7 +250,7 @@ def test_zero_velocity_keeps_friction_constant(model):
 def test_dithering_velocity_does_not_chatter(model):
     """v = +-1e-6 rad/s alternating each step: a sign(v) model would flip +-Tc."""
     m = ActuatorModel(quiet(friction_model=model))
-    y = np.array([m.step(1e-3, 0.0, 0.0, 0.0, 0.0, (-1) ** k * 1e-6, 0.0)
+    y = np.array([m.step(k * 1e-3, 1e-3, (0.0, 0.0, 0.0, 0.0, (-1) ** k * 1e-6, 0.0))
                   for k in range(2000)])
     f = y[:, IDX["friction_outer"]]
     # sigma0*|v|*dt bounds the change of sigma0*z per step; sigma1*2|v| the LuGre damping term
@@ -269,8 +269,8 @@ def test_slow_reversal_is_monotonic_and_smooth(model, ts):
     run(m, 100, dt, rate=(vmax, 0.0))
     n = 4000
     v = vmax * (1.0 - 2.0 * np.arange(n) / (n - 1))    # +vmax -> -vmax linearly
-    f = np.array([m.step(dt, 0.0, 0.0, 0.0, 0.0, float(vk), 0.0)[IDX["friction_outer"]]
-                  for vk in v])
+    f = np.array([m.step(k * dt, dt, (0.0, 0.0, 0.0, 0.0, float(vk), 0.0))[IDX["friction_outer"]]
+                  for k, vk in enumerate(v)])
     df = np.diff(f)
     if ts == OUTER["Tc"] or model == "dahl":
         assert np.all(df <= 1e-12), "friction must decrease monotonically through v = 0"
@@ -342,8 +342,8 @@ def test_electrical_dynamics_match_solve_ivp():
     dt, w = 1e-4, 7.0
     cmds = [60.0] * 20 + [-120.0] * 30 + [10.0] * 30       # saturates the voltage on the way
     i_ref = 0.0
-    for tq in cmds:
-        y = m.step(dt, tq, 0.0, 0.0, 0.0, w, 0.0)
+    for k, tq in enumerate(cmds):
+        y = m.step(k * dt, dt, (tq, 0.0, 0.0, 0.0, w, 0.0))
         volt = y[IDX["voltage_outer"]]
         sol = solve_ivp(lambda t, x: [(volt - p["R"] * x[0] - p["K"] * w) / p["L"]],
                         (0.0, dt), [i_ref], rtol=1e-10, atol=1e-12)
@@ -398,7 +398,7 @@ def test_torque_ripple_amplitude_and_period(axis, cycles, t_cmd):
     for j in range(n_samples):
         ang = [0.0, 0.0]
         ang[k] = 0.3 + j * w * dt
-        torque[j] = m.step(dt, tq[0], tq[1], ang[0], ang[1], rate[0], rate[1])[
+        torque[j] = m.step(j * dt, dt, (tq[0], tq[1], ang[0], ang[1], rate[0], rate[1]))[
             IDX["motor_torque_" + axis]]
     spec = np.fft.rfft(torque) / n_samples
     assert abs(spec[0].real - t_cmd) < 1e-6 * t_cmd
@@ -442,9 +442,9 @@ def test_motor_substeps_split_consistently():
     # the same through the model: 1 x 1 ms == 10 x 0.1 ms
     inputs = (150.0, -20.0, 0.4, 0.1, 3.0, -1.5)
     m1, m10 = ActuatorModel(), ActuatorModel()
-    y1 = m1.step(1e-3, *inputs)
-    for _ in range(10):
-        y10 = m10.step(1e-4, *inputs)
+    y1 = m1.step(0.0, 1e-3, inputs)
+    for k in range(10):
+        y10 = m10.step(k * 1e-4, 1e-4, inputs)
     for name in ("current_outer", "current_inner", "voltage_outer", "voltage_inner",
                  "motor_torque_outer", "motor_torque_inner"):
         assert y1[IDX[name]] == y10[IDX[name]], name
@@ -506,7 +506,7 @@ def test_bad_step_size():
     m = ActuatorModel()
     for dt in (0.0, -1e-3, float("nan"), float("inf")):
         with pytest.raises(ParameterError):
-            m.step(dt, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            m.step(0.0, dt, (0.0,) * 6)
 
 
 # ------------------------------------------------------------------ model
@@ -529,12 +529,15 @@ def test_deepcopy_continues_bit_for_bit(model):
         return (250.0 * math.sin(3 * t), 30.0 * math.cos(5 * t), 0.5 * math.sin(t),
                 0.2 * math.cos(t), 25.0 * math.cos(3 * t), -4.0 * math.sin(2 * t))
 
+    def h(k):
+        return 1e-3 if k % 3 else 5e-4
+
     for k in range(300):
-        m.step(1e-3 if k % 3 else 5e-4, *inputs(k))
+        m.step(k * 1e-3, h(k), inputs(k))
     twin = copy.deepcopy(m)
     assert twin.y == m.y
-    a = [m.step(1e-3 if k % 3 else 5e-4, *inputs(k)) for k in range(300, 600)]
-    b = [twin.step(1e-3 if k % 3 else 5e-4, *inputs(k)) for k in range(300, 600)]
+    a = [m.step(k * 1e-3, h(k), inputs(k)) for k in range(300, 600)]
+    b = [twin.step(k * 1e-3, h(k), inputs(k)) for k in range(300, 600)]
     assert a == b
-    twin.step(1e-3, 100.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+    twin.step(0.6, 1e-3, (100.0, 0.0, 0.0, 0.0, 1.0, 0.0))
     assert twin.y != m.y                                  # independent copies

@@ -1,4 +1,6 @@
-"""The blocks as the build finds them, and docs/BLOCKS.md as the FMU interface of the built blocks."""
+"""The blocks as the build finds them, their models' one step signature, and docs/BLOCKS.md
+as the FMU interface of the built blocks."""
+import inspect
 import textwrap
 
 import pytest
@@ -6,6 +8,7 @@ from fmpy import read_model_description
 
 from gimbal_build import blocks_md
 from gimbal_build.discovery import REPO_ROOT, build_all, discover
+from gimbal_common.block_model import BlockModel
 from gimbal_common.errors import BuildError
 
 #: The FMUs the project builds, in build order.
@@ -88,3 +91,30 @@ def test_a_block_declaration_is_not_bundled(fmu_dir):
         names = zipfile.ZipFile(fmu_dir / f"{name}.fmu").namelist()
         assert not [n for n in names if n.endswith("fmu_build.py") or "__pycache__" in n], name
         assert not [n for n in names if n.startswith("resources/gimbal_build/")], name
+
+
+def _models():
+    from gimbal_actuators import ActuatorModel
+    from gimbal_controller import ControllerModel
+    from gimbal_environment import EnvironmentModel
+    from gimbal_plant import PlantModel
+    from gimbal_tracker.model import TrackerModel
+
+    return (PlantModel(), ActuatorModel(), EnvironmentModel(), ControllerModel(), TrackerModel({"width": 64,
+                                                                                               "height": 48}))
+
+
+def test_every_block_model_steps_through_one_signature():
+    """observe(t, u) and step(t, h, u) -> outputs at t + h, for every block's model."""
+    import gimbal_actuators, gimbal_controller, gimbal_environment, gimbal_plant
+    from gimbal_tracker import model as tracker
+
+    tables = (gimbal_plant, gimbal_actuators, gimbal_environment, gimbal_controller, tracker)
+    for model, table in zip(_models(), tables):
+        assert isinstance(model, BlockModel), type(model).__name__
+        assert list(inspect.signature(model.step).parameters) == ["t", "h", "u"]
+        assert list(inspect.signature(model.observe).parameters) == ["t", "u"]
+        u = (0.0,) * len(table.INPUTS)
+        assert len(model.observe(0.0, u)) == len(table.OUTPUTS)
+        y = model.step(0.0, 0.02, u)
+        assert len(y) == len(table.OUTPUTS) and tuple(y) == tuple(model.y)

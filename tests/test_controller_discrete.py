@@ -59,7 +59,7 @@ def test_rate_mode_constant_error_is_kp_plus_integral():
     m = ControllerModel({"mode": "rate"})
     h, e = 1e-3, -0.01
     for k in range(1, 501):
-        y = m.step(h, 0, 0, 0, 0, 0.01, 0.01, 0, 0, 0, 0)
+        y = m.step((k - 1) * h, h, (0, 0, 0, 0, 0.01, 0.01, 0, 0, 0, 0))
         integral = 50.0 * h * (e / 2 + (k - 1) * e)  # inner Ki = 50
         assert y[1] == pytest.approx(750.0 * e + integral, rel=1e-12)
         assert y[0] == pytest.approx(300.0 * e + 150.0 * h * (e / 2 + (k - 1) * e), rel=1e-12)
@@ -74,7 +74,7 @@ def test_cascade_first_sample_by_hand():
     rf = (1 - a) * 0.5
     rate = 5.0 * rf + 0.05 * h * rf / 2
     torque = 300.0 * rate + 150.0 * h * rate / 2
-    y = m.step(h, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    y = m.step(0.0, h, (0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
     assert y[4] == pytest.approx(rf, rel=1e-12)
     assert y[2] == pytest.approx(rate, rel=1e-12)
     assert y[0] == pytest.approx(torque, rel=1e-12)
@@ -82,7 +82,7 @@ def test_cascade_first_sample_by_hand():
 
 def test_torque_mode_passes_through():
     m = ControllerModel({"mode": "torque"})
-    assert m.step(1e-3, 0.3, 0.2, 0, 0, 5, 5, 0, 0, 12.5, -3.0)[:2] == (12.5, -3.0)
+    assert m.step(0.0, 1e-3, (0.3, 0.2, 0, 0, 5, 5, 0, 0, 12.5, -3.0))[:2] == (12.5, -3.0)
 
 
 def test_bad_parameters_named_together():

@@ -80,14 +80,14 @@ def test_global_and_local_lqi_first_samples_by_hand(form):
     a = math.exp(-2 * math.pi * h)
     for mode in ("global_lqi", "local_lqi"):
         m = ControllerModel({"mode": mode, "lqi_form": form}, gains_doc())
-        y1 = m.step(h, 0.5, 0.5, 0, 0, 0, 0, 0, 0, 0, 0)
+        y1 = m.step(0.0, h, (0.5, 0.5, 0, 0, 0, 0, 0, 0, 0, 0))
         assert y1[:2] == (0.0, 0.0)
         rf1 = (1 - a) * 0.5
-        y2 = m.step(h, 0.5, 0.5, 0, 0, 0, 0, 0, 0, 0, 0)
+        y2 = m.step(h, h, (0.5, 0.5, 0, 0, 0, 0, 0, 0, 0, 0))
         assert y2[0] == pytest.approx(300.0 * h * rf1, rel=1e-12)
         assert y2[1] == pytest.approx(100.0 * h * rf1, rel=1e-12)
         # the plant moved by 1 mrad on the outer axis: rate 1 rad/s enters -K
-        y3 = m.step(h, 0.5, 0.5, 1e-3, 0, 0, 0, 0, 0, 0, 0)
+        y3 = m.step(2 * h, h, (0.5, 0.5, 1e-3, 0, 0, 0, 0, 0, 0, 0))
         assert y3[2] == pytest.approx(1.0)
         rf2 = a * rf1 + (1 - a) * 0.5
         xi = h * rf1 + h * rf2
@@ -106,11 +106,11 @@ def test_direct_form_blends_trim_offsets_and_does_not_clamp():
     sub = doc["models"]["local_outer"]["subsystems"][0]
     doc["models"]["local_outer"]["subsystems"] = [dict(sub), dict(sub, x_e=[0.2, 0.0, 0.0])]
     m = ControllerModel({"mode": "local_lqi", "lqi_form": "direct"}, doc)
-    y = m.step(1e-3, 0.0, 0.0, 0.1, 0.0, 0, 0, 0, 0, 0, 0)
+    y = m.step(0.0, 1e-3, (0.0, 0.0, 0.1, 0.0, 0, 0, 0, 0, 0, 0))
     assert y[0] == pytest.approx(0.0, abs=1e-12)
     m = ControllerModel({"mode": "local_lqi", "lqi_form": "direct", "torque_limit_outer": 1.0}, doc)
-    m.step(1e-3, 0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0, 0)
-    y = m.step(1e-3, 0.0, 0.0, -0.5, 0.0, 0, 0, 0, 0, 0, 0)
+    m.step(0.0, 1e-3, (0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0, 0))
+    y = m.step(1e-3, 1e-3, (0.0, 0.0, -0.5, 0.0, 0, 0, 0, 0, 0, 0))
     assert abs(y[0]) > 1.0
 
 
@@ -134,7 +134,7 @@ def test_controller_fmu_lqi_with_a_gains_file(fmu_dir, tmp_path):
             pin.values[:] = u
             s.write(pin)
             s.do_step(k * 1e-3, 1e-3)
-            want = model.step(1e-3, *u)[:2]
+            want = model.step(k * 1e-3, 1e-3, u)[:2]
             assert tuple(s.read(pout)) == pytest.approx(want, rel=1e-12, abs=1e-12)
     with Slave(fmu_dir / "Controller.fmu", "ctl2") as s:
         s.set_start_values({"mode": "global_lqi", "gains_file": str(tmp_path / "missing.json")})

@@ -77,19 +77,17 @@ def _ctl_inputs(k, dt=1e-3):
             0.05 * math.sin(9 * t), -0.04 * math.cos(7 * t), 0.0, 0.01, 3.0, -1.0)
 
 
+#: name -> (inputs, outputs, input sequence, model class, parameters); every model steps as step(t, h, u)
 CASES = {
-    "GimbalPlant": (PLANT_IN, PLANT_OUT, _plant_inputs, lambda p: PlantModel(p), lambda m, dt, u: m.step(dt, u),
-                    {"gyro_arw": 1e-4, "seed": 3}),
-    "Actuators": (ACT_IN, ACT_OUT, _act_inputs, lambda p: ActuatorModel(p), lambda m, dt, u: m.step(dt, *u),
-                  {"friction_model": "lugre"}),
-    "Controller": (CTL_IN, CTL_OUT, _ctl_inputs, lambda p: ControllerModel(p), lambda m, dt, u: m.step(dt, *u),
-                   {"anti_windup": "clamp", "torque_limit_inner": 5.0}),
+    "GimbalPlant": (PLANT_IN, PLANT_OUT, _plant_inputs, PlantModel, {"gyro_arw": 1e-4, "seed": 3}),
+    "Actuators": (ACT_IN, ACT_OUT, _act_inputs, ActuatorModel, {"friction_model": "lugre"}),
+    "Controller": (CTL_IN, CTL_OUT, _ctl_inputs, ControllerModel, {"anti_windup": "clamp", "torque_limit_inner": 5.0}),
 }
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_fmu_outputs_equal_direct_model_calls(fmu_dir, name):
-    ins, outs, inputs, make, step, start = CASES[name]
+    ins, outs, inputs, make, start = CASES[name]
     model = make(start)
     dt = 1e-3
     with Slave(fmu_dir / f"{name}.fmu", "dut") as s:
@@ -103,7 +101,7 @@ def test_fmu_outputs_equal_direct_model_calls(fmu_dir, name):
             s.write(pin)
             s.do_step(k * dt, dt)
             got = np.array(s.read(pout))
-            want = np.array(step(model, dt, u))
+            want = np.array(model.step(k * dt, dt, u))
             worst = max(worst, float(np.max(np.abs(got - want))))
     assert np.abs(want).max() > 0.1
     assert worst <= 1e-12
@@ -113,7 +111,7 @@ def test_plant_outputs_computed_when_read_belong_to_the_current_step(fmu_dir):
     """The plant computes its boresight, quaternion, energy and stop torque when read
     (lazy_outputs): read after any number of unread steps, and after a state restore,
     they are those of the model at that step, bit for bit."""
-    ins, outs, inputs, make, step, start = CASES["GimbalPlant"]
+    ins, outs, inputs, make, start = CASES["GimbalPlant"]
     model = make(start)
     n_step = 6
     dt = 1e-3
@@ -126,7 +124,7 @@ def test_plant_outputs_computed_when_read_belong_to_the_current_step(fmu_dir):
             pin.values[:] = u
             s.write(pin)
             s.do_step(k * dt, dt)
-            want = step(model, dt, u)
+            want = model.step(k * dt, dt, u)
             assert list(s.read(pcore)) == list(want[:n_step])
             if k % 7 == 6:   # every 7th step: all, after six steps whose lazy ones were not read
                 assert list(s.read(pall)) == list(want)
@@ -243,7 +241,7 @@ def test_fmpy_simulate_cli_plant_with_input_file(fmu_dir, tmp_path):
     for k in range(2000):
         t = k * 1e-3
         u = (np.interp(t, idata[:, 0], idata[:, 1]), np.interp(t, idata[:, 0], idata[:, 2])) + (0.0,) * 9
-        y = m.step(1e-3, u)
+        y = m.step(t, 1e-3, u)
     assert data[-1, 1] == pytest.approx(y[0], abs=1e-9)
     assert data[-1, 2] == pytest.approx(y[1], abs=1e-9)
     assert abs(data[:, 1]).max() > 0.1

@@ -185,16 +185,16 @@ def test_controller_c_equals_the_python_model(fmu_dir, config):
             u = tuple(rng.uniform(-1, 1, 10) * scale)
             pin.values[:] = u
             s.write(pin)
-            np.testing.assert_allclose(s.read(pout), model.observe(*u), rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(s.read(pout), model.observe(0.0, u), rtol=1e-12, atol=1e-12)
         s.exit_initialization()
-        np.testing.assert_allclose(s.read(pout), model.observe(*u), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(s.read(pout), model.observe(0.0, u), rtol=1e-12, atol=1e-12)
         t = 0.0
         u = np.array(u)
         for k in range(600):
             u = u + rng.normal(0, 0.05, 10) * scale if k % 50 else rng.uniform(-1, 1, 10) * scale  # walks and jumps
             h = float(rng.uniform(1e-4, 5e-3))
             got = np.array(list(_step(s, pin, pout, t, h, tuple(u)).values()))
-            want = np.array(model.step(h, *u))
+            want = np.array(model.step(t, h, tuple(u)))
             err = np.abs(got - want) / (1e-12 + 1e-12 * np.abs(want))
             worst = max(worst, float(err.max()))
             t += h
@@ -207,7 +207,7 @@ def test_anti_windup_clamps_in_the_random_run():
     rng = np.random.default_rng(sum(map(ord, "cascade_pi_clamp")))
     model = ControllerModel(CONFIGS["cascade_pi_clamp"])
     scale = np.array([1.0, 0.5, 1.0, 0.5, 0.3, 0.3, 0.2, 0.2, 50.0, 10.0])
-    torques = [model.step(1e-3, *(rng.uniform(-1, 1, 10) * scale))[1] for _ in range(200)]
+    torques = [model.step(k * 1e-3, 1e-3, tuple(rng.uniform(-1, 1, 10) * scale))[1] for k in range(200)]
     assert np.sum(np.abs(torques) == 35.3) > 10
 
 
@@ -271,7 +271,7 @@ def test_state_get_set_serialize_and_reset(fmu_dir, tmp_path):
         a.enterInitializationMode()
         a.exitInitializationMode()
         model = ControllerModel()
-        want = np.array([model.step(1e-3, *row) for row in u])
+        want = np.array([model.step(k * 1e-3, 1e-3, tuple(row)) for k, row in enumerate(u)])
         np.testing.assert_allclose(run(a, u, 0.0), want, rtol=1e-12, atol=1e-12)
         a.terminate()
     finally:

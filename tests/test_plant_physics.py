@@ -222,8 +222,8 @@ def test_kinetic_energy_conserved_torque_free():
     e0 = m.y[13]
     assert e0 > 1.0
     worst = 0.0
-    for _ in range(10000):
-        y = m.step(1e-3, u)
+    for k in range(10000):
+        y = m.step(k * 1e-3, 1e-3, u)
         worst = max(worst, abs(y[13] - e0) / e0)
     assert worst < 1e-6, worst
     # and the energy output is 1/2 q_dot' M q_dot with base at rest
@@ -241,7 +241,7 @@ def test_energy_change_equals_work_done():
         te = 40.0 * math.sin(2 * math.pi * (0.2 + 0.5 * t) * t)
         tp = 6.0 * math.cos(2 * math.pi * (0.3 + 0.4 * t) * t)
         q_prev = m.x[0], m.x[1]
-        y = m.step(dt, (te, tp) + (0.0,) * 9)
+        y = m.step(t, dt, (te, tp) + (0.0,) * 9)
         dw = te * (y[0] - q_prev[0]) + tp * (y[1] - q_prev[1])
         work += dw
         work_abs += abs(dw)
@@ -262,8 +262,8 @@ def test_total_energy_conserved_with_gravity():
 
     e0 = energy()
     swing = 0.0
-    for _ in range(10000):
-        m.step(1e-3, (0.0,) * 11)
+    for k in range(10000):
+        m.step(k * 1e-3, 1e-3, (0.0,) * 11)
         swing = max(swing, abs(energy() - e0))
     assert swing < 1e-6 * (abs(e0) + m.y[13] + 1.0)
 
@@ -291,7 +291,7 @@ def _chirp_run(max_step, inner_amp, g, t_end=5.0, dt=1e-3):
         roll = 0.1 * math.sin(2 * math.pi * 0.2 * t)
         roll_rate = 0.1 * 2 * math.pi * 0.2 * math.cos(2 * math.pi * 0.2 * t)
         roll_acc = -0.1 * (2 * math.pi * 0.2) ** 2 * math.sin(2 * math.pi * 0.2 * t)
-        y = m.step(dt, (te, tp, roll, 0.0, 0.0, roll_rate, 0.0, 0.0, roll_acc, 0.0, 0.0))
+        y = m.step(t, dt, (te, tp, roll, 0.0, 0.0, roll_rate, 0.0, 0.0, roll_acc, 0.0, 0.0))
         out.append(y[:2])
     return np.array(out)
 
@@ -319,13 +319,13 @@ def test_any_step_size_works():
     """One 10 ms step with 1 ms substeps equals ten 1 ms steps; 0.7 ms steps work too."""
     u = (20.0, 3.0) + (0.0,) * 9
     a, b = _free_model(), _free_model()
-    a.step(0.01, u)
-    for _ in range(10):
-        b.step(1e-3, u)
+    a.step(0.0, 0.01, u)
+    for k in range(10):
+        b.step(k * 1e-3, 1e-3, u)
     assert np.allclose(a.x, b.x, rtol=1e-13, atol=1e-15)
     c = _free_model()
-    for _ in range(10):
-        c.step(1e-3, u)
+    for k in range(10):
+        c.step(k * 1e-3, 1e-3, u)
     assert c.x == b.x
 
 
@@ -333,8 +333,8 @@ def test_any_step_size_works():
 def test_end_stop_holds_against_torque_and_dissipates():
     m = PlantModel(dict(gyro_arw=0.0, g=0.0, eps0=70 * DEG))
     u = (0.0, 30.0) + (0.0,) * 9
-    for _ in range(3000):
-        y = m.step(1e-3, u)
+    for k in range(3000):
+        y = m.step(k * 1e-3, 1e-3, u)
     # static penetration: s k d = tau with s = d / (d + 1 mrad)
     d = y[1] - P["eps_max"]
     assert d / (d + 1e-3) * P["k_stop"] * d == pytest.approx(30.0, rel=1e-6)
@@ -342,8 +342,8 @@ def test_end_stop_holds_against_torque_and_dissipates():
     # thrown at the stop with no torque: it bounces back slower (damped)
     m = PlantModel(dict(gyro_arw=0.0, g=0.0, eps0=75 * DEG, eps_dot0=2.0))
     peak = -1.0
-    for _ in range(500):
-        y = m.step(1e-3, (0.0,) * 11)
+    for k in range(500):
+        y = m.step(k * 1e-3, 1e-3, (0.0,) * 11)
         peak = max(peak, y[1])
     assert peak < P["eps_max"] + 2.0 / math.sqrt(P["k_stop"] / P["Iyy_inner"])
     assert -2.0 < y[3] < 0.0
@@ -355,15 +355,15 @@ def test_gyro_noise_density_and_seed():
     assert arw == pytest.approx(0.013 * DEG / 60.0)
     dt = 1e-3
     m = PlantModel(dict(g=0.0))
-    s = np.array([m.step(dt, (0.0,) * 11)[4:6] for _ in range(20000)])
+    s = np.array([m.step(k * dt, dt, (0.0,) * 11)[4:6] for k in range(20000)])
     assert s.std(axis=0) == pytest.approx([arw / math.sqrt(dt)] * 2, rel=0.03)
     assert abs(s.mean()) < 4 * arw / math.sqrt(dt) / math.sqrt(20000)
     again = PlantModel(dict(g=0.0))
-    assert again.step(dt, (0.0,) * 11)[4] == PlantModel(dict(g=0.0)).step(dt, (0.0,) * 11)[4]
+    assert again.step(0.0, dt, (0.0,) * 11)[4] == PlantModel(dict(g=0.0)).step(0.0, dt, (0.0,) * 11)[4]
     other = PlantModel(dict(g=0.0, seed=7))
-    assert other.step(dt, (0.0,) * 11)[4] != again.step(dt, (0.0,) * 11)[4]
+    assert other.step(0.0, dt, (0.0,) * 11)[4] != again.step(dt, dt, (0.0,) * 11)[4]
     exact = PlantModel(dict(g=0.0, gyro_arw=0.0, eta_dot0=0.3))
-    assert exact.step(dt, (0.0,) * 11)[4] == exact.x[2]
+    assert exact.step(0.0, dt, (0.0,) * 11)[4] == exact.x[2]
 
 
 # --------------------------------------------------------------- validation

@@ -31,7 +31,7 @@ def test_locks_on_the_first_frame_and_estimates_the_thesis_scene():
     estimate (picture-plane metres, propagated to the output time t + h) is within the
     filter's own predicted 3 sigma of the truth there."""
     m = TrackerModel({"seed": 3})
-    y0 = m.observe(inputs(0.0))
+    y0 = m.observe(0.0, inputs(0.0))
     assert y0[OUT["track_state"]] == ACQUIRING and y0[OUT["eta_ref"]] == 0.0
     y = m.step(0.0, H, inputs(0.0))
     assert y[OUT["track_state"]] == TRACKING and y[OUT["detected"]] == 1.0
@@ -108,7 +108,7 @@ def test_tracker_fmu_validates_and_equals_the_model(fmu_dir, tmp_path):
         pin.values[:] = inputs(0.0)
         s.write(pin)
         s.initialize(0.0, 1.0)
-        assert tuple(s.read(pout)) == pytest.approx(model.observe(inputs(0.0)), abs=0.0)
+        assert tuple(s.read(pout)) == pytest.approx(model.observe(0.0, inputs(0.0)), abs=0.0)
         for k in range(15):
             u = inputs(k * H, -0.3 + 0.01 * k, 0.25)
             pin.values[:] = u

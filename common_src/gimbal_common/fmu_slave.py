@@ -17,8 +17,11 @@ What it adds to :class:`pythonfmu.Fmi2Slave`, and nothing more:
   :meth:`GimbalSlave.refresh_lazy`, so a master that reads them only when it
   records them does not pay for them every step.
 
-The physics lives in plain modules; a subclass registers its variables, builds
-its model in :meth:`build_model` and calls it in :meth:`step`.
+The physics lives in plain modules, as a model with the one step signature
+of every block (:class:`gimbal_common.block_model.BlockModel`); a subclass
+registers its variables and builds its model in :meth:`build_model`, and this
+class calls the model's ``observe(t, u)`` at initialisation and
+``step(t, h, u)`` at every ``doStep``, with the inputs in declaration order.
 """
 import copy
 import operator
@@ -88,6 +91,7 @@ class GimbalSlave(Fmi2Slave):
         self._units = set()
         self._parameter_names = []
         self.model = None
+        self.start_time = 0.0
 
     # ----------------------------------------------------------- declaration
     def add_parameter(self, name, start, unit, description, kind="real"):
@@ -227,9 +231,13 @@ class GimbalSlave(Fmi2Slave):
         """
         raise NotImplementedError
 
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        """Remember the start time: the initial outputs are the model's there."""
+        self.start_time = float(start_time)
+
     def publish(self):
-        """Set the initial outputs from the freshly built model (subclass hook)."""
-        self.write_outputs(self.model.y)
+        """Set the initial outputs: the model's ``observe`` at the start time and the current inputs."""
+        self.write_outputs(self.model.observe(self.start_time, self.read_inputs(self)))
 
     _initializing = False
 
@@ -273,8 +281,8 @@ class GimbalSlave(Fmi2Slave):
     failure = None
 
     def step(self, current_time, step_size):
-        """Advance the model by one communication step (subclass hook)."""
-        raise NotImplementedError
+        """Advance the model by one communication step with the current inputs."""
+        self.write_outputs(self.model.step(current_time, step_size, self.read_inputs(self)))
 
     def do_step(self, current_time, step_size):
         if self.failure is not None:

@@ -28,9 +28,3 @@ class Controller(GimbalSlave):
                 path = Path(self.resources or ".") / "gains" / path
             gains = load_gains(path)
         return ControllerModel(params, gains)
-
-    def publish(self):
-        self.write_outputs(self.model.observe(*self.read_inputs(self)))
-
-    def step(self, current_time, step_size):
-        self.write_outputs(self.model.step(step_size, *self.read_inputs(self)))

@@ -1,4 +1,4 @@
-"""The stepping controller model the Controller FMU wraps.
+"""The stepping controller model the Controller FMU wraps (a :class:`gimbal_common.block_model.BlockModel`).
 
 Cascade PI per axis (thesis Section 3.1, Figure 3.1):
 
@@ -30,6 +30,7 @@ pre-filter starts at the measured angle, so a reference that differs from
 the initial angle is filtered like a step.
 """
 import math
+from collections.abc import Sequence
 
 from gimbal_actuators.friction import dahl_update
 
@@ -38,7 +39,7 @@ from .gains import GainsError
 from .lqi import scheduled_command, scheduled_increment
 from .params import LQI_MODES, validate
 
-#: (name, unit, description) of the FMU inputs, in ``step`` order.
+#: (name, unit, description) of the FMU inputs, in the order of ``step``'s ``u``.
 INPUTS = (
     ("eta_ref", "rad", "outer (yaw) position reference"),
     ("eps_ref", "rad", "inner (pitch) position reference"),
@@ -53,7 +54,7 @@ INPUTS = (
     ("torque_in_inner", "N.m", "inner torque command passed through in torque mode"),
 )
 
-#: (name, unit, description) of the FMU outputs, in ``step`` order.
+#: (name, unit, description) of the FMU outputs, in the order ``step`` returns them.
 OUTPUTS = (
     ("torque_cmd_outer", "N.m", "outer motor torque command, to the actuators"),
     ("torque_cmd_inner", "N.m", "inner motor torque command, to the actuators"),
@@ -80,12 +81,14 @@ class _Axis:
 
 
 class ControllerModel:
-    """Cascade PI / rate / torque controller of both axes.
+    """Cascade PI / rate / torque / LQI controller of both axes.
 
     Parameters
     ----------
     params : dict, optional
         Overrides of :data:`gimbal_controller.params.PARAMETERS`.
+    gains : dict, optional
+        A gains document (:func:`gimbal_controller.gains.load_gains`); the LQI modes need it.
     """
 
     def __init__(self, params=None, gains=None):
@@ -146,19 +149,30 @@ class ControllerModel:
         ax.rf, ax.x_pos, ax.e_pos, ax.x_rate, ax.e_rate = rf, x_pos, e_pos, x_rate, e_rate
         return torque, rate_cmd, rf
 
-    def step(self, dt, eta_ref, eps_ref, eta, eps, gyro_outer, gyro_inner,
-             rate_ref_outer, rate_ref_inner, torque_in_outer, torque_in_inner):
+    def step(self, t: float, h: float, u: Sequence[float]) -> tuple:
         """Sample the inputs at the start of the step; the outputs command the step.
+
+        Parameters
+        ----------
+        t, h : float
+            Sampling instant and sample time (the communication step), s; ``t``
+            does not enter, the discretisation follows ``h``.
+        u : sequence of float
+            :data:`INPUT_NAMES` order: position references (rad), encoder
+            angles (rad), gyro rates (rad/s), rate references (rad/s) and
+            torque inputs (N m), outer then inner each.
 
         Returns
         -------
         tuple of float
             Outputs in :data:`OUTPUT_NAMES` order (also ``self.y``).
         """
+        (eta_ref, eps_ref, eta, eps, gyro_outer, gyro_inner,
+         rate_ref_outer, rate_ref_inner, torque_in_outer, torque_in_inner) = u
         if self._lqi is not None:
-            return self._lqi_step(dt, eta_ref, eps_ref, eta, eps)
-        to, ro, fo = self._axis(0, dt, eta_ref, eta, gyro_outer, rate_ref_outer, torque_in_outer)
-        ti, ri, fi = self._axis(1, dt, eps_ref, eps, gyro_inner, rate_ref_inner, torque_in_inner)
+            return self._lqi_step(h, eta_ref, eps_ref, eta, eps)
+        to, ro, fo = self._axis(0, h, eta_ref, eta, gyro_outer, rate_ref_outer, torque_in_outer)
+        ti, ri, fi = self._axis(1, h, eps_ref, eps, gyro_inner, rate_ref_inner, torque_in_inner)
         self.y = (to, ti, ro, ri, fo, fi)
         return self.y
 
@@ -214,14 +228,14 @@ class ControllerModel:
         self.y = (torque[0], torque[1], rates[0], rates[1], rf[0], rf[1])
         return self.y
 
-    def observe(self, *inputs):
-        """Outputs for ``inputs`` before the first step (initialisation).
+    def observe(self, t: float, u: Sequence[float]) -> tuple:
+        """Outputs for the inputs ``u`` (:data:`INPUT_NAMES` order) before the first step.
 
         The pre-filter output is the measured angle (where it will start), so
         the position error is zero; the rate loop acts on ``rate_ref - gyro``
-        with its proportional gain.
+        with its proportional gain. ``t`` (s) does not enter.
         """
-        eta_ref, eps_ref, eta, eps, g_o, g_i, rr_o, rr_i, t_o, t_i = inputs
+        eta_ref, eps_ref, eta, eps, g_o, g_i, rr_o, rr_i, t_o, t_i = u
         if self._lqi is not None:  # the first step's command from the initial state
             saved = (list(self._z), self._prev, [(a.rf, a.started) for a in self._axes],
                      dict(self._x_prev), list(self._u), list(self._e_prev), list(self._xi))

@@ -16,6 +16,3 @@ class Actuators(GimbalSlave):
 
     def build_model(self, params):
         return ActuatorModel(params)
-
-    def step(self, current_time, step_size):
-        self.write_outputs(self.model.step(step_size, *self.read_inputs(self)))

@@ -14,18 +14,7 @@ class Environment(GimbalSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.start_time = 0.0
         self.declare(PARAMETERS, (), OUTPUTS)
-
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        """Remember the start time: the initial outputs are the motion there."""
-        self.start_time = float(start_time)
 
     def build_model(self, params):
         return EnvironmentModel(params)
-
-    def publish(self):
-        self.write_outputs(self.model.observe(self.start_time))
-
-    def step(self, current_time, step_size):
-        self.write_outputs(self.model.step(current_time, step_size))

@@ -22,11 +22,8 @@ class GimbalPlant(GimbalSlave):
     def build_model(self, params):
         return PlantModel(params)
 
-    def publish(self):
-        self.write_outputs(self.model.observe(self.read_inputs(self)))
-
     def step(self, current_time, step_size):
-        self.write_step_outputs(self.model.advance(step_size, self.read_inputs(self)))
+        self.write_step_outputs(self.model.advance(current_time, step_size, self.read_inputs(self)))
 
     def refresh_lazy(self):
         self.__dict__.update(zip(self.lazy_outputs, self.model.state_outputs()))

@@ -3,7 +3,8 @@ PI current loop, torque ripple and saturation, and Dahl / LuGre friction.
 
 Plain Python floats and :mod:`math` only (the equations are meant to be ported
 to C); the FMU wrapper registers :data:`PARAMETERS`, :data:`INPUTS` and
-:data:`OUTPUTS` and calls :meth:`ActuatorModel.step`.
+:data:`OUTPUTS` and calls :meth:`ActuatorModel.step` (``step(t, h, u)``, the
+:class:`gimbal_common.block_model.BlockModel` protocol).
 """
 from .friction import dahl_torque, dahl_update, lugre_torque, lugre_update, stribeck
 from .model import INPUTS, OUTPUT_NAMES, OUTPUTS, ActuatorModel

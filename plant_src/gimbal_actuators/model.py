@@ -1,10 +1,10 @@
-"""Two-axis actuator model: motor + current loop + friction, stepped like an FMU.
+"""Two-axis actuator model: motor + current loop + friction (a :class:`gimbal_common.block_model.BlockModel`).
 
-Per axis, :meth:`ActuatorModel.step` does, with every input held over ``dt``:
+Per axis, :meth:`ActuatorModel.step` does, with every input held over the step ``h``:
 
 1. current set-point from the torque command (:func:`.motor.current_command`);
 2. ``n`` periods of the digital current loop with the exact RL circuit
-   (:func:`.motor.current_loop_substeps`), ``n = max(1, ceil(dt * current_loop_hz))``;
+   (:func:`.motor.current_loop_substeps`), ``n = max(1, ceil(h * current_loop_hz))``;
 3. exact update of the bearing bristle state (Dahl, LuGre or none) and of the
    motor's Dahl friction element, with the relative rate held
    (:mod:`.friction`);
@@ -15,6 +15,8 @@ Per axis, :meth:`ActuatorModel.step` does, with every input held over ``dt``:
 The net joint torque handed to the plant is ``tau = T_m - F`` with
 ``F = F_bearing + F_motor`` positive when opposing positive motion.
 """
+from collections.abc import Sequence
+
 from gimbal_common.errors import ParameterError
 
 from .friction import dahl_update, lugre_torque, stribeck
@@ -22,7 +24,7 @@ from .motor import current_command, current_loop_substeps, current_pi_gains, mot
 from .motor import substeps
 from .params import AXES, axis_params, validate
 
-#: Inputs of :meth:`ActuatorModel.step` after ``dt``: (name, unit, description).
+#: Inputs, in the order of :meth:`ActuatorModel.step`'s ``u``: (name, unit, description).
 INPUTS = (
     ("torque_cmd_outer", "N.m", "torque command of the outer (yaw) motor, from the controller"),
     ("torque_cmd_inner", "N.m", "torque command of the inner (pitch) motor, from the controller"),
@@ -146,49 +148,58 @@ class ActuatorModel:
         return (o[0][0], o[1][0], o[0][1], o[1][1], o[0][2], o[1][2],
                 o[0][3], o[1][3], o[0][4], o[1][4])
 
-    def _prepare(self, dt):
-        """Substep count and gains for a new step length (cached per ``dt``)."""
-        if not (isinstance(dt, (int, float)) and 0.0 < dt < float("inf")):
-            raise ParameterError([("dt", f"step size must be finite and > 0, got {dt!r}")],
+    def _prepare(self, h):
+        """Substep count and gains for a new step length (cached per ``h``)."""
+        if not (isinstance(h, (int, float)) and 0.0 < h < float("inf")):
+            raise ParameterError([("h", f"step size must be finite and > 0, got {h!r}")],
                                  where="ActuatorModel.step")
-        n, h = substeps(dt, self._loop_hz)
-        gains = tuple(current_pi_gains(c[0], L, self._bw_hz, h)
+        n, h_loop = substeps(h, self._loop_hz)
+        gains = tuple(current_pi_gains(c[0], L, self._bw_hz, h_loop)
                       for c, L in zip(self._const, self._L))
         entry = (n, gains[0], gains[1])
         if len(self._cache) >= _CACHE_MAX:      # variable-step masters: stay bounded
             self._cache.clear()
-        self._cache[dt] = entry
+        self._cache[h] = entry
         return entry
 
-    def step(self, dt, torque_cmd_outer, torque_cmd_inner, eta, eps, eta_dot, eps_dot):
-        """Advance both axes by ``dt`` with the inputs held.
+    def observe(self, t: float, u: Sequence[float]) -> tuple:
+        """The outputs of the current state, :attr:`y`, without advancing.
+
+        The inputs enter at the next :meth:`step`: the initial outputs are
+        those of the zero state with zero angles and rates, whatever ``u``.
+        """
+        return self.y
+
+    def step(self, t: float, h: float, u: Sequence[float]) -> tuple:
+        """Advance both axes from ``t`` by ``h`` with the inputs held.
 
         Parameters
         ----------
-        dt : float
-            Communication step, s (> 0; any length, split into controller periods).
-        torque_cmd_outer, torque_cmd_inner : float
-            Motor torque commands, N m.
-        eta, eps : float
-            Axis angles, rad (ripple phase).
-        eta_dot, eps_dot : float
-            Relative axis rates, rad/s (back-EMF and friction).
+        t, h : float
+            Start and length of the step, s: ``t`` does not enter (no time
+            dependence), ``h`` > 0 of any length is split into current-loop periods.
+        u : sequence of float
+            :data:`INPUTS` order: the torque commands ``torque_cmd_outer``,
+            ``torque_cmd_inner`` (N m), the axis angles ``eta``, ``eps`` (rad,
+            ripple phase) and the relative rates ``eta_dot``, ``eps_dot``
+            (rad/s, back-EMF and friction).
 
         Returns
         -------
         tuple of float
             End-of-step outputs in :data:`OUTPUT_NAMES` order (also ``self.y``).
         """
-        entry = self._cache.get(dt)
+        torque_cmd_outer, torque_cmd_inner, eta, eps, eta_dot, eps_dot = u
+        entry = self._cache.get(h)
         if entry is None:
-            entry = self._prepare(dt)
+            entry = self._prepare(h)
         n, g_o, g_i = entry
         mode = self._mode
         vs = self._V_supply
         c_o, c_i = self._const
         s_o, s_i = self._state
-        o = _axis_step(s_o, c_o, g_o, n, dt, mode, torque_cmd_outer, eta, eta_dot, vs)
-        u = _axis_step(s_i, c_i, g_i, n, dt, mode, torque_cmd_inner, eps, eps_dot, vs)
-        y = (o[0], u[0], o[1], u[1], o[2], u[2], o[3], u[3], o[4], u[4])
+        o = _axis_step(s_o, c_o, g_o, n, h, mode, torque_cmd_outer, eta, eta_dot, vs)
+        i = _axis_step(s_i, c_i, g_i, n, h, mode, torque_cmd_inner, eps, eps_dot, vs)
+        y = (o[0], i[0], o[1], i[1], o[2], i[2], o[3], i[3], o[4], i[4])
         self.y = y
         return y

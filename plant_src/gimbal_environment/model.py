@@ -1,12 +1,15 @@
 """The Environment model the FMU wraps: ship motion and target flight in closed form.
 
-The model has no dynamic state: the outputs at a time are
-:func:`.motion.evaluate` of the realised components at that time followed by
+The model (a :class:`gimbal_common.block_model.BlockModel` without inputs)
+has no dynamic state: the outputs at a time are :func:`.motion.evaluate` of
+the realised components at that time followed by
 :func:`.target.target_state` of the compiled flight path, so
-``step(t, dt)`` returns the values at ``t + dt`` whatever steps led there
+``step(t, h)`` returns the values at ``t + h`` whatever steps led there
 (FMI: outputs after ``doStep(t, h)`` belong to ``t + h``). It keeps the last
 time and outputs (``t``, ``y``) so that a saved FMU state is complete.
 """
+from collections.abc import Sequence
+
 from . import motion, target
 from .params import components, target_path, validate
 
@@ -71,19 +74,19 @@ class EnvironmentModel:
         self.path = target_path(self.p)
         self.observe(0.0)
 
-    def observe(self, t):
-        """Move to time ``t`` (s) and return the outputs there."""
+    def observe(self, t: float, u: Sequence[float] = ()) -> tuple:
+        """Move to time ``t`` (s) and return the outputs there (no inputs: ``u`` is empty)."""
         self.t = t
         self.y = motion.evaluate(self.terms, t) + target.target_state(self.path, t)
         return self.y
 
-    def base_motion(self, t):
+    def base_motion(self, t: float) -> tuple:
         """The base-motion outputs alone at time ``t`` (:data:`BASE_MOTION_NAMES` order).
 
         What the GimbalPlant's base-motion inputs take; does not move the model.
         """
         return motion.evaluate(self.terms, t)
 
-    def step(self, t, dt):
-        """Outputs at ``t + dt`` (the end of the communication step from ``t``)."""
-        return self.observe(t + dt)
+    def step(self, t: float, h: float, u: Sequence[float] = ()) -> tuple:
+        """Outputs at ``t + h`` (s), the end of the communication step from ``t`` (no inputs)."""
+        return self.observe(t + h)

@@ -1,25 +1,26 @@
-"""The stepping plant model the GimbalPlant FMU wraps.
+"""The stepping plant model the GimbalPlant FMU wraps (a :class:`gimbal_common.block_model.BlockModel`).
 
 Integration: classical RK4 on ``(eta, eps, deta, deps)`` with the inputs held
 over the communication step (zero-order hold, the FMI co-simulation contract).
-A step ``dt`` is split into ``n = ceil(dt / max_step)`` equal substeps, so any
-``dt`` works and multiples of ``max_step`` give exactly ``max_step`` substeps.
+A step ``h`` is split into ``n = ceil(h / max_step)`` equal substeps, so any
+``h`` works and multiples of ``max_step`` give exactly ``max_step`` substeps.
 The base kinematics (rate, acceleration, gravity direction in the base frame)
 are evaluated once per communication step from the held inputs.
 
 The gyro outputs carry seeded white noise of density ``gyro_arw``: one
 Gaussian sample per output instant with standard deviation
-``gyro_arw / sqrt(dt)`` (rad/s), the discrete equivalent of a rate white noise
-sampled every ``dt``. Initial outputs (before any step) are noise free.
+``gyro_arw / sqrt(h)`` (rad/s), the discrete equivalent of a rate white noise
+sampled every ``h``. Initial outputs (before any step) are noise free.
 """
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from . import dynamics, kinematics
 from .params import validate
 
-#: (name, unit, description) of the FMU inputs, in the order ``step`` takes them.
+#: (name, unit, description) of the FMU inputs, in the order of ``step``'s ``u``.
 INPUTS = (
     ("tau_outer", "N.m", "net joint torque on the outer (yaw, eta) axis, from the actuators"),
     ("tau_inner", "N.m", "net joint torque on the inner (pitch, eps) axis, from the actuators"),
@@ -95,7 +96,7 @@ class PlantModel:
         self.rng = np.random.Generator(np.random.PCG64(p["seed"]))
         self._stop = (p["eps_min"], p["eps_max"], p["k_stop"], p["c_stop"])
         self._split = {}
-        self.observe((0.0,) * len(INPUT_NAMES))
+        self.observe(0.0, (0.0,) * len(INPUT_NAMES))
 
     # ------------------------------------------------------------------
     def _base_terms(self, u):
@@ -106,11 +107,11 @@ class PlantModel:
         gb = kinematics.gravity_in_base(roll, pitch, g)
         return w, a, gb
 
-    def observe(self, u):
-        """Take the inputs ``u`` without advancing time; outputs are noise free.
+    def observe(self, t: float, u: Sequence[float]) -> tuple:
+        """Take the inputs ``u`` (INPUT_NAMES order) without advancing; the outputs, noise free.
 
         Used at initialisation, so the first outputs reflect the initial base
-        attitude.
+        attitude. The plant is time-invariant: ``t`` (s) does not enter.
         """
         self.u = tuple(u)
         self._base = self._base_terms(self.u)
@@ -143,22 +144,30 @@ class PlantModel:
                 x2 + h6 * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]),
                 x3 + h6 * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]))
 
-    def _substeps(self, dt):
-        split = self._split.get(dt)
+    def _substeps(self, h):
+        split = self._split.get(h)
         if split is None:
-            n = max(1, math.ceil(dt / self.p["max_step"] - 1e-9))
-            split = self._split[dt] = (n, dt / n)
+            n = max(1, math.ceil(h / self.p["max_step"] - 1e-9))
+            split = self._split[h] = (n, h / n)
         return split
 
-    def step(self, dt, u):
-        """Advance by ``dt`` seconds with the inputs ``u`` (INPUT_NAMES order) held.
+    def step(self, t: float, h: float, u: Sequence[float]) -> tuple:
+        """Advance from ``t`` by ``h`` (s) with the inputs ``u`` (INPUT_NAMES order) held.
+
+        Parameters
+        ----------
+        t, h : float
+            Start and length of the step, s. The plant is time-invariant (``t``
+            does not enter); ``h`` is split into RK4 substeps of at most ``max_step``.
+        u : sequence of float
+            Joint torques (N m) and base motion (rad, rad/s, rad/s2), INPUT_NAMES order.
 
         Returns
         -------
         tuple of float
-            The outputs at the end of the step (OUTPUT_NAMES order).
+            The outputs at ``t + h`` (OUTPUT_NAMES order).
         """
-        self.advance(dt, u)
+        self.advance(t, h, u)
         return self.y
 
     @property
@@ -168,13 +177,13 @@ class PlantModel:
             self._y = self._step_y + self.state_outputs()
         return self._y
 
-    def advance(self, dt, u):
+    def advance(self, t: float, h: float, u: Sequence[float]) -> tuple:
         """:meth:`step`, returning only the first :data:`N_STEP_OUTPUTS` outputs.
 
         The others are :meth:`state_outputs` (or ``y``), computed on demand
         from the same state: the same numbers as :meth:`step` returns.
         """
-        n, h = self._substeps(dt)
+        n, hs = self._substeps(h)
         base = self._base_terms(u)
         te, tp = u[0], u[1]
         x = tuple(self.x)
@@ -184,19 +193,19 @@ class PlantModel:
             # a stop's contact boundary (the stop torque has a kink there)
             # and those in contact while still moving (stiff, about 190
             # rad/s). Moving freely or resting on a stop needs no split.
-            reach = abs(x[3]) * h + self.CONTACT_MARGIN
+            reach = abs(x[3]) * hs + self.CONTACT_MARGIN
             if (abs(x[1] - hi) < reach or abs(x[1] - lo) < reach
                     or ((x[1] > hi or x[1] < lo) and abs(x[3]) > self.RESTING_RATE)):
-                hh = h / self.CONTACT_SPLIT
+                hh = hs / self.CONTACT_SPLIT
                 for _ in range(self.CONTACT_SPLIT):
                     x = self._rk4(x, hh, te, tp, base)
             else:
-                x = self._rk4(x, h, te, tp, base)
+                x = self._rk4(x, hs, te, tp, base)
         x0, x1, x2, x3 = x
         self.x = [x0, x1, x2, x3]
         self.u = u
         self._base = base
-        sigma = self.p["gyro_arw"] / math.sqrt(dt) if self.p["gyro_arw"] > 0.0 else 0.0
+        sigma = self.p["gyro_arw"] / math.sqrt(h) if self.p["gyro_arw"] > 0.0 else 0.0
         self._step_y = self._step_outputs(base, sigma)
         self._y = None
         return self._step_y

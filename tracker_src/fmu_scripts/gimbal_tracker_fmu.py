@@ -31,9 +31,6 @@ class Tracker(GimbalSlave):
     def build_model(self, params):
         return TrackerModel(params)
 
-    def publish(self):
-        self.write_outputs(self.model.observe(self.read_inputs(self)))
-
     def exit_initialization_mode(self):
         super().exit_initialization_mode()
         if self.failure is None and self.model.p["video_file"]:
@@ -43,9 +40,6 @@ class Tracker(GimbalSlave):
                 self.model.frame_sink = self._video.add
             except Exception as exc:  # never into pythonfmu (GimbalSlave.fail)
                 self.fail(f"video_file: {exc}")
-
-    def step(self, current_time, step_size):
-        self.write_outputs(self.model.step(current_time, step_size, self.read_inputs(self)))
 
     def terminate(self):
         if self._video is not None:

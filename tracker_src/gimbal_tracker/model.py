@@ -1,5 +1,7 @@
 """The Tracker model the FMU wraps: camera frame -> detection -> Kalman filter -> references.
 
+A :class:`gimbal_common.block_model.BlockModel`, like every block's model.
+
 One :meth:`TrackerModel.step` is one camera frame (the FMU's communication
 step is the frame period, 0.02 s at 50 Hz), taken at the step's start time
 ``t`` with the inputs sampled there:
@@ -30,6 +32,7 @@ the first detection the references hold the encoder angles at
 initialisation; after a loss they hold the last estimate.
 """
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -128,14 +131,17 @@ class TrackerModel:
         return PlaneTracker(dt=dt, D=p["plane_range"], P0=(p["P0_pos"],) * 2 + (p["P0_vel"],) * 2,
                             Q=(p["Q_pos"],) * 2 + (p["Q_vel"],) * 2, R=(p["R_pos"],) * 2)
 
-    def observe(self, u):
-        """Outputs before the first frame: hold the encoder angles, nothing estimated."""
+    def observe(self, t: float, u: Sequence[float]) -> tuple:
+        """Outputs before the first frame: hold the encoder angles of ``u``, nothing estimated.
+
+        ``t`` (s) does not enter: no frame is taken.
+        """
         if self.hold is None:
             self.hold = (u[3], u[4])
         self.y = (self.hold[0], self.hold[1]) + (0.0,) * (len(OUTPUTS) - 2)
         return self.y
 
-    def step(self, t, h, u):
+    def step(self, t: float, h: float, u: Sequence[float]) -> tuple:
         """Process the frame at ``t``; the outputs belong to ``t + h``.
 
         Parameters
@@ -145,7 +151,13 @@ class TrackerModel:
         h : float
             Frame period = communication step (s).
         u : sequence of float
-            Inputs in :data:`INPUT_NAMES` order, sampled at ``t``.
+            Inputs in :data:`INPUT_NAMES` order, sampled at ``t``: base angles
+            and encoder angles (rad), true target position (m) and velocity (m/s).
+
+        Returns
+        -------
+        tuple of float
+            Outputs in :data:`OUTPUT_NAMES` order (also ``self.y``).
         """
         roll, pitch, yaw, eta, eps = u[0], u[1], u[2], u[3], u[4]
         if self.hold is None:

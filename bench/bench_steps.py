@@ -67,13 +67,13 @@ def bench_plain(plant_params):
 
     def plant(n):
         for k in range(n):
-            pm.step(DT, ins[k])
+            pm.step(k * DT, DT, ins[k])
     am = ActuatorModel()
     ains = [act_inputs(k) for k in range(N)]
 
     def act(n):
         for k in range(n):
-            am.step(DT, *ains[k])
+            am.step(k * DT, DT, ains[k])
     return best_us(plant), best_us(act)
 
 

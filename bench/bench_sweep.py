@@ -67,8 +67,8 @@ def _model_work(n=20000):
     m = PlantModel()
     u = (1.0, 0.5) + (0.0,) * 9
     t0 = time.perf_counter()
-    for _ in range(n):
-        m.step(1e-3, u)
+    for k in range(n):
+        m.step(k * 1e-3, 1e-3, u)
     return time.perf_counter() - t0
 
 

@@ -82,8 +82,8 @@ def machine_speed():
     times = []
     for _ in range(7):
         t0 = time.perf_counter()
-        for _ in range(2000):
-            model.step(0.001, u)
+        for k in range(2000):
+            model.step(k * 0.001, 0.001, u)
         times.append((time.perf_counter() - t0) / 2000 * 1e6)
     return statistics.median(times)
 

@@ -696,7 +696,7 @@ def test_standard_system_equals_a_hand_written_loop(tmp_path, fmu_dir):
 
     env, act, plant = EnvironmentModel({"preset": "zero"}), ActuatorModel(), PlantModel()
     ye, ya = env.observe(0.0), act.y
-    yp = plant.observe((ya[0], ya[1]) + ye)
+    yp = plant.observe(0.0, (ya[0], ya[1]) + ye)
     rows = [(0.0,) + ye + ya + yp]
     dt = 1e-3
     for k in range(500):
@@ -704,10 +704,10 @@ def test_standard_system_equals_a_hand_written_loop(tmp_path, fmu_dir):
         cmd_o = 3.0 if 50 <= k < 300 else 0.0
         cmd_i = -1.5 if k >= 100 else 0.0
         ye = env.step(t, dt)
-        ya = list(act.step(dt, cmd_o, cmd_i, *yp[:4]))
+        ya = list(act.step(t, dt, (cmd_o, cmd_i) + yp[:4]))
         if 200 <= k < 400:
             ya[1] += 0.2                      # what the plant and the recorder see
-        yp = plant.step(dt, (ya[0], ya[1]) + ye)
+        yp = plant.step(t, dt, (ya[0], ya[1]) + ye)
         rows.append(((k + 1) * dt,) + tuple(ye) + tuple(ya) + tuple(yp))
     want = np.array(rows)
     want_names = (["time"] + [f"environment.{n}" for n in ENV_OUT] + [f"actuators.{n}" for n in ACT_OUT]

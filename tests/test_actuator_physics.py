@@ -12,17 +12,18 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from gimbal_common.errors import ParameterError
+from gimbal_common.units import UNIT_BASES
 from gimbal_actuators import ActuatorModel
 from gimbal_actuators import friction, motor
 from gimbal_actuators.model import OUTPUT_NAMES
-from gimbal_actuators.params import ALLOWED_UNITS, DEFAULTS, FRICTION_MODELS, PARAMETERS, validate
+from gimbal_actuators.params import DEFAULTS, FRICTION_MODELS, PARAMETERS, validate
 
 IDX = {name: k for k, name in enumerate(OUTPUT_NAMES)}
 
 # Bearing data, thesis Tables 2.1 / 2.2 (typed here, not read from the code).
 OUTER = dict(Tc=18.1, Ts=22.6, vs=1e-3, delta=2.0, sigma0=80.0, sigma1=8.9)
 INNER = dict(Tc=2.7, Ts=3.4, vs=1e-3, delta=2.0, sigma0=90.0, sigma1=9.48)
-# Motor data, Table 2.3 with the columns swapped (THESIS-NOTES.md).
+# Motor data, Table 2.3 with the columns swapped (docs/MODEL.md).
 MOTOR = {"outer": dict(R=0.83, L=0.91e-3, K=5.11, T_peak=203.0, T_fric=2.71),
          "inner": dict(R=1.2, L=4e-3, K=1.5, T_peak=35.3, T_fric=0.54)}
 
@@ -489,7 +490,7 @@ def test_parameter_table():
     names = [row[0] for row in PARAMETERS]
     assert len(names) == len(set(names)) == 2 * 16 + 4
     for name, default, unit, text, kind in PARAMETERS:
-        assert unit in ALLOWED_UNITS and len(text) > 15 and kind in ("real", "string")
+        assert unit in UNIT_BASES and len(text) > 15 and kind in ("real", "string")
     assert DEFAULTS["friction_model"] in FRICTION_MODELS
     assert validate() == DEFAULTS
     # column swap: the 203 N m motor drives the outer axis

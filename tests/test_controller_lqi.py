@@ -12,6 +12,23 @@ from gimbal_controller.lqi import scheduled_command, schedule_weights, subsystem
 from gimbal_cosim.master.slave import Slave, SlaveError
 
 
+def test_defaults_owned_by_the_actuators_are_the_actuators():
+    """The torque limits are the motors' peak torques and the friction estimate is the
+    bearing and motor Dahl elements lumped (Tc + T_fric_motor, sigma0 + sigma0_motor). The
+    outer level and stiffness are stored as decimals (gimbal_controller/params.py says why):
+    the level equal to the sum to its last bit but one, the stiffness to its three decimals."""
+    from gimbal_actuators.params import DEFAULTS as A
+    from gimbal_controller.params import DEFAULTS as C
+
+    for axis in ("outer", "inner"):
+        assert C[f"torque_limit_{axis}"] == A[f"T_peak_{axis}"]
+        level = A[f"Tc_{axis}"] + A[f"T_fric_motor_{axis}"]
+        stiffness = A[f"sigma0_{axis}"] + A[f"sigma0_motor_{axis}"]
+        assert C[f"Tc_friction_{axis}"] == pytest.approx(level, rel=2e-16, abs=0.0)
+        assert C[f"sigma0_friction_{axis}"] == round(stiffness, 3)
+    assert (C["Tc_friction_inner"], C["sigma0_friction_inner"]) == (3.24, 108.0)   # derived exactly
+
+
 def test_schedule_weights_eq_3_12():
     # 1/d = 1, 1/2, 1/4 -> sum 7/4 -> weights 4/7, 2/7, 1/7
     assert schedule_weights([1.0, 2.0, 4.0]) == pytest.approx([4 / 7, 2 / 7, 1 / 7], rel=1e-15)

@@ -237,3 +237,13 @@ def test_frame_recorder_reports_a_writer_error_on_the_next_add_and_at_close(tmp_
     with pytest.raises(OSError, match="disk full"):
         rec.close()
     assert len(calls) == 1      # nothing is written after the error
+
+
+def test_the_default_target_starts_on_the_default_picture_plane():
+    """The environment's default scene puts the target on the tracker's picture plane
+    (the thesis's 5000 m, Chapter 4): one value in two blocks, held equal here."""
+    from gimbal_environment import DEFAULTS as ENV
+    from gimbal_environment.target import DEFAULT_POSITION
+    from gimbal_tracker.params import DEFAULTS
+
+    assert DEFAULT_POSITION[0] == ENV["target_x0"] == DEFAULTS["plane_range"]

@@ -34,36 +34,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from pythonfmu.variables import Integer, Real, String
 
 from .errors import GimbalCosimError
-
-#: SI base-unit exponents of every unit the FMUs declare (FMI 2.0 BaseUnit).
-UNIT_BASES = {
-    "1": {},
-    "rad": {"rad": 1},
-    "rad/s": {"rad": 1, "s": -1},
-    "rad/s2": {"rad": 1, "s": -2},
-    "rad/sqrt(s)": {"rad": 1, "s": -1},  # noise density; FMI has no half powers
-    "s": {"s": 1},
-    "Hz": {"s": -1},
-    "1/s": {"s": -1},
-    "1/s2": {"s": -2},
-    "m": {"m": 1},
-    "m/s": {"m": 1, "s": -1},
-    "m2": {"m": 2},
-    "m2/s2": {"m": 2, "s": -2},
-    "m/s2": {"m": 1, "s": -2},
-    "kg": {"kg": 1},
-    "kg.m2": {"kg": 1, "m": 2},
-    "N.m": {"kg": 1, "m": 2, "s": -2},
-    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
-    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
-    "N.m/A": {"kg": 1, "m": 2, "s": -2, "A": -1},
-    "V.s/rad": {"kg": 1, "m": 2, "s": -2, "A": -1, "rad": -1},
-    "J": {"kg": 1, "m": 2, "s": -2},
-    "A": {"A": 1},
-    "V": {"kg": 1, "m": 2, "s": -3, "A": -1},
-    "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
-    "H": {"kg": 1, "m": 2, "s": -2, "A": -2},
-}
+from .units import UNIT_BASES
 
 
 class _UnitReal(Real):

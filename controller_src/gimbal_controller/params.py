@@ -1,10 +1,11 @@
 """Controller parameters: the single source of defaults, units and descriptions.
 
-Cascade PI gains are the thesis's (Section 3.1, THESIS-NOTES.md): inner rate
-Kp 750 N m s/rad, Ki 50 N m/rad; inner position Kp 8 1/s, Ki 0.1 1/s^2; outer
-rate Kp 300, Ki 150; outer position Kp 5, Ki 0.05; first-order pre-filters on
-the position references with a 1 Hz cut-off. The torque limits used by the
-optional anti-windup are the motors' peak torques (Table 2.3, swapped columns).
+Cascade PI gains are the thesis's (Section 3.1): inner rate Kp 750 N m s/rad,
+Ki 50 N m/rad; inner position Kp 8 1/s, Ki 0.1 1/s^2; outer rate Kp 300, Ki
+150; outer position Kp 5, Ki 0.05; first-order pre-filters on the position
+references with a 1 Hz cut-off. The torque limits used by the optional
+anti-windup and by the LQI velocity form are the motors' peak torques, taken
+from the actuators' table (``T_peak_*``, gimbal_actuators.params).
 
 The LQI modes feed back the friction states of their design model, which no
 sensor measures: the controller estimates them with the same Dahl equation
@@ -13,10 +14,16 @@ with the default parameters both elements have the same pre-sliding angle,
 so they act as one Dahl element with the summed Coulomb level and
 stiffness), driven by the relative rate it takes from the encoder. That is
 an open-loop observer: exact when the model is, and bounded (|z| <= Tc /
-sigma0) when it is not.
+sigma0) when it is not. The inner axis's level and stiffness are the sums of
+the actuators' defaults. The outer axis keeps 20.81 N m and 91.978 N m/rad:
+the sum of 18.1 and 2.71 in binary floating point is 20.810000000000002, and
+the stiffness is the sum 91.9779... rounded to three decimals, the values
+the LQI results of the project are computed with; tests/test_controller_lqi.py
+holds both to the actuators' values.
 """
 import math
 
+from gimbal_actuators.params import DEFAULTS as _ACTUATORS
 from gimbal_common.errors import ParameterError
 
 MODES = ("cascade_pi", "rate", "torque", "global_lqi", "local_lqi")
@@ -35,8 +42,12 @@ PARAMETERS = (
     ("Tc_friction_outer", 20.81, "N.m",
      "Coulomb level of the outer friction estimate the LQI modes feed back (bearing 18.1 + motor 2.71)", "real"),
     ("sigma0_friction_outer", 91.978, "N.m/rad", "stiffness of the outer friction estimate (80 + 11.978)", "real"),
-    ("Tc_friction_inner", 3.24, "N.m", "Coulomb level of the inner friction estimate (2.7 + 0.54)", "real"),
-    ("sigma0_friction_inner", 108.0, "N.m/rad", "stiffness of the inner friction estimate (90 + 18)", "real"),
+    ("Tc_friction_inner", _ACTUATORS["Tc_inner"] + _ACTUATORS["T_fric_motor_inner"], "N.m",
+     f"Coulomb level of the inner friction estimate ({_ACTUATORS['Tc_inner']:g} + "
+     f"{_ACTUATORS['T_fric_motor_inner']:g})", "real"),
+    ("sigma0_friction_inner", _ACTUATORS["sigma0_inner"] + _ACTUATORS["sigma0_motor_inner"], "N.m/rad",
+     f"stiffness of the inner friction estimate ({_ACTUATORS['sigma0_inner']:g} + "
+     f"{_ACTUATORS['sigma0_motor_inner']:g})", "real"),
     ("Kp_pos_outer", 5.0, "1/s", "outer position PI proportional gain (rate command per rad of error)", "real"),
     ("Ki_pos_outer", 0.05, "1/s2", "outer position PI integral gain", "real"),
     ("Kp_rate_outer", 300.0, "N.m.s/rad", "outer rate PI proportional gain", "real"),
@@ -52,8 +63,10 @@ PARAMETERS = (
      "limits) or direct (eqs 3.8, 3.11 as written: blended trim-offset commands with free "
      "integrators, the thesis's form, kept to isolate the difference)", "string"),
     ("anti_windup", "none", "1", "none (as the thesis) or clamp: integrators hold while the torque is at its limit", "string"),
-    ("torque_limit_outer", 203.0, "N.m", "outer torque limit for the clamping anti-windup (motor peak torque)", "real"),
-    ("torque_limit_inner", 35.3, "N.m", "inner torque limit for the clamping anti-windup (motor peak torque)", "real"),
+    ("torque_limit_outer", _ACTUATORS["T_peak_outer"], "N.m",
+     "outer torque limit for the clamping anti-windup (motor peak torque)", "real"),
+    ("torque_limit_inner", _ACTUATORS["T_peak_inner"], "N.m",
+     "inner torque limit for the clamping anti-windup (motor peak torque)", "real"),
 )
 
 DEFAULTS = {name: default for name, default, *_ in PARAMETERS}

@@ -241,8 +241,8 @@ def markdown(result):
           "(exact discretisation, 1 ms, 6 s); design criteria (Chapter 3): 2 % settling <= 2 s, "
           "overshoot <= 10 %. Linear, so the percentages hold for any step size; torques scale "
           "with it. 'beyond friction' excludes the friction compensation sigma0_eq z, which on "
-          "the real plant is bounded by Tc_eq (20.81 / 3.24 N m) while the linear spring grows "
-          "without bound; the largest step that stays below the peak torque is "
+          f"the real plant is bounded by Tc_eq ({p.Tc_eq[0]:.4g} / {p.Tc_eq[1]:.4g} N m) while the "
+          "linear spring grows without bound; the largest step that stays below the peak torque is "
           "(T_peak - Tc_eq) / (peak torque per rad beyond friction), per input, on top of u_e.", ""]
     rows = []
     for name, m in result.models.items():

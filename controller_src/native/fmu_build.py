@@ -15,7 +15,7 @@ parameters left out (the LQI ones) leave gaps.
 from pathlib import Path
 
 from gimbal_build.native_fmu import NativeFmu, NativeSpec, Variable, model_description, stable_guid
-from gimbal_common.fmu_slave import UNIT_BASES
+from gimbal_common.units import UNIT_BASES
 from gimbal_controller.model import INPUTS, OUTPUTS
 from gimbal_controller.params import PARAMETERS
 

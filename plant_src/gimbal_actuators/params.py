@@ -4,13 +4,16 @@
 exactly these names.  Suffix ``_outer`` is the yaw axis (eta), ``_inner`` the
 pitch axis (eps).
 
-Motor data (thesis Table 2.3) are read with the columns swapped, as argued in
-THESIS-NOTES.md: the outer axis gets the 203 N m motor (R 0.83 Ohm, L 0.91 mH,
-Km = Kb = 5.11, 2.71 N m Coulomb friction, 181 ripple cycles/rev) and the inner
-axis the 35.3 N m motor (R 1.2 Ohm, L 4 mH, Km = Kb = 1.5, 0.54 N m, 91
-cycles/rev); Table 2.6 bounds the motor torques at +-203 / +-35.3 N m, which is
-what the swap restores.  Bearing friction comes from Tables 2.1 / 2.2, with the
-LuGre damping sigma1 read in N m s/rad (the table prints N m/rad).
+Motor data (thesis Table 2.3) are read with the columns swapped
+(docs/MODEL.md, "Reading the thesis's tables"): the outer axis gets the 203 N m
+motor (R 0.83 Ohm, L 0.91 mH, Km = Kb = 5.11, 2.71 N m Coulomb friction, 181
+ripple cycles/rev) and the inner axis the 35.3 N m motor (R 1.2 Ohm, L 4 mH,
+Km = Kb = 1.5, 0.54 N m, 91 cycles/rev); Table 2.6 bounds the motor torques at
++-203 / +-35.3 N m, which is what the swap restores.  Bearing friction comes
+from Tables 2.1 / 2.2, with the LuGre damping sigma1 read in N m s/rad (the
+table prints N m/rad).  This table owns these values: the controller's torque
+limits and friction estimate, the design models and the BLOCKS.md notes take
+them from here.
 
 Supply voltage
 --------------
@@ -27,10 +30,10 @@ Motor friction stiffness
 ------------------------
 The motor's Coulomb friction is a second Dahl element.  Its default stiffness
 is ``sigma0_motor = sigma0 * T_fric_motor / Tc`` (bearing values of the same
-axis), i.e. the motor element has the same pre-sliding angle ``Tc / sigma0``
-as the bearing: 0.226 rad outer, 0.030 rad inner.  The stored default is that
-number; it is not recomputed when ``T_fric_motor``, ``sigma0`` or ``Tc`` are
-changed.
+axis, computed from the table below), i.e. the motor element has the same
+pre-sliding angle ``Tc / sigma0`` as the bearing: 0.226 rad outer, 0.030 rad
+inner.  The default is that number; it is not recomputed when a run changes
+``T_fric_motor``, ``sigma0`` or ``Tc``.
 """
 
 from gimbal_common.errors import ParameterError
@@ -42,13 +45,8 @@ AXES = ("outer", "inner")
 #: Allowed values of the ``friction_model`` parameter.
 FRICTION_MODELS = ("dahl", "lugre", "none")
 
-#: Units a parameter may carry (FMI unit names as the FMU wrapper declares them).
-ALLOWED_UNITS = frozenset({
-    "1", "rad", "rad/s", "s", "Hz", "N.m", "N.m/rad", "N.m.s/rad", "N.m/A",
-    "V.s/rad", "A", "V", "Ohm", "H",
-})
-
-# Per-axis data: name -> (outer default, inner default, unit, description).
+# Per-axis data: name -> (outer default, inner default, unit, description);
+# None: computed from the other rows (_axis_default).
 _AXIS_DATA = (
     ("R", 0.83, 1.2, "Ohm", "armature resistance"),
     ("L", 0.91e-3, 4e-3, "H", "armature inductance"),
@@ -58,7 +56,7 @@ _AXIS_DATA = (
      "peak motor torque; the torque command and the produced torque are clipped to it"),
     ("T_fric_motor", 2.71, 0.54, "N.m",
      "motor Coulomb friction level (Dahl element, always on; 0 removes it)"),
-    ("sigma0_motor", 80.0 * 2.71 / 18.1, 90.0 * 0.54 / 2.7, "N.m/rad",
+    ("sigma0_motor", None, None, "N.m/rad",
      "motor friction Dahl stiffness; default sigma0*T_fric_motor/Tc gives the "
      "bearing's pre-sliding angle"),
     ("ripple_pct", 4.0, 4.0, "1",
@@ -76,11 +74,19 @@ _AXIS_DATA = (
 _AXIS_LONG = {"outer": "outer (yaw, eta) axis", "inner": "inner (pitch, eps) axis"}
 
 
+def _axis_default(name, axis_index):
+    """The default of ``name`` on one axis; ``sigma0_motor`` from the bearing and motor rows."""
+    column = {row[0]: row[1 + axis_index] for row in _AXIS_DATA}
+    if name == "sigma0_motor":     # the bearing's pre-sliding angle (module docstring)
+        return column["sigma0"] * column["T_fric_motor"] / column["Tc"]
+    return column[name]
+
+
 def _build_parameters():
     rows = []
     for axis_index, axis in enumerate(AXES):
-        for name, d_outer, d_inner, unit, text in _AXIS_DATA:
-            default = (d_outer, d_inner)[axis_index]
+        for name, _outer, _inner, unit, text in _AXIS_DATA:
+            default = _axis_default(name, axis_index)
             rows.append((f"{name}_{axis}", float(default), unit,
                          f"{_AXIS_LONG[axis]}: {text}", "real"))
     rows += [

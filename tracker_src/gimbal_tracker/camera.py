@@ -9,7 +9,7 @@ Pixel coordinates are continuous with pixel centres at integer indices: pixel
 ``(i, j)`` (column, row) covers ``[i - 0.5, i + 0.5) x [j - 0.5, j + 0.5)``,
 and the principal point is the image centre ``((W - 1)/2, (H - 1)/2)``. The
 field of view is measured across the shorter image side, edge to edge (VRML's
-``Viewpoint.fieldOfView`` convention, THESIS-NOTES "Chapter 4 scene"), so for
+``Viewpoint.fieldOfView`` convention, docs/MODEL.md "Reading the thesis"), so for
 the default 1080 x 800 px camera with 45 deg, ``f = 400 / tan(22.5 deg)``
 ``= 400 (sqrt 2 + 1) ~ 965.7 px``.
 
@@ -25,6 +25,8 @@ import numpy as np
 
 from gimbal_common.errors import ParameterError
 
+from .params import DEFAULTS
+
 
 @dataclass(frozen=True)
 class Camera:
@@ -33,14 +35,14 @@ class Camera:
     Parameters
     ----------
     width, height : int
-        Image size (px). Defaults are the thesis's 1080 x 800.
+        Image size (px). Defaults (the tracker's parameters) are the thesis's 1080 x 800.
     fov_deg : float
         Field of view across the shorter image side (deg), ``0 < fov < 180``.
     """
 
-    width: int = 1080
-    height: int = 800
-    fov_deg: float = 45.0
+    width: int = DEFAULTS["width"]
+    height: int = DEFAULTS["height"]
+    fov_deg: float = DEFAULTS["fov_deg"]
 
     def __post_init__(self):
         problems = []

@@ -1,13 +1,13 @@
 """Tracker parameters: the single source of defaults, units and descriptions.
 
-Camera (thesis Chapter 4 and THESIS-NOTES.md): 1080 x 800 px, 45 deg field of
-view on the shorter side (VRML's default), 50 Hz (the FMU's communication
+Camera (thesis Chapter 4): 1080 x 800 px, 45 deg field of view on the
+shorter side (VRML's default; the thesis gives none, docs/MODEL.md), 50 Hz (the FMU's communication
 step is the frame period, and the Kalman filter's dt). Kalman filter: the
 thesis's P0, Q and R (eqs 4.1-4.7, :mod:`.estimate`) on the picture plane at
 ``plane_range``. Scene: :class:`.render.Scene`'s defaults; the counts, seed,
 noise and target contrast are parameters here.
 
-Track logic (:mod:`.track`): a detection starts the track; ``coast_frames``
+Track logic (:mod:`.model`): a detection starts the track; ``coast_frames``
 consecutive misses lose it (the filter coasts on its prediction meanwhile);
 a lost track is searched for in the whole frame again.
 """

@@ -30,7 +30,8 @@ def test_mass_matrix_symmetric_positive_definite_over_range():
 
 
 def test_mass_matrix_matches_consistent_thesis_coefficients():
-    """THESIS-NOTES: M11 = Izz_O + Ixx_I s^2 + Izz_I c^2 - 2 Ixz_I s c, M12 = Iyz_I c - Ixy_I s.
+    """A consistent derivation (docs/MODEL.md): M11 = Izz_O + Ixx_I s^2 + Izz_I c^2 - 2 Ixz_I s c,
+    M12 = Iyz_I c - Ixy_I s.
 
     Compared with the coefficients printed in eqs 2.55/2.56 (14.41 cos^2,
     14.51 sin^2 with the sign fixed, 0.052, 0.364 cos, 0.067 sin) at their

@@ -101,7 +101,7 @@ class NativeFmu:
     defines: tuple = ()
 
 
-def stable_guid(*texts):
+def stable_guid(*texts: str) -> str:
     """A GUID that changes exactly when one of ``texts`` changes (uuid5 of their hash)."""
     digest = hashlib.sha256("\0".join(texts).encode()).hexdigest()
     return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "gimbal-cosim:" + digest)) + "}"
@@ -115,12 +115,15 @@ def _text(value):
     return str(value)
 
 
-def model_description(model_name, model_identifier, guid, description, variables, unit_bases,
-                      cosimulation=None, source_files=(), log_categories=(), author="gimbal-cosim"):
+def model_description(model_name: str, model_identifier: str, guid: str, description: str,
+                      variables, unit_bases: dict, cosimulation: dict | None = None, source_files=(),
+                      log_categories=(), author: str = "gimbal-cosim") -> str:
     """The ``modelDescription.xml`` text of a co-simulation FMU.
 
     Parameters
     ----------
+    model_name, model_identifier, guid, description : str
+        The ``fmiModelDescription`` attributes and the ``CoSimulation`` model identifier.
     variables : sequence of Variable
         In the order of ``<ModelVariables>``; every output is listed in
         ``<ModelStructure><Outputs>``.
@@ -132,6 +135,12 @@ def model_description(model_name, model_identifier, guid, description, variables
     source_files : sequence of str
         C files listed in ``<SourceFiles>`` (shipped in ``sources/``).
     log_categories : sequence of (name, description)
+    author : str
+
+    Returns
+    -------
+    str
+        The XML text, UTF-8 declaration first.
     """
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model_name, "guid": guid, "description": description,
@@ -179,7 +188,7 @@ def model_description(model_name, model_identifier, guid, description, variables
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="unicode") + "\n"
 
 
-def find_compiler(cc=None):
+def find_compiler(cc: str | None = None) -> list[str]:
     """The C compiler command as a list (``cc``, ``$CC`` or the ``cc`` on the PATH)."""
     command = shlex.split(cc or os.environ.get("CC") or "cc")
     if not command:
@@ -192,7 +201,7 @@ def find_compiler(cc=None):
     return [path, *command[1:]]
 
 
-def compile_library(sources, output, include_dirs=(), defines=(), cc=None):
+def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc: str | None = None) -> Path:
     """Compile ``sources`` into the shared library ``output``; returns its path."""
     command = [*find_compiler(cc), *CFLAGS, "-I", str(FMI2_HEADERS),
                *(f"-I{d}" for d in include_dirs), *(f"-D{d}" for d in defines),
@@ -210,7 +219,7 @@ def compile_library(sources, output, include_dirs=(), defines=(), cc=None):
     return Path(output)
 
 
-def build_native_fmu(fmu, dest, cc=None):
+def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None) -> Path:
     """Compile and package ``fmu`` (a :class:`NativeFmu`) into directory ``dest``.
 
     Returns
@@ -260,7 +269,7 @@ class NativeSpec:
     order: int
     notes: str = ""
 
-    def build(self, dest, cc=None):
+    def build(self, dest: str | Path, cc: str | None = None) -> Path:
         """Generate, compile and package the FMU into directory ``dest``; returns its path.
 
         Raises

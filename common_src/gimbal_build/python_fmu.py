@@ -46,12 +46,12 @@ class FmuSpec:
     order: int
     notes: str = ""
 
-    def build(self, dest):
+    def build(self, dest: str | Path) -> Path:
         """Build the FMU into directory ``dest``; returns its path (:func:`build_fmu`)."""
         return build_fmu(self, dest)
 
 
-def package_dir(name):
+def package_dir(name: str) -> Path:
     """The directory of the top-level package ``name``, as Python finds it (not imported).
 
     Raises
@@ -65,7 +65,7 @@ def package_dir(name):
     return Path(next(iter(spec.submodule_search_locations)))
 
 
-def build_fmu(spec, dest):
+def build_fmu(spec: FmuSpec, dest: str | Path) -> Path:
     """Build the FMU ``spec`` (an :class:`FmuSpec`) into directory ``dest``.
 
     Returns

@@ -6,7 +6,7 @@ so they port to C as they stand.
 Discretisation (sample time ``h`` = the controller's communication step):
 
 * PI, parallel form ``C(s) = Kp + Ki / s`` (the form that reproduces the
-  thesis, THESIS-NOTES.md): the integral by the trapezoidal rule (Tustin),
+  thesis's Section 3.1 results, docs/MODEL.md): the integral by the trapezoidal rule (Tustin),
   ``x_k = x_{k-1} + Ki h (e_k + e_{k-1}) / 2``, ``u_k = Kp e_k + x_k``.
   Tustin keeps the integrator's phase at low frequency and maps the stable
   half plane onto the unit disc; at 1 kHz against loop bandwidths of a few

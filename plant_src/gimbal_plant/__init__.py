@@ -2,7 +2,7 @@
 
 Modules
 -------
-params      documented defaults (Table 2.4 as read in THESIS-NOTES.md) and validation
+params      documented defaults (thesis Table 2.4, as docs/MODEL.md reads it) and validation
 kinematics  base (ship) angular velocity, acceleration and gravity in the base frame
 dynamics    mass matrix M(eps), bias and gravity terms, accelerations, energy, sensors
 model       :class:`PlantModel`, the fixed-step integrator the FMU wraps

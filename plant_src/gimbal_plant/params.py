@@ -1,16 +1,18 @@
 """Plant parameters: the single source of defaults, units and descriptions.
 
-Defaults follow Table 2.4 as read in THESIS-NOTES.md (the table is misaligned in
-the text). The outer products of inertia missing from the table are taken from
-eqs 2.55/2.71 (Ixz_O = -4.764 kg m^2, Ixy_O = 0). Inertia tensors are about the
+Defaults follow thesis Table 2.4, which is misaligned in the text and read as
+docs/MODEL.md ("Reading the thesis") says. The outer products of inertia
+missing from the table are taken from eqs 2.55/2.71 (Ixz_O = -4.764 kg m^2)
+and as zero (Ixy_O). Inertia tensors are about the
 pivot point, expressed in the gimbal's own frame, with the products entered as
 tensor elements (eq. 2.35: ``J = [[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], ...]``).
 
 The motor rotors are direct drive and rigidly attached to the gimbal they
 drive, so each rotor inertia is added to that body's inertia about its own
 joint axis (``Izz`` of the outer, ``Iyy`` of the inner gimbal); the defaults are
-the Table 2.3 values with the THESIS-NOTES column swap (outer = the 203 N m
-motor, rotor 0.149 kg m^2). Keep them equal to the actuator FMU's motors.
+the Table 2.3 values with its columns swapped (docs/MODEL.md: outer = the
+203 N m motor, rotor 0.149 kg m^2). The plant owns the rotor inertias; the
+actuators model the motors' electrical side and friction only.
 """
 import math
 
@@ -26,7 +28,7 @@ PARAMETERS = (
     ("Ixx_outer", 18.667, "kg.m2", "outer gimbal inertia Ixx about the pivot (Table 2.4)", "real"),
     ("Iyy_outer", 25.025, "kg.m2", "outer gimbal inertia Iyy about the pivot (Table 2.4)", "real"),
     ("Izz_outer", 9.9024, "kg.m2", "outer gimbal inertia Izz about the pivot (Table 2.4)", "real"),
-    ("Ixy_outer", 0.0, "kg.m2", "outer gimbal product of inertia Ixy (approx. 0, THESIS-NOTES)", "real"),
+    ("Ixy_outer", 0.0, "kg.m2", "outer gimbal product of inertia Ixy (not in Table 2.4; approx. 0)", "real"),
     ("Ixz_outer", -4.764, "kg.m2", "outer gimbal product of inertia Ixz (from eqs 2.55/2.71)", "real"),
     ("Iyz_outer", 0.0006029, "kg.m2", "outer gimbal product of inertia Iyz (Table 2.4)", "real"),
     ("m_outer", 93.48, "kg", "outer gimbal mass (Table 2.4)", "real"),

@@ -2,7 +2,7 @@
 
 The scene is earth-fixed and re-projected every frame with the camera's
 current attitude ``R_eI``, so base (ship) motion moves and rolls the picture,
-which the thesis's VRML view left out (THESIS-NOTES "Chapter 4 scene"). A
+which the thesis's VRML view left out (thesis Chapter 4, docs/MODEL.md). A
 frame is painted in this order:
 
 1. **Sky**: rays with earth ``z < 0``. Its brightness falls from

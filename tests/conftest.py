@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from gimbal_cosim.build import build_all
+from gimbal_build.discovery import build_all
 
 HERE = Path(__file__).resolve().parent
 #: The master's test slaves (tests/fmus/): FMU name -> pythonfmu script.

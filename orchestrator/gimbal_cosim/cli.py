@@ -87,7 +87,7 @@ def cmd_check(args):
 
 # ------------------------------------------------------------ build, report, design
 def cmd_build(args):
-    from .build import build_all
+    from gimbal_build.discovery import build_all
 
     for f in build_all(args.dest, args.names or None):
         print(f)
@@ -96,7 +96,7 @@ def cmd_build(args):
 
 def cmd_report(args):
     if args.which == "blocks":
-        from .blocks import report
+        from gimbal_build.blocks_md import report
 
         out = args.out or str(DOCS / "BLOCKS.md")
         report(out, args.fmu_dir)

@@ -117,7 +117,7 @@ def cmd_design(args):
 
 # ------------------------------------------------------------ export-ssp
 def cmd_export_ssp(args):
-    from .interop.osp import write_libcosim_scenario, write_osp_config
+    from .interop.osp import coupling_note, write_libcosim_scenario, write_osp_config
     from .interop.ssp import export_ssp
     from .runner import load, substitute_out_dir
 
@@ -132,9 +132,9 @@ def cmd_export_ssp(args):
         written.append(write_osp_config(system, d / "OspSystemStructure.xml"))
         written.append(write_libcosim_scenario(system, d / "scenario.json"))
     print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
-    if system.scenario.coupling != "jacobi":
-        print(f"note: the scenario couples {system.scenario.coupling}; libcosim and fmpy.ssp couple Jacobi "
-              "(docs/INTEROP.md)", file=sys.stderr)
+    note = coupling_note(system)
+    if note:
+        print(f"note: {note}", file=sys.stderr)
     return 0
 
 

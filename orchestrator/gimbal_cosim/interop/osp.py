@@ -70,6 +70,8 @@ import numpy as np
 
 from gimbal_common.errors import GimbalCosimError
 
+from ..master.algorithms import COUPLINGS
+from ..master.manipulators import ACTIONS
 from ..scenario.loader import parse_signal
 
 OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
@@ -271,22 +273,31 @@ class LibcosimRun:
 
 
 def _event_plan(system, index, vr):
-    """Events as ``(tick, slave, vr, action, value)``; only what libcosim's override manipulator can do."""
+    """Events as ``(tick, slave, vr, "override" or "reset", value)``: what libcosim's override
+    manipulator can do with the actions of :data:`gimbal_cosim.master.manipulators.ACTIONS`.
+
+    An action whose result depends on the unmanipulated value (bias) is
+    played as an override with its result where that value is a constant:
+    on an unconnected input, whose value is its start value.
+    """
     plan = []
     connected = {c.dst for c in system.scenario.connections}
     for e in sorted(system.scenario.events, key=lambda e: e.tick):
-        var = system.instances[e.instance].variables[e.variable]
-        value = None if e.action == "reset" else float(e.value)
-        action = e.action
-        if action == "bias":
+        action = ACTIONS[e.action]
+        target = (e.tick, index[e.instance], vr(e.instance, e.variable))
+        if action.modify is None:
+            plan.append(target + ("reset", None))
+            continue
+        value = float(e.value)
+        if action.uses_original:
+            var = system.instances[e.instance].variables[e.variable]
             if var.causality != "input" or (e.instance, e.variable) in connected:
-                raise LibcosimError(f"event at t = {e.time} s: a bias on {e.instance}.{e.variable} (a connected "
-                                    "input or an output) cannot be played with libcosim's override manipulator")
-            spec = system.instances[e.instance].spec
-            start = spec.start.get(e.variable, (None,))[0]
-            value += float(start if start is not None else (var.start or 0.0))
-            action = "override"
-        plan.append((e.tick, index[e.instance], vr(e.instance, e.variable), action, value))
+                raise LibcosimError(f"event at t = {e.time} s: a {e.action} on {e.instance}.{e.variable} (a "
+                                    "connected input or an output) cannot be played with libcosim's override "
+                                    "manipulator")
+            start = system.instances[e.instance].spec.start.get(e.variable, (None,))[0]
+            value = action.modify(float(start if start is not None else (var.start or 0.0)), value)
+        plan.append(target + ("override", value))
     return plan
 
 
@@ -410,6 +421,20 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
 
 
 # ------------------------------------------------- scenario files and SSP runs
+def coupling_note(system):
+    """Why libcosim and fmpy.ssp may give other numbers than our master for ``system``, or None.
+
+    Both couple as the algorithms of :data:`gimbal_cosim.master.algorithms.COUPLINGS`
+    marked ``same_as_libcosim`` do (Jacobi); another coupling moves the
+    results by the difference of the two couplings' errors (docs/INTEROP.md).
+    """
+    coupling = system.scenario.coupling
+    if COUPLINGS[coupling].same_as_libcosim:
+        return None
+    theirs = " or ".join(a.__name__ for a in COUPLINGS.values() if a.same_as_libcosim)
+    return f"the scenario couples {coupling}; libcosim and fmpy.ssp couple {theirs} (docs/INTEROP.md)"
+
+
 def libcosim_seconds(ticks):
     """Seconds as text that libcosim reads back as exactly ``ticks`` ns.
 
@@ -461,8 +486,8 @@ def libcosim_scenario(system):
                             f"{e.action}): libcosim plays events due at one step in no defined order")
         seen[key] = e.action
         event = {"time": float(libcosim_seconds(e.tick * base)), "model": e.instance,
-                 "variable": e.variable, "action": e.action}
-        if e.action != "reset":
+                 "variable": e.variable, "action": ACTIONS[e.action].name}
+        if ACTIONS[e.action].takes_value:
             event["value"] = float(e.value)
         events.append(event)
     if problems:
@@ -624,6 +649,6 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
     return np.array([(t0 + k * base) * 1e-9 for k in range(stop_tick + 1)]), out
 
 
-__all__ = ["write_osp_config", "osp_config_xml", "osp_schema", "validate_osp_config", "run_libcosim",
+__all__ = ["coupling_note", "write_osp_config", "osp_config_xml", "osp_schema", "validate_osp_config", "run_libcosim",
            "LibcosimRun", "LibcosimError", "LibcosimUnavailable", "OSP_NAMESPACE",
            "libcosim_seconds", "libcosim_scenario", "write_libcosim_scenario", "run_libcosim_ssp"]

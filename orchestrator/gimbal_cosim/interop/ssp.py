@@ -27,7 +27,9 @@ The SSD is validated against the SSP 1.0 schema files that fmpy ships
 inline parameter set laxly, so every ``ssv:ParameterSet``, inline or in an
 ``.ssv`` file, is validated against ``SystemStructureParameterValues.xsd``
 as well. Nothing is written unless everything validates. Coupling is not
-part of SSP: libcosim and fmpy.ssp both run Jacobi (docs/INTEROP.md).
+part of SSP: libcosim and fmpy.ssp both run Jacobi, the couplings of
+:data:`gimbal_cosim.master.algorithms.COUPLINGS` marked ``same_as_libcosim``
+(:func:`gimbal_cosim.interop.osp.coupling_note`, docs/INTEROP.md).
 """
 import math
 import shutil

@@ -1,18 +1,23 @@
-"""The master, in libcosim's parts: an execution that owns the instances and
-the clock (:mod:`.execution`), the coupling algorithms that decide who steps
-when (:mod:`.algorithms`), the FMU instances in this process (:mod:`.slave`)
-or in worker processes (:mod:`.remote`, :mod:`.slave_worker`), and the
-observers (:mod:`.observers`) and manipulators (:mod:`.manipulators`) that
-plug in. It imports nothing of the scenario files: it runs a resolved system.
+"""The master, in libcosim's parts: an execution that owns the clock and the
+instances (:mod:`.execution`, :mod:`.clock`, :mod:`.instance`), the coupling
+algorithms that initialise them and decide who steps when
+(:mod:`.algorithms`), the slave interface and the FMU instances in this
+process (:mod:`.slave`) or in worker processes (:mod:`.remote`,
+:mod:`.slave_worker`), and the observers (:mod:`.observers`) and
+manipulators (:mod:`.manipulators`) that plug in. It imports nothing of the
+scenario files: it runs a resolved system.
 """
-from .algorithms import COUPLINGS
+from .algorithms import COUPLINGS, Algorithm, FixedStepAlgorithm, register
+from .clock import Clock
 from .errors import NonFiniteError, RunInterrupted, SlaveError
 from .execution import Execution, RunResult
-from .manipulators import ACTIONS, EventPlayer, Manipulator
+from .instance import Instance, Reader
+from .manipulators import ACTIONS, EventAction, EventPlayer, Manipulator
 from .observers import Observer, ProgressBar, Recorder
 from .remote import RemoteSlave
-from .slave import Port, Slave
+from .slave import AbstractSlave, Port, Slave
 
-__all__ = ["COUPLINGS", "ACTIONS", "Execution", "RunResult", "Observer", "Manipulator", "Recorder",
-           "ProgressBar", "EventPlayer", "Slave", "RemoteSlave", "Port", "SlaveError", "NonFiniteError",
+__all__ = ["COUPLINGS", "register", "Algorithm", "FixedStepAlgorithm", "ACTIONS", "EventAction", "Clock",
+           "Execution", "RunResult", "Instance", "Reader", "Observer", "Manipulator", "Recorder", "ProgressBar",
+           "EventPlayer", "AbstractSlave", "Slave", "RemoteSlave", "Port", "SlaveError", "NonFiniteError",
            "RunInterrupted"]

@@ -1,121 +1,130 @@
-"""The master: an execution that owns the instances and the clock, an
-algorithm that decides who steps when, and observers / manipulators that
-plug in (libcosim's structure).
+"""The execution: it owns the clock, the instances and the parts that plug in
+(libcosim's ``execution``).
 
-Time is an integer count of base steps (``tick``) over integer nanoseconds:
-the time of tick ``k`` is ``(start_ns + k * base_ns) * 1e-9``, computed, never
-accumulated, and a step from tick ``k`` to ``k + n`` is ``doStep(t_k, t_{k+n}
-- t_k)``, so ``t + h`` lands exactly on the next communication point (as in
-libcosim). An instance with communication step ``n`` base steps is *due* at
-the ticks ``0, n, 2n, ...`` and then steps from ``t_k`` to ``t_{k+n}``.
+The parts: the coupling algorithm (:mod:`gimbal_cosim.master.algorithms`),
+which initialises the instances and decides who steps when with whose
+outputs; observers (:mod:`gimbal_cosim.master.observers`), which read the
+instances through :meth:`Instance.reader
+<gimbal_cosim.master.instance.Instance.reader>`; manipulators
+(:mod:`gimbal_cosim.master.manipulators`), which act through the instances'
+modifiers. Before initialisation each part names what it reads
+(``Observer.observed``) or modifies (``Manipulator.manipulated``), and the
+execution lays out the instances' arrays for exactly that.
 
-Sampling: the outputs of a step belong to its end time ``t_e`` and are held
-until the instance steps again. They are given to the other instances
-
-* with ``coupling: jacobi``: for their steps that start at ``t_e`` or later
-  (what libcosim does);
-* with ``coupling: gauss-seidel``: one base step earlier, for steps that start
-  at ``t_e - base_step`` or later, provided the instance comes after the
-  producer in the order when both run in the same tick. For same-rate
-  instances this is the classical Gauss-Seidel sweep (each takes the others'
-  newest outputs); a fast instance sees a slow one's new output for its step
-  that ends at ``t_e``.
-
-The recorder shows at ``t_m`` the newest output that belongs to ``t_m`` or
-earlier. docs/SCENARIOS.md has the timing table. A slower instance's outputs
-are read (``getReal``) when they are first given to the others, not right
-after its ``doStep``: nothing has stepped it since, so the values are the
-same, and an instance in a worker process (``separate_process``,
-:mod:`gimbal_cosim.master.remote`) computes its step meanwhile, in parallel. An
-instance in a worker without inputs is given its whole step schedule after
-initialisation and runs ahead.
+Time is an integer count of base steps (``tick``) over integer nanoseconds
+(:class:`gimbal_cosim.master.clock.Clock`): the time of tick ``k`` is
+``(start_ns + k * base_ns) * 1e-9``, computed, never accumulated, and a
+step from tick ``k`` to ``k + n`` is ``doStep(t_k, t_{k+n} - t_k)``, so
+``t + h`` lands exactly on the next communication point (as in libcosim).
 
 Per macro step no dictionaries or names are looked up: every instance has
-one preallocated ctypes input array and one output array (plus, for an
-instance slower than the base step, copies for what the others and the
-recorder see), connections are ``(destination index, source array, source
-index)`` triples, and the FMI calls are fmpy's raw functions
-(:mod:`gimbal_cosim.master.slave`).
+one preallocated ctypes input array and one output array, connections are
+``(destination index, source array, source index)`` triples
+(:mod:`gimbal_cosim.master.instance`), and the FMI calls are fmpy's raw
+functions (:mod:`gimbal_cosim.master.slave`).
 """
-import ctypes
+from __future__ import annotations
+
 import logging
-import math
 import time
+from typing import TYPE_CHECKING, Any
 
 from gimbal_common.errors import GimbalCosimError
 
 from .algorithms import COUPLINGS
-from .errors import RunInterrupted, SlaveError
+from .algorithms.algorithm import Algorithm
+from .clock import Clock
+from .errors import RunInterrupted
 from .instance import Instance
+from .parts import RunResult
 from .remote import RemoteSlave
-from .slave import Slave
-from ..timebase import round_ns, seconds
+from .slave import AbstractSlave, Slave
+
+if TYPE_CHECKING:
+    from .manipulators import Manipulator
+    from .observers import Observer
 
 log = logging.getLogger("gimbal_cosim")
 
 
-class RunResult:
-    """What a run did: status (completed / failed / interrupted), message, ticks."""
-
-    def __init__(self):
-        self.status = "not started"
-        self.message = ""
-        self.ticks = 0
-        self.wall_time = 0.0
-        self.simulated_time = 0.0
-        self.error = None
-
-    @property
-    def ok(self):
-        return self.status == "completed"
-
-    @property
-    def real_time_factor(self):
-        """Simulated seconds per wall-clock second."""
-        return self.simulated_time / self.wall_time if self.wall_time > 0 else float("inf")
-
-
 class Execution:
-    """Owns the instances and the clock; runs an algorithm with observers and manipulators.
+    """Owns the clock and the instances; runs an algorithm with observers and manipulators.
 
     Parameters
     ----------
     system : gimbal_cosim.scenario.system.System
+        The resolved system (the master imports nothing of the scenario
+        package: it reads ``scenario``, ``instances``, ``order``, ``base_ns``).
     separate_processes : bool
         Run the instances marked ``separate_process: true`` in worker
         processes (:mod:`gimbal_cosim.master.remote`); ``False`` runs every instance
         here (a sweep, which already uses every core for its variants).
+
+    Attributes
+    ----------
+    system : gimbal_cosim.scenario.system.System
+    clock : Clock
+    tick : int
+        The current tick: the macro step in progress starts at it.
+    instances : dict of str to Instance
+        In the system's order; made by :meth:`initialize`.
+    slaves : list of AbstractSlave
+        Every slave made, closed at the end even if the set-up fails.
+    algorithm : Algorithm
+        The scenario's coupling (:data:`gimbal_cosim.master.algorithms.COUPLINGS`).
+    observers : list of Observer
+    manipulators : list of Manipulator
     """
 
-    def __init__(self, system, separate_processes=True):
+    def __init__(self, system: Any, separate_processes: bool = True):
         self.system = system
         self.separate_processes = separate_processes
-        self.slaves = []         # every slave made, closed at the end even if set-up fails
         sc = system.scenario
-        self.start_time = sc.start_time
-        self.start_ns = round_ns(sc.start_time)
-        self.base_ns = system.base_ns
-        self.base_step = seconds(system.base_ns)
-        self.stop_tick = round((sc.stop_time - sc.start_time) / self.base_step)
+        self.clock = Clock.of(sc.start_time, sc.stop_time, system.base_ns)
         self.tick = 0
-        self.instances = {}
-        self.observers = []
-        self.manipulators = []
-        self.algorithm = None
+        self.instances: dict[str, Instance] = {}
+        self.slaves: list[AbstractSlave] = []
+        self.algorithm: Algorithm = COUPLINGS[sc.coupling]()
+        self.observers: list[Observer] = []
+        self.manipulators: list[Manipulator] = []
 
-    def time_of(self, tick):
-        """Simulation time of ``tick`` (s) from integer nanoseconds, formed as
-        libcosim forms it (``ns * 1e-9``), so both pass the same doubles."""
-        return seconds(self.start_ns + tick * self.base_ns)
+    # ----------------------------------------------------------- the clock
+    @property
+    def start_time(self) -> float:
+        """The start time, s."""
+        return self.clock.start_time
 
     @property
-    def time(self):
-        return self.time_of(self.tick)
+    def base_ns(self) -> int:
+        """The base step, ns."""
+        return self.clock.base_ns
 
-    def add_observer(self, obs):
+    @property
+    def base_step(self) -> float:
+        """The base step, s."""
+        return self.clock.base_step
+
+    @property
+    def stop_tick(self) -> int:
+        """The number of base steps of the run."""
+        return self.clock.stop_tick
+
+    def time_of(self, tick: int) -> float:
+        """Simulation time of ``tick`` (s), formed as libcosim forms it (``ns * 1e-9``)."""
+        return self.clock.time_of(tick)
+
+    @property
+    def time(self) -> float:
+        """The current time, s."""
+        return self.clock.time_of(self.tick)
+
+    # ----------------------------------------------------------- the parts
+    def add_observer(self, obs: Observer) -> None:
+        """Plug in an observer (before :meth:`run`)."""
         self.observers.append(obs)
 
-    def add_manipulator(self, man):
+    def add_manipulator(self, man: Manipulator) -> None:
+        """Plug in a manipulator (before :meth:`run`)."""
         self.manipulators.append(man)
 
     # ----------------------------------------------------------- set-up
@@ -131,113 +140,35 @@ class Execution:
             else:
                 slaves[name] = Slave(r.spec.fmu, name, logger=_fmu_logger)
             self.slaves.append(slaves[name])
+        manipulated = [(i, v) for m in self.manipulators for i, v in m.manipulated()]
         live = {n: set() for n in sys_.order}   # outputs others need at every step
         for c in sys_.scenario.connections:
             live[c.src[0]].add(c.src[1])
-        for e in sys_.scenario.events:
-            if sys_.instances[e.instance].variables[e.variable].causality == "output":
-                live[e.instance].add(e.variable)
-        recorded = {n: set() for n in sys_.order}
-        for i, v in sys_.recorded:
-            recorded[i].add(v)
+        for i, v in manipulated:
+            if sys_.instances[i].variables[v].causality == "output":
+                live[i].add(v)
+        observed = {n: set() for n in sys_.order}
+        for obs in self.observers:
+            for i, v in obs.observed():
+                observed[i].add(v)
         for name in sys_.order:
             self.instances[name] = Instance(sys_.instances[name], slaves[name], sys_.base_ns,
-                                            live[name], recorded[name])
+                                            live[name], observed[name])
         for c in sys_.scenario.connections:
-            src, dst = self.instances[c.src[0]], self.instances[c.dst[0]]
-            pos = dst.add_input(c.dst[1])
-            dst.linked.add(pos)
-            dst.links.append((pos, src.coupled, src.out_index[c.src[1]]))
-        for e in sys_.scenario.events:
-            inst = self.instances[e.instance]
-            var = inst.resolved.variables[e.variable]
-            if var.causality == "input":
-                pos = inst.add_input(e.variable)
-                if pos not in inst.linked:
-                    start = inst.resolved.spec.start.get(e.variable, (None,))[0]
-                    inst.fixed[pos] = float(start if start is not None else (var.start or 0.0))
+            self.instances[c.dst[0]].connect(c.dst[1], self.instances[c.src[0]].source(c.src[1]))
+        for i, v in manipulated:
+            self.instances[i].expose_for_setting(v)
         for inst in self.instances.values():
             inst.finish_setup()
-        self.algorithm = COUPLINGS[sys_.scenario.coupling]()
-        self.slow = [i for i in self.instances.values() if i.n > 1]
-        self._due = self._due_table()
-        # before this tick no due instance's step can pass the stop time
-        self._unguarded = self.stop_tick - max((i.n for i in self.instances.values()), default=1)
 
-    def _due_table(self):
-        order = [self.instances[n] for n in self.system.order]
-        period = 1
-        for inst in order:
-            period = period * inst.n // math.gcd(period, inst.n)
-            if period > 100_000:
-                return None
-        return [[i for i in order if k % i.n == 0] for k in range(period)]
-
-    def due(self, tick):
-        """Instances due at ``tick`` (in order), not stepping past the stop time."""
-        if self._due is not None:
-            due = self._due[tick % len(self._due)]
-        else:
-            due = [self.instances[n] for n in self.system.order if tick % self.instances[n].n == 0]
-        if tick > self._unguarded and any(tick + i.n > self.stop_tick for i in due):
-            due = [i for i in due if tick + i.n <= self.stop_tick]
-        return due
-
-    def initialize(self):
-        """FMI 2.0 initialisation of every instance, initial outputs propagated.
-
-        setupExperiment, parameters and start values, enterInitializationMode;
-        then, twice in the Gauss-Seidel order, outputs read and connected
-        inputs set (in initialisation mode an FMU computes its initial
-        outputs from its inputs); exitInitializationMode; outputs read once
-        more, and the inputs set from them before the first step.
-        """
+    def initialize(self) -> None:
+        """Instantiate and wire every instance, then let the algorithm initialise them."""
         self._instantiate()
-        sc = self.system.scenario
-        for inst in self.instances.values():
-            spec = inst.resolved.spec
-            values = {k: v for k, (v, _w) in spec.parameters.items()}
-            values.update({k: v for k, (v, _w) in spec.start.items()})
-            try:
-                inst.slave.set_start_values(values)
-            except Exception as exc:
-                raise SlaveError(f"{inst.name}: setting start values failed: {exc}") from exc
-            inst.slave.setup(sc.start_time, sc.stop_time)
-        order = [self.instances[n] for n in self.system.order]
-        for _ in range(2):
-            for inst in order:
-                if inst.inp is not None:
-                    for pos, val in inst.fixed.items():
-                        inst.inp.values[pos] = val
-                    inst.pull()
-                    inst.push()
-                inst.slave.read(inst.out)
-                if inst.n > 1:
-                    inst.publish(True, True)
-        for inst in order:
-            inst.slave.exit_initialization()
-            # initial outputs: a NaN here is named as coming from fmi2ExitInitializationMode
-            inst.read(self.start_time, "fmi2ExitInitializationMode")
-        for inst in order:
-            if inst.inp is not None:
-                inst.pull()
-                inst.push()
-        self._plan_sources()
-
-    def _plan_sources(self):
-        """Give an instance in its own process without inputs its whole step
-        schedule (the same ``(t, h)`` the algorithm will pass), so it runs
-        ahead (:meth:`gimbal_cosim.master.remote.RemoteSlave.plan`). Not one whose
-        unwritten input is recorded: the recorder reads that from the FMU."""
-        for inst in self.instances.values():
-            reads_inputs = any(inst.resolved.variables[v].causality == "input" for v in inst.recorded_names)
-            if isinstance(inst.slave, RemoteSlave) and inst.inp is None and not reads_inputs:
-                ticks = range(0, self.stop_tick - inst.n + 1, inst.n)
-                inst.slave.plan([(self.time_of(k), inst.step_size(self.time_of(k), self.time_of(k + inst.n)))
-                                 for k in ticks])
+        self.algorithm.setup(list(self.instances.values()), self.clock)
+        self.algorithm.initialize()
 
     # ----------------------------------------------------------- running
-    def run(self):
+    def run(self) -> RunResult:
         """Initialise and run to the stop time; always terminates and frees.
 
         Returns
@@ -254,27 +185,15 @@ class Execution:
             self.initialize()
             for obs in self.observers:
                 obs.started(self)
-            step = self.algorithm.step
-            lead = self.algorithm.lead
-            observers, manipulators, slow = self.observers, self.manipulators, self.slow
-            time_of = self.time_of
-            for tick in range(self.stop_tick):
+            commencing, do_step = self.algorithm.step_commencing, self.algorithm.do_step
+            observers, manipulators = self.observers, self.manipulators
+            for tick in range(self.clock.stop_tick):
                 self.tick = tick
-                for inst in slow:  # a slow instance's outputs reach the others
-                    if inst.coupled_at == tick:
-                        inst.publish(True, False)
+                commencing(tick)
                 for m in manipulators:
                     m.before_step(self, tick)
-                due = self.due(tick)
-                step(tick, due, time_of)
-                for inst in due:
-                    if inst.n > 1:
-                        inst.coupled_at = tick + inst.n - lead
-                        inst.recorded_at = tick + inst.n
+                do_step(tick)
                 self.tick = tick + 1
-                for inst in slow:  # ... and the recorder, at their time
-                    if inst.recorded_at == tick + 1:
-                        inst.publish(False, True)
                 for obs in observers:
                     obs.stepped(self, tick + 1)
             result.status = "completed"
@@ -305,3 +224,6 @@ _LEVELS = {0: logging.DEBUG, 1: logging.WARNING, 2: logging.WARNING, 3: logging.
 
 def _fmu_logger(instance, status, category, message):
     log.log(_LEVELS.get(status, logging.INFO), "[%s] %s: %s", instance, category, message)
+
+
+__all__ = ["Execution", "RunResult"]

@@ -1,73 +1,24 @@
-"""Manipulators of an execution (libcosim's manipulator role): the scenario's event player."""
+"""Manipulators of an execution (libcosim's manipulator role): the scenario's
+event player, and :data:`ACTIONS`, the table of what an event does.
 
+A manipulator names the variables it may modify (:meth:`Manipulator.manipulated`);
+the execution exposes them for setting, and the manipulator acts through
+the instances' modifiers (libcosim's ``manipulable``):
+:meth:`Instance.set_input_modifier
+<gimbal_cosim.master.instance.Instance.set_input_modifier>`,
+``set_output_modifier`` and ``clear_modifier``.
+"""
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Any
 
+from .parts import ExecutionView
 
-class Manipulator:
-    """Base manipulator: ``before_step`` runs before the macro step at ``tick``."""
+if TYPE_CHECKING:
+    from .instance import Modifier
 
-    def before_step(self, execution, tick):
-        pass
-
-
-class EventPlayer(Manipulator):
-    """Plays the scenario's time events (libcosim's scenario vocabulary).
-
-    ``override`` replaces a variable's value, ``bias`` adds to it, ``reset``
-    removes either. On an input the manipulated value is what the FMU is given
-    from the event's tick on (instead of, or added to, the connected or start
-    value); on an output it is what connections and the recorder see, from
-    the event's tick on (for an instance slower than the base step: from the
-    first of its outputs published to the others after the event's tick).
-    """
-
-    def __init__(self, events):
-        self.events = sorted(events, key=lambda e: e.tick)
-        self.next = 0
-
-    def before_step(self, execution, tick):
-        events = self.events
-        while self.next < len(events) and events[self.next].tick <= tick:
-            self._apply(execution, events[self.next])
-            self.next += 1
-
-    @staticmethod
-    def _apply(execution, e):
-        inst = execution.instances[e.instance]
-        if e.variable in inst.in_index and inst.resolved.variables[e.variable].causality == "input":
-            pos = inst.in_index[e.variable]
-            if e.action == "reset":
-                inst.in_mods.pop(pos, None)
-                if pos not in inst.linked:
-                    inst.inp.values[pos] = inst.fixed[pos]
-            else:
-                inst.in_mods[pos] = (e.action, float(e.value))
-                if pos not in inst.linked:
-                    inst.inp.values[pos] = (float(e.value) if e.action == "override"
-                                            else inst.fixed[pos] + float(e.value))
-        elif inst.n > 1:
-            # a slower instance's outputs are read when published to the others:
-            # the manipulation applies to the first published after this tick
-            pos = inst.out_index[e.variable]
-            if e.action == "reset":
-                inst.out_mods.pop(pos, None)
-            else:
-                inst.out_mods[pos] = (e.action, float(e.value))
-        else:
-            pos = inst.out_index[e.variable]
-            vals = inst.out.values
-            if not inst.out_mods:
-                inst.raw_out = list(vals)  # nothing manipulated yet: these are raw
-            raw = inst.raw_out[pos]
-            if e.action == "reset":
-                inst.out_mods.pop(pos, None)
-                vals[pos] = raw
-            else:
-                inst.out_mods[pos] = (e.action, float(e.value))
-                vals[pos] = float(e.value) if e.action == "override" else raw + float(e.value)
 
 @dataclass(frozen=True)
 class EventAction:
@@ -76,18 +27,30 @@ class EventAction:
     Attributes
     ----------
     name : str
-        The action's name in a scenario file (``events[i].action``).
+        The action's name in a scenario file (``events[i].action``) and in
+        libcosim's scenario format.
     takes_value : bool
         Whether the event carries a ``value`` (override, bias) or must not (reset).
     modify : callable or None
         ``modify(v, value) -> float``: the manipulated value from the unmanipulated
         value ``v`` and the event's ``value`` (both in the variable's unit); ``None``
         when the action removes the variable's modifier.
+    uses_original : bool
+        Whether the manipulated value depends on ``v``; one that does not
+        (override) libcosim's override manipulator can play on any variable.
     """
 
     name: str
     takes_value: bool
     modify: Callable[[float, float], float] | None
+    uses_original: bool = False
+
+    def modifier(self, value: float) -> Modifier | None:
+        """The modifier ``v -> modify(v, value)`` of this action with ``value``; ``None`` for reset."""
+        modify = self.modify
+        if modify is None:
+            return None
+        return lambda v: modify(v, value)
 
 
 def _override(v: float, value: float) -> float:
@@ -102,6 +65,63 @@ def _bias(v: float, value: float) -> float:
 #: ``reset`` removes either.
 ACTIONS: dict[str, EventAction] = {a.name: a for a in (
     EventAction("override", True, _override),
-    EventAction("bias", True, _bias),
+    EventAction("bias", True, _bias, uses_original=True),
     EventAction("reset", False, None),
 )}
+
+
+class Manipulator:
+    """Base manipulator: ``before_step`` runs before the macro step at ``tick``."""
+
+    def manipulated(self) -> Iterable[tuple[str, str]]:
+        """The ``(instance, variable)`` pairs this manipulator may modify; none by default."""
+        return ()
+
+    def before_step(self, execution: ExecutionView, tick: int) -> None:
+        pass
+
+
+class EventPlayer(Manipulator):
+    """Plays the scenario's time events (libcosim's scenario vocabulary, :data:`ACTIONS`).
+
+    On an input the manipulated value is what the FMU is given from the
+    event's tick on (instead of, or added to, the connected or start value);
+    on an output it is what connections and the recorder see, from the
+    event's tick on (for an instance slower than the base step: from the
+    first of its outputs published to the others after the event's tick).
+
+    Parameters
+    ----------
+    events : iterable of gimbal_cosim.scenario.specs.EventSpec
+        Each with ``tick``, ``instance``, ``variable``, ``action`` (a key of
+        :data:`ACTIONS`) and ``value``.
+    """
+
+    def __init__(self, events: Iterable[Any]):
+        events = list(events)
+        self._targets = [(e.instance, e.variable) for e in events]
+        self.events = sorted(events, key=lambda e: e.tick)
+        self.next = 0
+
+    def manipulated(self) -> list[tuple[str, str]]:
+        return self._targets
+
+    def before_step(self, execution: ExecutionView, tick: int) -> None:
+        events = self.events
+        while self.next < len(events) and events[self.next].tick <= tick:
+            self._apply(execution, events[self.next])
+            self.next += 1
+
+    @staticmethod
+    def _apply(execution, e):
+        inst = execution.instances[e.instance]
+        action = ACTIONS[e.action]
+        if action.modify is None:
+            inst.clear_modifier(e.variable)
+        elif inst.variables[e.variable].causality == "input":
+            inst.set_input_modifier(e.variable, action.modifier(float(e.value)))
+        else:
+            inst.set_output_modifier(e.variable, action.modifier(float(e.value)))
+
+
+__all__ = ["ACTIONS", "EventAction", "Manipulator", "EventPlayer"]

@@ -1,65 +1,89 @@
-"""Observers of an execution (libcosim's observer role): the recorder and the progress bar."""
+"""Observers of an execution (libcosim's observer role): the recorder and the progress bar.
+
+An observer names the variables it reads (:meth:`Observer.observed`); the
+execution makes sure they are read from the FMUs, and the observer finds
+each one's value through :meth:`Instance.reader
+<gimbal_cosim.master.instance.Instance.reader>` (libcosim's ``observable``),
+once, when the run has started.
+"""
+from __future__ import annotations
+
 import sys
 import time
+from collections.abc import Iterable
+from typing import TextIO
+
+from .parts import ExecutionView, RunResult
 
 
 class Observer:
     """Base observer: ``started`` after initialisation, ``stepped`` after each
     macro step (with the new tick), ``finished`` after the instances are freed."""
 
-    def started(self, execution):
+    def observed(self) -> Iterable[tuple[str, str]]:
+        """The ``(instance, variable)`` pairs this observer reads; none by default."""
+        return ()
+
+    def started(self, execution: ExecutionView) -> None:
         pass
 
-    def stepped(self, execution, tick):
+    def stepped(self, execution: ExecutionView, tick: int) -> None:
         pass
 
-    def finished(self, execution, result):
+    def finished(self, execution: ExecutionView, result: RunResult) -> None:
         pass
 
 
 class Recorder(Observer):
-    """Samples the recorded signals every ``interval`` base steps.
+    """Samples the recorded signals every ``every`` base steps.
 
     Rows are ``(tick, value, ...)`` in :attr:`names` order; the first row is
     taken right after initialisation (t = start time), then one row after
-    every ``interval``-th macro step. A failed run keeps every row taken.
+    every ``every``-th macro step. A failed run keeps every row taken.
+
+    Parameters
+    ----------
+    signals : iterable of (str, str)
+        ``(instance, variable)`` of every recorded signal (Real inputs and outputs).
+    every : int
+        The record interval in base steps.
+
+    Attributes
+    ----------
+    names : list of str
+        ``"instance.variable"`` of every signal, in column order.
+    rows : list of list
+        The samples: the tick, then each signal's value (its unit).
     """
 
-    def __init__(self, signals, every):
-        self.signals = list(signals)     # [(instance, variable)]
+    def __init__(self, signals: Iterable[tuple[str, str]], every: int):
+        self.signals = list(signals)
         self.every = every
-        self.rows = []
+        self.rows: list[list] = []
         self.names = [f"{i}.{v}" for i, v in self.signals]
         self._getters = None
 
-    def started(self, execution):
-        self._execution = execution
-        # outputs read only for the recorder (gimbal_cosim.master.execution.Instance), before each row
-        self._rec = [inst for inst in execution.instances.values() if inst.rec is not None]
-        getters, live = [], []
-        for k, (inst_name, var) in enumerate(self.signals):
-            inst = execution.instances[inst_name]
-            if var in inst.out_index:  # the newest output that belongs to now or earlier
-                getters.append((inst.recorded, inst.out_index[var]))
-            elif var in inst.in_index:
-                getters.append((inst.inp.values, inst.in_index[var]))
-            else:  # an input nothing writes (it keeps its start value): read it
-                port = inst.slave.port([var])
-                getters.append((port.values, 0))
-                live.append((inst.slave, port))
-        self._getters, self._live = getters, live
+    def observed(self) -> list[tuple[str, str]]:
+        return self.signals
+
+    def started(self, execution: ExecutionView) -> None:
+        self._time_of = execution.time_of
+        readers = [execution.instances[i].reader(v) for i, v in self.signals]
+        self._getters = [(r.values, r.index) for r in readers]
+        self._refresh = []   # values read from the FMUs only when sampled, each once
+        for r in readers:
+            if r.refresh is not None and r.refresh not in self._refresh:
+                self._refresh.append(r.refresh)
         self._sample(0)
 
     def _sample(self, tick):
-        if self._rec:
-            t = self._execution.time_of(tick)
-            for inst in self._rec:
-                inst.read_recorded(t)
-        for slave, port in self._live:
-            slave.read(port)
+        if self._refresh:
+            t = self._time_of(tick)
+            for refresh in self._refresh:
+                refresh(t)
         self.rows.append([tick] + [arr[pos] for arr, pos in self._getters])
 
-    def stepped(self, execution, tick):
+    def stepped(self, execution: ExecutionView, tick: int) -> None:
         if tick % self.every == 0:
             self._sample(tick)
 
@@ -67,19 +91,19 @@ class Recorder(Observer):
 class ProgressBar(Observer):
     """A progress bar on stderr for runs that last longer than ``after`` s (wall)."""
 
-    def __init__(self, after=1.0, stream=None):
+    def __init__(self, after: float = 1.0, stream: TextIO | None = None):
         self.after = after
         self.stream = stream or sys.stderr
         self._bar = None
         self._t0 = None
         self._last = 0
 
-    def started(self, execution):
+    def started(self, execution: ExecutionView) -> None:
         self._t0 = time.perf_counter()
         self._total = execution.stop_tick
         self._check_every = max(1, self._total // 1000)
 
-    def stepped(self, execution, tick):
+    def stepped(self, execution: ExecutionView, tick: int) -> None:
         if tick % self._check_every:
             return
         if self._bar is None:
@@ -91,6 +115,9 @@ class ProgressBar(Observer):
         self._bar.update(tick - self._last)
         self._last = tick
 
-    def finished(self, execution, result):
+    def finished(self, execution: ExecutionView, result: RunResult) -> None:
         if self._bar is not None:
             self._bar.close()
+
+
+__all__ = ["Observer", "Recorder", "ProgressBar"]

@@ -1,7 +1,7 @@
 """An FMU instance in its own process (scenario key ``separate_process: true``).
 
-:class:`RemoteSlave` has the interface of :class:`gimbal_cosim.master.slave.Slave`
-and forwards every call to a worker process (:mod:`gimbal_cosim.master.slave_worker`)
+:class:`RemoteSlave` is a :class:`gimbal_cosim.master.slave.AbstractSlave`
+(libcosim's ``remote_slave`` is a ``slave``) and forwards every call to a worker process (:mod:`gimbal_cosim.master.slave_worker`)
 that runs a ``Slave`` of the same FMU: the FMU makes the same calls with the
 same arguments, so a run gives the same numbers in either place. What the
 process buys (libcosim's proxy-fmu has the same purpose):
@@ -13,7 +13,7 @@ process buys (libcosim's proxy-fmu has the same purpose):
   another core while the 1 kHz instances take their 19 steps.
 * **Running ahead.** An instance without inputs (nothing connected, no input
   events) computes the same outputs whatever the others do; :meth:`plan`
-  hands it the run's whole step schedule and it streams its outputs in
+  hands it the run's whole step schedule (``can_run_ahead``) and it streams its outputs in
   chunks, ahead of the master.
 * **Isolation.** The FMU's own imports and module names stay in its
   process: two pythonfmu FMUs whose scripts share a module name can run
@@ -25,6 +25,8 @@ master's own set-up), and about 50 us per request and reply; it pays for a
 slow, heavy instance or one without inputs, not for a 1 kHz instance that
 exchanges signals every step.
 """
+from __future__ import annotations
+
 import atexit
 import ctypes
 import os
@@ -33,14 +35,16 @@ import socket
 import subprocess
 import sys
 from multiprocessing.connection import Connection
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from fmpy import read_model_description
 
 from gimbal_common.errors import GimbalCosimError
 
 from .errors import SlaveError
-from .slave import Port
+from .slave import AbstractSlave, Port
 
 _PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
 _OWNER = os.getpid()    # a forked child must not take or end its parent's workers
@@ -136,8 +140,8 @@ class _Plan:
         self.base = 0          # ... and its address
 
 
-class RemoteSlave:
-    """A :class:`~gimbal_cosim.master.slave.Slave` whose FMU runs in a worker process.
+class RemoteSlave(AbstractSlave):
+    """A slave whose FMU runs in a worker process, as :class:`~gimbal_cosim.master.slave.Slave` there.
 
     Parameters
     ----------
@@ -153,18 +157,26 @@ class RemoteSlave:
 
     Attributes
     ----------
-    step_outputs : Port or None
-        The port the master reads after every step; its values travel back
-        with the step's reply. Set by the master before stepping.
+    md : fmpy.model_description.ModelDescription
+    vars : dict
+        The model variables by name.
+    messages : list of (int, str)
+        The FMU's log messages received so far: FMI status and text.
+    time : float or None
+        The simulation time of the last step requested (s).
     """
 
-    def __init__(self, fmu_path, instance_name, logger=None, reuse_key=None):
+    can_run_ahead = True
+    step_returns_outputs = True
+
+    def __init__(self, fmu_path: str | Path, instance_name: str,
+                 logger: Callable[[str, int, str, str], None] | None = None, reuse_key: str | None = None):
         self.name = instance_name
         self.md = read_model_description(str(fmu_path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.messages = []
         self.time = None
-        self.step_outputs = None
+        self._step_outputs = None  # the port read after every step: its values come with the reply
         self._logger = logger
         self._writes = []          # (port id, values) sent with the next request
         self._owed = []            # replies not yet received, in order: "load", "step"
@@ -218,52 +230,52 @@ class RemoteSlave:
         return self._receive(what)[1]
 
     # ---------------------------------------------------------------- setup
-    def port(self, names):
+    def port(self, names: Sequence[str]) -> Port:
         if self._plan is not None:
             raise GimbalCosimError(f"{self.name}: runs ahead of the master; no new ports")
         p = Port(names, self.vars)
         p.remote_id = self._call("port", list(names), what="port set-up")
         return p
 
-    def set_start_values(self, values):
+    def set_start_values(self, values: Mapping[str, Any]) -> None:
         self._call("start_values", dict(values), what="setting start values")
 
-    def setup(self, start_time, stop_time=None):
+    def setup(self, start_time: float, stop_time: float | None = None) -> None:
         self._call("setup", start_time, stop_time, what="fmi2SetupExperiment")
         self.time = start_time
 
-    def exit_initialization(self):
+    def exit_initialization(self) -> None:
         self._call("exit_init", what="fmi2ExitInitializationMode")
 
-    def initialize(self, start_time, stop_time=None):
-        self.setup(start_time, stop_time)
-        self.exit_initialization()
-
     # ------------------------------------------------------------- stepping
-    def write(self, port):
+    def set_step_outputs(self, port: Port) -> None:
+        """The port read after every step: the worker sends its values with each step's reply."""
+        self._step_outputs = port
+
+    def write(self, port: Port) -> None:
         """Queue the port's current values; they go with the next request."""
         self._writes.append((port.remote_id, list(port.values)))
 
-    def do_step(self, t, h):
+    def do_step(self, t: float, h: float) -> None:
         """Start the step (or, in a planned run, take its streamed result)."""
         if self._plan is not None:
             self._planned_step(t, h)
         else:
             self._settle()
             writes, self._writes = self._writes, []
-            out = self.step_outputs.remote_id if self.step_outputs is not None else None
+            out = self._step_outputs.remote_id if self._step_outputs is not None else None
             self._send(("step", writes, t, h, out), "fmi2DoStep")
             self._owed.append("step")
             self._step_values = None
         self.time = t + h
 
-    def read(self, port):
-        """The port's values; for ``step_outputs`` after a step, those the step returned."""
+    def read(self, port: Port) -> ctypes.Array:
+        """The port's values; for the step outputs after a step, those the step returned."""
         if self._plan is not None:
-            if port is not self.step_outputs:
+            if port is not self._step_outputs:
                 raise GimbalCosimError(f"{self.name}: runs ahead of the master; only its step outputs can be read")
             return self._planned_read(port)
-        if port is self.step_outputs and ("step" in self._owed or self._step_values is not None):
+        if port is self._step_outputs and ("step" in self._owed or self._step_values is not None):
             self._settle()
             values, self._step_values = self._step_values, None
         else:
@@ -272,15 +284,15 @@ class RemoteSlave:
         port.values[:] = values
         return port.values
 
-    def plan(self, steps):
+    def plan(self, steps: Iterable[tuple[float, float]]) -> None:
         """Run ahead through ``steps`` ((t, h) for every step to come, in order).
 
         Only for an instance whose inputs never change: later ``do_step``
-        calls must follow the schedule, and only ``step_outputs`` can be read.
+        calls must follow the schedule, and only the step outputs can be read.
         """
         self._settle()
         steps = list(steps)
-        self._send(("plan", steps, self.step_outputs.remote_id), "fmi2DoStep")
+        self._send(("plan", steps, self._step_outputs.remote_id), "fmi2DoStep")
         self._plan = _Plan(steps)
 
     def _planned_step(self, t, h):
@@ -302,7 +314,7 @@ class RemoteSlave:
         return port.values
 
     # ------------------------------------------------------------ teardown
-    def close(self):
+    def close(self) -> None:
         """Terminate and free the instance; keep the worker for reuse or end it. Never raises."""
         if self._proc is None:
             return
@@ -325,9 +337,3 @@ class RemoteSlave:
             _stop_worker(proc, conn)
         if not released and self._dir is not None:   # a worker that died left its files
             shutil.rmtree(self._dir, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

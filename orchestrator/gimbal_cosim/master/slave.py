@@ -1,4 +1,12 @@
-"""One FMU 2.0 co-simulation slave, loaded through fmpy, for stepping loops.
+"""The slave interface the master drives, and an FMU 2.0 co-simulation slave
+loaded through fmpy in this process.
+
+:class:`AbstractSlave` is that interface (libcosim's ``slave``): ports of
+real variables, start values, the initialisation calls, ``write`` / ``read``
+/ ``do_step`` and ``close``, plus two capabilities a slave declares. The
+in-process :class:`Slave` and the worker-process
+:class:`gimbal_cosim.master.remote.RemoteSlave` implement it, so the master
+never asks which one it has.
 
 Value references are resolved once; per-step ``setReal``/``doStep``/``getReal``
 go through fmpy's raw ctypes functions with preallocated arrays (half the
@@ -6,9 +14,14 @@ cost of ``FMU2Slave.setReal`` and friends, which build arrays and log on
 every call). Status codes are checked on every call; an error or fatal status
 raises :class:`SlaveError` naming the instance, the FMI function and the time.
 """
+from __future__ import annotations
+
 import ctypes
 import shutil
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import Any, ClassVar
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
@@ -21,7 +34,7 @@ from .errors import SlaveError
 _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 
 
-def free_instance(fmu):
+def free_instance(fmu: FMU2Slave) -> None:
     """``fmi2FreeInstance`` of an fmpy ``FMU2Slave``, keeping its library loaded.
 
     fmpy's ``freeInstance()`` also unloads the shared library; unloading
@@ -42,9 +55,21 @@ def free_instance(fmu):
 
 
 class Port:
-    """A fixed list of real variables read or written together."""
+    """A fixed list of real variables read or written together.
 
-    def __init__(self, names, md_vars):
+    Attributes
+    ----------
+    names : tuple of str
+        The variables, in the order of :attr:`values`.
+    vr : ctypes array of fmi2ValueReference
+        Their value references.
+    values : ctypes array of fmi2Real
+        Their values (in the variables' units), read into or written from.
+    n : int
+        Number of variables.
+    """
+
+    def __init__(self, names: Sequence[str], md_vars: Mapping[str, Any]):
         missing = [n for n in names if n not in md_vars]
         if missing:
             raise GimbalCosimError(f"unknown variable(s) {missing}")
@@ -53,7 +78,7 @@ class Port:
         self.values = (fmi2Real * len(names))()
         self.n = len(names)
 
-    def part(self, start, stop):
+    def part(self, start: int, stop: int) -> Port:
         """The variables ``start:stop`` as a port of their own that shares this one's memory."""
         p = Port.__new__(Port)
         n = stop - start
@@ -64,8 +89,95 @@ class Port:
         return p
 
 
-class Slave:
-    """A loaded, instantiated FMU.
+class AbstractSlave(ABC):
+    """An FMU instance as the master drives it (libcosim's ``slave`` interface).
+
+    The calls come in the FMI 2.0 order: :meth:`port` (any number, before
+    the first step), :meth:`set_start_values`, :meth:`setup`,
+    :meth:`exit_initialization`, then :meth:`write` / :meth:`do_step` /
+    :meth:`read` per step, and :meth:`close` once, also after a failure.
+    An FMI error or fatal status raises
+    :class:`gimbal_cosim.master.errors.SlaveError` naming the instance, the
+    function and the time.
+
+    Attributes
+    ----------
+    name : str
+        The instance's name (in messages).
+    can_run_ahead : bool
+        Whether :meth:`plan` is available: the slave can be handed its whole
+        step schedule and compute ahead of the master.
+    step_returns_outputs : bool
+        Whether the outputs given to :meth:`set_step_outputs` come back with
+        every step, so reading all of them after a step costs no more than
+        reading some.
+    """
+
+    can_run_ahead: ClassVar[bool] = False
+    step_returns_outputs: ClassVar[bool] = False
+    name: str
+
+    @abstractmethod
+    def port(self, names: Sequence[str]) -> Port:
+        """A :class:`Port` of the real variables ``names``, for :meth:`read` and :meth:`write`."""
+
+    @abstractmethod
+    def set_start_values(self, values: Mapping[str, Any]) -> None:
+        """Set parameters and start values by name (reals, integers, booleans, strings)."""
+
+    @abstractmethod
+    def setup(self, start_time: float, stop_time: float | None = None) -> None:
+        """fmi2SetupExperiment (times in s) and fmi2EnterInitializationMode."""
+
+    @abstractmethod
+    def exit_initialization(self) -> None:
+        """fmi2ExitInitializationMode."""
+
+    @abstractmethod
+    def write(self, port: Port) -> None:
+        """fmi2SetReal of the port's current values."""
+
+    @abstractmethod
+    def read(self, port: Port) -> ctypes.Array:
+        """fmi2GetReal into ``port.values``; returns ``port.values``."""
+
+    @abstractmethod
+    def do_step(self, t: float, h: float) -> None:
+        """fmi2DoStep from ``t`` over ``h`` (s)."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Terminate (if initialised) and free the instance; never raises."""
+
+    def set_step_outputs(self, port: Port) -> None:
+        """Name the port read after every step (libcosim's ``expose_for_getting``).
+
+        A slave in another process sends its values with each step's reply;
+        one in this process has nothing to prepare.
+        """
+
+    def plan(self, steps: Iterable[tuple[float, float]]) -> None:
+        """Run ahead through ``steps``, ``(t, h)`` in s for every step to come, in order.
+
+        Only where :attr:`can_run_ahead`, and only for an instance whose
+        inputs never change.
+        """
+        raise GimbalCosimError(f"{self.name}: cannot run ahead of the master")
+
+    def initialize(self, start_time: float, stop_time: float | None = None) -> None:
+        """Setup, enter and exit initialisation mode in one go."""
+        self.setup(start_time, stop_time)
+        self.exit_initialization()
+
+    def __enter__(self) -> AbstractSlave:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class Slave(AbstractSlave):
+    """An FMU loaded and instantiated in this process.
 
     Parameters
     ----------
@@ -73,9 +185,20 @@ class Slave:
     instance_name : str
     logger : callable, optional
         ``logger(instance, status, category, message)`` for FMU log messages.
+
+    Attributes
+    ----------
+    md : fmpy.model_description.ModelDescription
+    vars : dict
+        The model variables by name.
+    messages : list of (int, str)
+        Every log message so far: FMI status and text.
+    time : float or None
+        The simulation time reached (s); ``None`` before :meth:`setup`.
     """
 
-    def __init__(self, fmu_path, instance_name, logger=None):
+    def __init__(self, fmu_path: str | Path, instance_name: str,
+                 logger: Callable[[str, int, str, str], None] | None = None):
         self.name = instance_name
         self.md = read_model_description(str(fmu_path))
         self.vars = {v.name: v for v in self.md.modelVariables}
@@ -117,10 +240,10 @@ class Slave:
         self.time = None
 
     # ---------------------------------------------------------------- setup
-    def port(self, names):
+    def port(self, names: Sequence[str]) -> Port:
         return Port(names, self.vars)
 
-    def set_start_values(self, values):
+    def set_start_values(self, values: Mapping[str, Any]) -> None:
         """Set parameters/start values by name (reals, integers, strings)."""
         for name, value in values.items():
             if name not in self.vars:
@@ -135,14 +258,14 @@ class Slave:
             else:
                 self._fmu.setString([v.valueReference], [str(value)])
 
-    def setup(self, start_time, stop_time=None):
-        """fmi2SetupExperiment and fmi2EnterInitializationMode."""
+    def setup(self, start_time: float, stop_time: float | None = None) -> None:
+        """fmi2SetupExperiment and fmi2EnterInitializationMode (times in s)."""
         self._call("fmi2SetupExperiment",
                    lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time), start_time)
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode, start_time)
         self.time = start_time
 
-    def exit_initialization(self):
+    def exit_initialization(self) -> None:
         """fmi2ExitInitializationMode; an error-status log message counts as failure.
 
         An FMU may report a failed initialisation only through such a message
@@ -155,11 +278,6 @@ class Slave:
             raise SlaveError(f"{self.name}: fmi2ExitInitializationMode reported an error at "
                              f"t = {self.time:.6f} s: " + "; ".join(errors))
 
-    def initialize(self, start_time, stop_time=None):
-        """Setup, enter and exit initialisation mode in one go."""
-        self.setup(start_time, stop_time)
-        self.exit_initialization()
-
     def _call(self, fname, fn, t):
         try:
             return fn()
@@ -169,18 +287,21 @@ class Slave:
                              + (f": {detail}" if detail else "")) from exc
 
     # ------------------------------------------------------------- stepping
-    def write(self, port):
+    def write(self, port: Port) -> None:
+        """fmi2SetReal of the port's values."""
         status = self._set(self._c, port.vr, port.n, port.values)
         if status > 1:
             self._fail("fmi2SetReal", status)
 
-    def read(self, port):
+    def read(self, port: Port) -> ctypes.Array:
+        """fmi2GetReal into ``port.values``, which it returns."""
         status = self._get(self._c, port.vr, port.n, port.values)
         if status > 1:
             self._fail("fmi2GetReal", status)
         return port.values
 
-    def do_step(self, t, h):
+    def do_step(self, t: float, h: float) -> None:
+        """fmi2DoStep from ``t`` over ``h`` (s), no earlier state discarded."""
         status = self._step(self._c, t, h, fmi2True)
         if status > 1:
             self._fail("fmi2DoStep", status, t)
@@ -193,7 +314,7 @@ class Slave:
                          f" at t = {t:.6f} s" + (f": {detail}" if detail else ""))
 
     # ------------------------------------------------------------ teardown
-    def close(self):
+    def close(self) -> None:
         """Terminate (if initialised) and free the instance; never raises."""
         try:
             if self.time is not None:
@@ -206,9 +327,3 @@ class Slave:
             except Exception:
                 pass
             shutil.rmtree(self._dir, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

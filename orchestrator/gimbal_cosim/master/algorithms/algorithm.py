@@ -1,0 +1,62 @@
+"""The interface of a co-simulation algorithm (libcosim's ``algorithm``)."""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, ClassVar
+
+if TYPE_CHECKING:
+    from ..clock import Clock
+    from ..instance import Instance
+
+
+class Algorithm(ABC):
+    """Decides who steps when, in which order, with whose outputs.
+
+    The execution calls, in this order: :meth:`setup` once, with the
+    instances wired and their slaves instantiated; :meth:`initialize` once;
+    then for every tick ``k`` from 0 to ``clock.stop_tick - 1``:
+    :meth:`step_commencing` ``(k)``, the manipulators, :meth:`do_step`
+    ``(k)``, the observers. An algorithm owns the FMI initialisation, which
+    instances are due at a tick, in which order they step, and when their
+    outputs become visible to the others (:meth:`Instance.publish
+    <gimbal_cosim.master.instance.Instance.publish>`) and to the observers.
+
+    Attributes
+    ----------
+    name : str
+        The scenario's name for it (``algorithm.coupling``), set by
+        :func:`gimbal_cosim.master.algorithms.register`.
+    same_as_libcosim : bool
+        Whether libcosim's fixed-step algorithm and fmpy.ssp couple this way,
+        so that a system exported to them (:mod:`gimbal_cosim.interop`) runs
+        the same coupling.
+    """
+
+    name: ClassVar[str] = ""
+    same_as_libcosim: ClassVar[bool] = False
+
+    @abstractmethod
+    def setup(self, instances: Sequence[Instance], clock: Clock) -> None:
+        """Take the instances (in the system's order) and the run's clock."""
+
+    @abstractmethod
+    def initialize(self) -> None:
+        """FMI 2.0 initialisation of every instance, up to their initial outputs
+        propagated and the inputs of the first step set."""
+
+    def step_commencing(self, tick: int) -> None:
+        """The macro step from ``tick`` is about to start, before the manipulators act.
+
+        The place to make visible the outputs that reach the others at
+        ``tick``, so that a manipulation at ``tick`` applies from the next
+        ones on. Nothing by default.
+        """
+
+    @abstractmethod
+    def do_step(self, tick: int) -> None:
+        """The macro step from ``tick`` to ``tick + 1``: step the due instances and
+        make visible to the observers what belongs to ``tick + 1``."""
+
+
+__all__ = ["Algorithm"]

@@ -257,3 +257,55 @@ def test_no_module_of_the_master_asks_which_slave_it_has():
                             for a in ast.walk(node.args[1]))):
                 bad.append(f"{path.relative_to(MASTER)}:{node.lineno}")
     assert not bad, bad
+
+
+# ----------------------------------------------------------- the public API
+def _public_api():
+    """``(dotted name, object)`` of every class, function and method the master's modules export."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import gimbal_cosim.master as master
+
+    modules = [importlib.import_module(f"gimbal_cosim.master.{m.name}") for m in pkgutil.iter_modules(master.__path__)]
+    modules += [importlib.import_module(f"gimbal_cosim.master.algorithms.{m.name}")
+                for m in pkgutil.iter_modules(master.algorithms.__path__)]
+    for mod in modules:
+        for name in getattr(mod, "__all__", ()):
+            obj = getattr(mod, name)
+            if getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            if inspect.isfunction(obj):
+                yield f"{mod.__name__}.{name}", obj
+            elif inspect.isclass(obj):
+                yield f"{mod.__name__}.{name}", obj
+                for attr, member in vars(obj).items():
+                    if attr.startswith("_") and attr != "__init__":
+                        continue
+                    member = member.fget if isinstance(member, property) else member
+                    member = member.__func__ if isinstance(member, (staticmethod, classmethod)) else member
+                    if inspect.isfunction(member):
+                        yield f"{mod.__name__}.{name}.{attr}", member
+
+
+def test_the_public_api_has_docstrings_and_type_hints():
+    """As python-control's docstrings test: every exported class, function and method
+    of the master says what it is (its own docstring or the one it overrides) and
+    annotates its parameters and result (``__init__``: parameters, in the class docstring)."""
+    import inspect
+
+    bad = []
+    for where, obj in _public_api():
+        if not inspect.getdoc(obj) and not where.endswith(".__init__"):
+            bad.append(f"{where}: no docstring")
+        if inspect.isclass(obj):
+            continue
+        sig = inspect.signature(obj)
+        for p in sig.parameters.values():
+            if p.name not in ("self", "cls") and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) \
+                    and p.annotation is p.empty:
+                bad.append(f"{where}: parameter {p.name} has no type hint")
+        if sig.return_annotation is sig.empty and not where.endswith(".__init__"):
+            bad.append(f"{where}: no return type hint")
+    assert not bad, "\n".join(bad)

@@ -78,7 +78,7 @@ class Manipulator:
         return ()
 
     def before_step(self, execution: ExecutionView, tick: int) -> None:
-        pass
+        """The macro step from ``tick`` is commencing (libcosim's ``step_commencing``)."""
 
 
 class EventPlayer(Manipulator):

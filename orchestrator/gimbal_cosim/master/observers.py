@@ -25,13 +25,13 @@ class Observer:
         return ()
 
     def started(self, execution: ExecutionView) -> None:
-        pass
+        """The instances are initialised; the first step starts at tick 0."""
 
     def stepped(self, execution: ExecutionView, tick: int) -> None:
-        pass
+        """The macro step that ends at ``tick`` is complete (libcosim's ``step_complete``)."""
 
     def finished(self, execution: ExecutionView, result: RunResult) -> None:
-        pass
+        """The run ended (completed, failed or interrupted) and the instances are freed."""
 
 
 class Recorder(Observer):

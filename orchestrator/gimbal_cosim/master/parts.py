@@ -34,7 +34,9 @@ class ExecutionView(Protocol):
     instances: Mapping[str, Instance]
 
     @property
-    def stop_tick(self) -> int: ...
+    def stop_tick(self) -> int:
+        """The number of base steps of the run."""
+        ...
 
     def time_of(self, tick: int) -> float:
         """Simulation time of ``tick``, s."""
@@ -71,6 +73,7 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
+        """Whether the run completed."""
         return self.status == "completed"
 
     @property

@@ -118,7 +118,7 @@ def _stop_worker(proc, conn):
 
 
 @atexit.register
-def stop_idle_workers():
+def stop_idle_workers() -> None:
     """End every idle worker (at exit; also for tests)."""
     if os.getpid() != _OWNER:   # a forked child's copy of the table: its parent's workers
         _IDLE.clear()
@@ -337,3 +337,6 @@ class RemoteSlave(AbstractSlave):
             _stop_worker(proc, conn)
         if not released and self._dir is not None:   # a worker that died left its files
             shutil.rmtree(self._dir, ignore_errors=True)
+
+
+__all__ = ["RemoteSlave", "stop_idle_workers", "MAX_IDLE"]

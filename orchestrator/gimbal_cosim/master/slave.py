@@ -327,3 +327,6 @@ class Slave(AbstractSlave):
             except Exception:
                 pass
             shutil.rmtree(self._dir, ignore_errors=True)
+
+
+__all__ = ["AbstractSlave", "Slave", "Port", "free_instance"]

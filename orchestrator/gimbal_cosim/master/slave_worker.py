@@ -19,11 +19,14 @@ for a failed step), until the schedule ends or ``close`` arrives.
 ``load`` (of the same FMU: :mod:`gimbal_cosim.master.remote`). Ctrl-C is ignored here (the master, which gets it too, closes the instance);
 SIGTERM and a vanished master end the process after the instance is freed.
 """
+from __future__ import annotations
+
 import array
 import gc
 import signal
 import sys
 from multiprocessing.connection import Connection
+from typing import Any
 
 from gimbal_common.errors import GimbalCosimError
 
@@ -42,9 +45,16 @@ def _on_sigterm(signum, frame):
 
 
 class Host:
-    """Serves one instance over ``conn``."""
+    """Serves one instance over ``conn``: ``op_<operation>`` answers the request
+    ``(operation, *arguments)`` (module docstring).
 
-    def __init__(self, conn):
+    Parameters
+    ----------
+    conn : multiprocessing.connection.Connection
+        This end of the socket pair to the master.
+    """
+
+    def __init__(self, conn: Connection):
         self.conn = conn
         self.slave = None
         self.name = "?"
@@ -59,22 +69,27 @@ class Host:
         self.conn.send((kind, payload, log) + extra)
 
     # ------------------------------------------------------------ operations
-    def op_load(self, fmu_path, name):
+    def op_load(self, fmu_path: str, name: str) -> str:
+        """Load and instantiate the FMU; returns where it was extracted."""
         self.name = name
         self.slave = Slave(fmu_path, name, logger=self._logger)
         return self.slave._dir   # the master removes it if this process dies
 
-    def op_port(self, names):
+    def op_port(self, names: list[str]) -> int:
+        """Make a port of ``names``; returns its id."""
         self.ports.append(self.slave.port(names))
         return len(self.ports) - 1
 
-    def op_start_values(self, values):
+    def op_start_values(self, values: dict[str, Any]) -> None:
+        """Set parameters and start values by name."""
         self.slave.set_start_values(values)
 
-    def op_setup(self, start_time, stop_time):
+    def op_setup(self, start_time: float, stop_time: float | None) -> None:
+        """fmi2SetupExperiment and fmi2EnterInitializationMode (times in s)."""
         self.slave.setup(start_time, stop_time)
 
-    def op_exit_init(self):
+    def op_exit_init(self) -> None:
+        """fmi2ExitInitializationMode."""
         self.slave.exit_initialization()
 
     def _write(self, writes):
@@ -86,16 +101,19 @@ class Host:
     def _read(self, pid):
         return None if pid is None else list(self.slave.read(self.ports[pid]))
 
-    def op_io(self, writes, read_id):
+    def op_io(self, writes: list[tuple[int, list[float]]], read_id: int | None) -> list[float] | None:
+        """Write ``(port id, values)`` pairs, then read the port ``read_id`` (if any)."""
         self._write(writes)
         return self._read(read_id)
 
-    def op_step(self, writes, t, h, read_id):
+    def op_step(self, writes: list[tuple[int, list[float]]], t: float, h: float,
+                read_id: int | None) -> list[float] | None:
+        """Write, fmi2DoStep from ``t`` over ``h`` (s), read the port ``read_id`` (if any)."""
         self._write(writes)
         self.slave.do_step(t, h)
         return self._read(read_id)
 
-    def plan(self, steps, read_id):
+    def plan(self, steps: list[tuple[float, float]], read_id: int) -> None:
         """Step through ``steps`` ((t, h) pairs), streaming the outputs; stop early on ``close``."""
         port = self.ports[read_id]
         buf = array.array("d")
@@ -116,7 +134,8 @@ class Host:
                     return  # a request (close) arrived: the master stopped early
 
     # ----------------------------------------------------------------- loop
-    def serve(self):
+    def serve(self) -> None:
+        """Answer requests until ``close``, SIGTERM or the master's end; the instance is always freed."""
         try:
             while True:
                 try:
@@ -156,11 +175,15 @@ class Host:
             self.slave = None
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> None:
+    """``python -m gimbal_cosim.master.slave_worker FD``: serve the master on the socket ``FD``."""
     argv = sys.argv[1:] if argv is None else argv
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_sigterm)
     Host(Connection(int(argv[0]))).serve()
+
+
+__all__ = ["Host", "main", "CHUNK_STEPS"]
 
 
 if __name__ == "__main__":

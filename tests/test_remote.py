@@ -24,7 +24,7 @@ from gimbal_cosim.master.observers import Observer
 from gimbal_cosim.master.observers import Recorder
 from gimbal_cosim.results.files import results_array
 from gimbal_cosim.runner import load, run_system
-from gimbal_cosim.scenario import ScenarioError
+from gimbal_cosim.scenario import Overrides, ScenarioError
 from gimbal_cosim.sweeps.worker import run_variant
 
 from conftest import HERE, TEST_FMUS
@@ -214,8 +214,8 @@ def test_a_sweep_variant_runs_every_instance_in_its_process(tmp_path, mt_dir, mo
 
     monkeypatch.setattr(remote, "_spawn_worker", no_workers)
     remote.stop_idle_workers()
-    text = textwrap.dedent(HOLD_APART.replace("@FMUS@", str(mt_dir)).replace("@MARKER@", "''"))
-    row = run_variant({"hash": "h", "text": text, "fmu_dir": None})
+    path = write(tmp_path, HOLD_APART, FMUS=mt_dir, MARKER="''")
+    row = run_variant({"hash": "h", "scenario": str(path), "overrides": Overrides(), "fmu_dir": None})
     assert row["status"] == "pass", row["message"]
 
 

@@ -12,7 +12,8 @@ import pytest
 
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.cli import make_parser
-from gimbal_cosim.sweeps.spec import SweepError, load_sweep, random_samples
+from gimbal_cosim.sweeps.blocks import random_samples
+from gimbal_cosim.sweeps.spec import SweepError, load_sweep
 from gimbal_cosim.sweeps.output import markdown, read_csv, short_labels, statistics
 from gimbal_cosim.sweeps.run import ALLOWED_FAILURES, executor, run_sweep
 
@@ -102,8 +103,10 @@ def test_grid_list_random_expand_in_order_with_set_applied(tmp_path, base, fmu_d
     for v in vals[5:]:
         assert 5 <= v["controller.Kp_pos_inner"] <= 9 and 1 <= v["plant.seed"] <= 100
         assert v["controller.anti_windup"] in ("none", "clamp")
-    # the overrides land in the variant's scenario under parameters (both are parameters here)
-    assert "      Kp_pos_inner: 6.0" in sw.variants[0].text and "stop_time: 0.2" in sw.variants[0].text
+    # the overrides land in the variant's merged document under parameters (both are parameters here)
+    doc = sw.variants[0].data
+    assert doc["instances"]["controller"]["parameters"]["Kp_pos_inner"] == 6.0 and doc["stop_time"] == 0.2
+    assert doc["instances"]["plant"]["parameters"]["seed"] == 1
 
 
 def test_random_samples_are_seeded_and_stable_when_extended():

@@ -21,7 +21,8 @@ from .results import metrics as metrics_mod
 from .results import tube
 from .results.files import read_results_csv, results_array, run_info, write_json, write_results_csv
 from .results.plots import plot_results
-from .scenario.loader import load_scenario, parse_signal
+from .scenario.loader import load_scenario
+from .scenario.overrides import Overrides
 from .scenario.problems import Problems
 from .scenario.system import resolve
 
@@ -60,10 +61,24 @@ def metric_arguments():
     return {name: set(kw) for name, (_unit, kw) in metrics_mod.arguments().items()}
 
 
-def load(path, fmu_dir=None):
-    """Load and fully validate a scenario; returns the resolved System."""
+def load(path, fmu_dir=None, overrides: Overrides | None = None):
+    """Load and fully validate a scenario; returns the resolved System.
+
+    Parameters
+    ----------
+    path : str or Path
+    fmu_dir : Path, optional
+        Take each FMU of that file name from this directory.
+    overrides : Overrides, optional
+        Set on top of the file's values (:func:`gimbal_cosim.scenario.load_scenario`).
+
+    Raises
+    ------
+    ScenarioError
+        With every problem of the file, its includes and the overrides.
+    """
     problems = Problems()
-    scenario = load_scenario(path, metric_arguments(), problems, fmu_dir=fmu_dir)
+    scenario = load_scenario(path, metric_arguments(), problems, fmu_dir=fmu_dir, overrides=overrides)
     return resolve(scenario, problems=problems)
 
 
@@ -176,11 +191,13 @@ def metrics_json(checks):
              "pass": c.passed, **({"detail": c.detail} if c.detail else {})} for c in checks]
 
 
-def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True, separate_processes=True):
+def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True, separate_processes=True,
+                 overrides: Overrides | None = None):
     """Validate, run, judge and (with ``out_dir``) write everything.
 
     ``separate_processes=False`` runs the instances marked
     ``separate_process: true`` in this process too (a sweep's variants).
+    ``overrides`` are set on top of the scenario file's values (:func:`load`).
 
     Returns
     -------
@@ -188,7 +205,7 @@ def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True, separ
         Also when the run failed: ``outcome.result.status`` says so and the
         data recorded until then are in ``outcome.data`` and the files.
     """
-    system = load(path, fmu_dir=fmu_dir)
+    system = load(path, fmu_dir=fmu_dir, overrides=overrides)
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -1,12 +1,18 @@
-"""Scenario files: loading with ``include`` merging and structural checks
-(:mod:`.loader`), the specs they become (:mod:`.specs`), the checks against
-the FMUs' model descriptions that give a runnable system (:mod:`.system`),
-and the problems found on the way, all reported at once (:mod:`.problems`).
+"""Scenario files: the merged document of a file and its includes, read once per
+process (:mod:`.document`), in-memory overrides that keep their provenance
+(:mod:`.overrides`), one parser per section (:mod:`.sections`, with the field
+checks of :mod:`.fields`) called by :func:`load_scenario` (:mod:`.loader`), the
+specs they give (:mod:`.specs`), the checks against the FMUs' model
+descriptions that give a runnable system (:mod:`.system`), and the problems
+found on the way, all reported at once (:mod:`.problems`, over the marked YAML
+of :mod:`.yamlmarks`).
 """
-from .loader import load_scenario, parse_connection, parse_signal
+from .fields import parse_connection, parse_signal
+from .loader import load_scenario
+from .overrides import OverrideError, Overrides
 from .problems import Problem, Problems, ScenarioError
 from .specs import Scenario
 from .system import ResolvedInstance, System, resolve
 
-__all__ = ["load_scenario", "parse_signal", "parse_connection", "Problem", "Problems", "ScenarioError",
-           "Scenario", "System", "ResolvedInstance", "resolve"]
+__all__ = ["load_scenario", "Overrides", "OverrideError", "parse_signal", "parse_connection", "Problem", "Problems",
+           "ScenarioError", "Scenario", "System", "ResolvedInstance", "resolve"]

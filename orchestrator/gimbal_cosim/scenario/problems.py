@@ -1,14 +1,23 @@
 """Problems found in a scenario or sweep file, each at its file, line and field,
-collected and raised together."""
+collected and raised together.
+
+A place is ``(file, line)``, or ``(file, line, label)`` for a value that an
+override (:mod:`gimbal_cosim.scenario.overrides`) put into the document: a
+problem found there is reported under the override's label (``grid.plant.g``)
+instead of the field it landed in, since that is what its author wrote.
+"""
 from dataclasses import dataclass
 
 from gimbal_common.errors import GimbalCosimError
+
+#: A place in a file: ``(file, line)`` or ``(file, line, label)``.
+Where = tuple
 
 
 class ScenarioError(GimbalCosimError, ValueError):
     """One or more problems in a scenario; ``problems`` lists them all."""
 
-    def __init__(self, problems):
+    def __init__(self, problems: "list[Problem]"):
         self.problems = list(problems)
         lines = [str(p) for p in self.problems]
         n = len(lines)
@@ -17,14 +26,14 @@ class ScenarioError(GimbalCosimError, ValueError):
 
 @dataclass(frozen=True)
 class Problem:
-    """A problem at ``file:line`` in ``field``."""
+    """A problem at ``where = (file, line)`` in ``field``."""
 
-    where: tuple
+    where: tuple | None
     field: str
     message: str
 
-    def __str__(self):
-        f, line = self.where if self.where else ("?", 0)
+    def __str__(self) -> str:
+        f, line = self.where[:2] if self.where else ("?", 0)
         return f"{f}:{line}: {self.field}: {self.message}"
 
 
@@ -32,14 +41,17 @@ class Problems:
     """Collects problems; :meth:`raise_if_any` raises them together."""
 
     def __init__(self):
-        self.items = []
+        self.items: list[Problem] = []
 
-    def add(self, where, fld, message):
+    def add(self, where: Where | None, fld: str, message: str) -> None:
+        """Add a problem; an override's place (three items) names the override's label as the field."""
+        if where is not None and len(where) > 2:
+            where, fld = tuple(where[:2]), where[2]
         self.items.append(Problem(where, fld, message))
 
-    def raise_if_any(self):
+    def raise_if_any(self) -> None:
         if self.items:
             raise ScenarioError(self.items)
 
 
-__all__ = ["Problem", "Problems", "ScenarioError"]
+__all__ = ["Problem", "Problems", "ScenarioError", "Where"]

@@ -7,18 +7,33 @@ from ..results import derived as derived_mod
 
 @dataclass
 class InstanceSpec:
+    """An FMU instance: its file, communication step (s) and the values it is given."""
+
     name: str
     fmu: Path
-    step: float
+    step: float               # s
     step_ns: int
     parameters: dict          # name -> (value, where)
     start: dict               # name -> (value, where)
     where: tuple
     separate_process: bool = False   # run the FMU in a worker process (gimbal_cosim.master.remote)
+    step_where: tuple = None  # where ``step`` is written
+
+
+@dataclass
+class Timing:
+    """The ``algorithm:`` section with the base step it fixes."""
+
+    coupling: str
+    order: list               # instance names, or None: the connection graph's order
+    base_step: float          # s, None when no instance has a valid step
+    base_ns: int
 
 
 @dataclass
 class ConnectionSpec:
+    """``src -> dst``: an output driving an input, each ``(instance, variable)``."""
+
     src: tuple                # (instance, variable)
     dst: tuple
     where: tuple
@@ -29,17 +44,22 @@ class ConnectionSpec:
 
 @dataclass
 class EventSpec:
-    time: float
-    tick: int
+    """A time event (libcosim's scenario vocabulary): ``action`` on ``instance.variable``."""
+
+    time: float               # s
+    tick: int                 # base steps from the start
     instance: str
     variable: str
     action: str
     value: object
     where: tuple
+    value_where: tuple = None  # where ``value`` is written
 
 
 @dataclass
 class MetricSpec:
+    """An ``expect.metrics`` entry: a metric of a signal and its bounds."""
+
     metric: str
     signal: str
     minus: object             # "inst.var" subtracted from signal, or None
@@ -49,7 +69,8 @@ class MetricSpec:
     where: tuple
 
     @property
-    def label(self):
+    def label(self) -> str:
+        """The metric as shown in tables: ``name(signal[ - minus], arguments)``."""
         sig = self.signal + (f" - {self.minus}" if self.minus else "")
         extra = ", ".join(f"{k}={v}" for k, v in sorted(self.kwargs.items()))
         return f"{self.metric}({sig}{', ' + extra if extra else ''})"
@@ -57,10 +78,12 @@ class MetricSpec:
 
 @dataclass
 class ReferenceSpec:
+    """``expect.reference``: signals compared with a reference CSV in a tube."""
+
     file: Path
     signals: list
-    time_tol: float
-    value_tol: float
+    time_tol: float           # s
+    value_tol: float          # the signals' units
     rel_tol: float
     where: tuple
 
@@ -78,10 +101,11 @@ class DerivedSpec:
     index: int = 0            # position in the file's derived list, for messages
 
     @property
-    def signal(self):
+    def signal(self) -> str:
+        """The name of the computed signal: ``derived.<name>``."""
         return f"{derived_mod.PREFIX}.{self.name}"
 
-    def inputs(self):
+    def inputs(self) -> list:
         """Every recorded signal the computation reads."""
         out = []
         for v in self.args.values():
@@ -91,6 +115,8 @@ class DerivedSpec:
 
 @dataclass
 class PlotSpec:
+    """A ``plots`` entry: one figure."""
+
     title: str
     signals: list
     ylabel: str
@@ -98,25 +124,28 @@ class PlotSpec:
     where: tuple
     x: list = None            # x-y plot: one x signal per entry of signals (None: against time)
     equal_axes: bool = False
-    t_from: float = None      # plot only the samples from this time on
+    t_from: float = None      # s: plot only the samples from this time on
 
 
 @dataclass
 class Scenario:
+    """A scenario checked for form; :func:`gimbal_cosim.scenario.system.resolve` checks it
+    against the FMUs."""
+
     path: Path
     description: str
-    start_time: float
-    stop_time: float
+    start_time: float         # s
+    stop_time: float          # s
     instances: dict
     connections: list
     coupling: str
     order: list
-    base_step: float
+    base_step: float          # s
     events: list
-    record_interval: float
+    record_interval: float    # s
     record_signals: object    # list of "inst.var" or None (every output)
     metrics: list
     reference: object
     plots: list
     derived: list = field(default_factory=list)
-    data: dict = field(repr=False, default=None)  # merged document, for run.json
+    data: dict = field(repr=False, default=None)  # merged document, overrides included

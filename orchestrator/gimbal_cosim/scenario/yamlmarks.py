@@ -14,12 +14,12 @@ import yaml
 class MarkedDict(dict):
     """A dict that knows the ``(file, line)`` of itself and of each key."""
 
-    def __init__(self, *args, where=None, **kwargs):
+    def __init__(self, *args, where: tuple | None = None, **kwargs):
         super().__init__(*args, **kwargs)
         self.where = where
-        self.key_where = {}
+        self.key_where: dict = {}
 
-    def at(self, key):
+    def at(self, key) -> tuple | None:
         """``(file, line)`` where ``key`` was written (or the mapping's own)."""
         return self.key_where.get(key, self.where)
 
@@ -27,15 +27,37 @@ class MarkedDict(dict):
 class MarkedList(list):
     """A list that knows the ``(file, line)`` of itself and of each item."""
 
-    def __init__(self, *args, where=None, **kwargs):
+    def __init__(self, *args, where: tuple | None = None, **kwargs):
         super().__init__(*args, **kwargs)
         self.where = where
-        self.item_where = []
+        self.item_where: list = []
 
-    def at(self, index):
+    def at(self, index: int) -> tuple | None:
+        """``(file, line)`` where item ``index`` was written (or the list's own)."""
         if 0 <= index < len(self.item_where):
             return self.item_where[index]
         return self.where
+
+
+def marked(value, where: tuple):
+    """``value`` with every mapping and list in it marked as written at ``where``.
+
+    Data given in memory (an override's value) then reads like data loaded
+    from a file: each of its parts reports problems at ``where``.
+    """
+    if isinstance(value, dict):
+        out = MarkedDict(where=where)
+        for k, v in value.items():
+            out[k] = marked(v, where)
+            out.key_where[k] = where
+        return out
+    if isinstance(value, (list, tuple)):
+        out = MarkedList(where=where)
+        for v in value:
+            out.append(marked(v, where))
+            out.item_where.append(where)
+        return out
+    return value
 
 
 class _Loader(yaml.SafeLoader):
@@ -77,8 +99,12 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
 
-def load_marked(path):
+def load_marked(path) -> tuple:
     """Load a YAML file safely into marked containers.
+
+    Parameters
+    ----------
+    path : str or Path
 
     Returns
     -------

@@ -1,3 +1,3 @@
 """Parameter sweeps and Monte Carlo runs of a scenario: sweep files
-(:mod:`.spec`), running the variants on Dask (:mod:`.run`, :mod:`.worker`)
-and their tables and plots (:mod:`.output`)."""
+(:mod:`.spec`) and their variant blocks (:mod:`.blocks`), running the variants
+on Dask (:mod:`.run`, :mod:`.worker`) and their tables and plots (:mod:`.output`)."""

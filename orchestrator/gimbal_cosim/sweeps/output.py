@@ -22,7 +22,7 @@ PERCENTILES = (5, 25, 50, 75, 95)
 SUMMARY_FIELDS = ("metric", "n", "n_inf", "mean", "std", "min") + tuple(f"p{p}" for p in PERCENTILES) + ("max",)
 
 
-def columns(sweep):
+def columns(sweep) -> list:
     """Column names of results.csv."""
     return (["index"] + sweep.varied + sweep.fixed + ["status", "message", "wall_time_s", "cached", "worker"]
             + sweep.labels + ["hash"])
@@ -38,7 +38,8 @@ def _cell(v):
     return str(v)
 
 
-def row_cells(sweep, variant, row):
+def row_cells(sweep, variant, row: dict) -> list:
+    """The cells of a variant's results.csv row, in :func:`columns` order."""
     m = row.get("metrics") or {}
     return ([variant.index] + [variant.values.get(k) for k in sweep.varied + sweep.fixed]
             + [row["status"], row.get("message", ""), row.get("wall_time"), bool(row.get("cached")),
@@ -48,22 +49,23 @@ def row_cells(sweep, variant, row):
 class RowWriter:
     """Appends rows to results.csv as they finish (flushed: Ctrl-C or a crash keeps them)."""
 
-    def __init__(self, path, sweep):
+    def __init__(self, path: Path, sweep):
         self.sweep = sweep
         self.f = open(path, "w", newline="", encoding="utf-8")
         self.w = csv.writer(self.f)
         self.w.writerow(columns(sweep))
         self.f.flush()
 
-    def write(self, variant, row):
+    def write(self, variant, row: dict) -> None:
+        """Append the variant's row and flush it."""
         self.w.writerow([_cell(c) for c in row_cells(self.sweep, variant, row)])
         self.f.flush()
 
-    def close(self):
+    def close(self) -> None:
         self.f.close()
 
 
-def write_csv(path, sweep, rows):
+def write_csv(path: Path, sweep, rows: dict) -> None:
     """results.csv in variant order (written through a temporary file, then renamed)."""
     tmp = Path(path).with_suffix(".csv.tmp")
     with open(tmp, "w", newline="", encoding="utf-8") as f:
@@ -75,14 +77,14 @@ def write_csv(path, sweep, rows):
     tmp.replace(path)
 
 
-def read_csv(path):
+def read_csv(path: Path) -> list:
     """results.csv as a list of dicts (text values)."""
     with open(path, newline="", encoding="utf-8") as f:
         return list(csv.DictReader(f))
 
 
 # ------------------------------------------------------------------ statistics
-def statistics(values):
+def statistics(values) -> dict:
     """Summary of a metric over variants: dict of :data:`SUMMARY_FIELDS` (but ``metric``).
 
     NaN values (a metric that could not be computed) are dropped; infinite
@@ -101,13 +103,14 @@ def statistics(values):
     return out
 
 
-def summary(sweep, rows):
+def summary(sweep, rows: dict) -> list:
     """``[{metric, n, n_inf, mean, ...}]`` over the rows that ran (pass or fail)."""
     ran = [r for r in rows.values() if r["status"] in ("pass", "fail")]
     return [dict(metric=lab, **statistics([r["metrics"].get(lab) for r in ran])) for lab in sweep.labels]
 
 
-def write_summary_csv(path, stats):
+def write_summary_csv(path: Path, stats: list) -> None:
+    """summary.csv: one row of :data:`SUMMARY_FIELDS` per metric."""
     with open(path, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(SUMMARY_FIELDS)
@@ -116,7 +119,7 @@ def write_summary_csv(path, stats):
 
 
 # ------------------------------------------------------------------ Markdown
-def fmt(v, digits=4):
+def fmt(v, digits: int = 4) -> str:
     """A number for a Markdown table (``inf`` kept: "did not settle")."""
     if v is None or v == "":
         return "-"
@@ -133,7 +136,7 @@ def fmt(v, digits=4):
     return f"{v:.{digits}g}"
 
 
-def short_labels(labels):
+def short_labels(labels: list) -> list:
     """Labels without their arguments (``overshoot(plant.eps)``) where that keeps them distinct."""
     def strip(lab):
         head, _, rest = lab.partition("(")
@@ -143,7 +146,7 @@ def short_labels(labels):
     return [s if short.count(s) == 1 else lab for s, lab in zip(short, labels)]
 
 
-def markdown(sweep, result):
+def markdown(sweep, result) -> str:
     """results.md: the header, one table row per variant, the summary statistics."""
     rows = result.rows
     lines = [f"# Sweep {sweep.path.name}", ""]
@@ -192,7 +195,7 @@ def _numeric(vals):
     return all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in vals)
 
 
-def plot(path, sweep, rows):
+def plot(path: Path, sweep, rows: dict) -> Path | None:
     """plot.png: each metric against the swept parameter (histograms for Monte Carlo).
 
     Returns the path, or None when nothing ran.
@@ -245,7 +248,7 @@ def plot(path, sweep, rows):
 
 
 # ------------------------------------------------------------------ all of it
-def write_all(out, sweep, result):
+def write_all(out: Path, sweep, result) -> None:
     """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png."""
     out = Path(out)
     write_csv(out / "results.csv", sweep, result.rows)
@@ -260,7 +263,7 @@ def write_all(out, sweep, result):
     plot(out / "plot.png", sweep, result.rows)  # last: the slowest (matplotlib), the least needed
 
 
-def summary_line(sweep, result, out):
+def summary_line(sweep, result, out) -> str:
     """One line for the terminal."""
     done = len(result.rows)
     return (f"{sweep.path.name}: {done} of {len(sweep.variants)} variants ({result.computed} computed, "

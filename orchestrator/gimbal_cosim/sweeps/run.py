@@ -1,8 +1,10 @@
 """Running a sweep's variants: on Dask distributed, or one after another here.
 
 Each variant is a whole co-simulation, run by :func:`run_variant` in a worker
-process (``run_scenario`` on the variant's scenario text, which includes the
-base scenario and adds the overrides). The default cluster is a LocalCluster
+process: ``run_scenario`` on the base scenario with the variant's overrides.
+A task is the base's path, the overrides and the FMU directory; a worker reads
+the base's files once and builds every variant it runs from them
+(:mod:`gimbal_cosim.scenario.document`). The default cluster is a LocalCluster
 with one single-threaded worker process per core: pythonfmu FMUs run inside
 the worker's Python, so every worker loads its FMUs itself, and a process runs
 its co-simulations one after another, which pythonfmu supports (slave.py).
@@ -43,7 +45,7 @@ FINISHED = ("pass", "fail", "error")
 _master_digest = None
 
 
-def master_modules(entry="runner"):
+def master_modules(entry: str = "runner") -> list:
     """The master's modules a run executes: ``entry`` and every module of the
     ``gimbal_cosim`` package it imports, directly or not (relative and absolute
     imports, also those inside functions), found by parsing the sources (so the
@@ -93,7 +95,7 @@ def master_modules(entry="runner"):
     return sorted(".".join(p) for p in seen if p)
 
 
-def master_digest():
+def master_digest() -> str:
     """SHA-256 over the sources of :func:`master_modules`.
 
     A cached metric is valid only for the code that computed it: the master's
@@ -113,11 +115,17 @@ def master_digest():
     return _master_digest
 
 
-def variant_hash(variant):
+def variant_hash(variant) -> str:
     """Cache key of a variant (after :func:`gimbal_cosim.sweeps.spec.load_sweep` has resolved it).
 
     ``description`` and ``plots`` are left out of the scenario document: they do
     not change a result.
+
+    Returns
+    -------
+    str
+        Hex SHA-256 of the JSON of the merged document (overrides in it), the
+        override values, the FMUs' and the reference's checksums and :func:`master_digest`.
     """
     doc = {k: v for k, v in variant.data.items() if k not in ("description", "plots")}
     payload = {"version": CACHE_VERSION, "scenario": doc, "overrides": variant.values,
@@ -129,20 +137,22 @@ def variant_hash(variant):
 class ResultCache:
     """Finished rows as JSON files ``DIR/ab/abcdef....json`` keyed by the variant hash."""
 
-    def __init__(self, directory):
+    def __init__(self, directory: Path):
         self.dir = Path(directory)
 
-    def _path(self, key):
+    def _path(self, key: str) -> Path:
         return self.dir / key[:2] / f"{key}.json"
 
-    def get(self, key):
+    def get(self, key: str) -> dict | None:
+        """The row stored under ``key``, or None."""
         p = self._path(key)
         try:
             return json.loads(p.read_text())
         except (OSError, ValueError):
             return None
 
-    def put(self, key, row):
+    def put(self, key: str, row: dict) -> None:
+        """Store ``row`` under ``key`` (atomically)."""
         p = self._path(key)
         p.parent.mkdir(parents=True, exist_ok=True)
         tmp = p.with_suffix(f".{os.getpid()}.tmp")
@@ -168,7 +178,7 @@ class Executor:
         No Dask: :func:`run_variant` in this process, one variant after another.
     """
 
-    def __init__(self, workers=None, scheduler=None, sequential=False):
+    def __init__(self, workers: int | None = None, scheduler: str | None = None, sequential: bool = False):
         if sequential and (scheduler or workers):
             raise GimbalCosimError("--sequential runs here: it takes no --workers or --scheduler")
         if scheduler and workers:
@@ -212,13 +222,15 @@ class Executor:
         self.client = self.cluster = None
 
     @property
-    def n_workers(self):
+    def n_workers(self) -> int:
+        """Workers of the cluster (1 when sequential, 0 before one is started)."""
         if self.client is None:
             return 1 if self.sequential else 0
         return len(self.client.scheduler_info()["workers"])
 
     @property
-    def name(self):
+    def name(self) -> str:
+        """What ran the variants, for the outputs."""
         if self.sequential:
             return "sequential (this process)"
         if self.client is None:
@@ -226,7 +238,7 @@ class Executor:
         return f"{'Dask cluster ' + self.scheduler if self.scheduler else 'Dask LocalCluster'}, " \
                f"{self.n_workers} worker{'s' if self.n_workers != 1 else ''}"
 
-    def run(self, tasks):
+    def run(self, tasks: list):
         """Yield ``(task, row)`` as each task finishes (in completion order)."""
         if not tasks:
             return
@@ -268,12 +280,23 @@ class Executor:
                 f.cancel()
 
 
-def executor(workers=None, scheduler=None, sequential=False):
+def executor(workers: int | None = None, scheduler: str | None = None, sequential: bool = False) -> "Executor":
     """An :class:`Executor` (a context manager)."""
     return Executor(workers, scheduler, sequential)
 
 
 # ------------------------------------------------------------------ a sweep
+def variant_task(sweep, variant, fmu_dir=None) -> dict:
+    """What a worker is given for a variant: hash, base scenario path, overrides, FMU directory.
+
+    The overrides are a picklable :class:`~gimbal_cosim.scenario.overrides.Overrides`;
+    the worker must see the base scenario's files and the FMUs (a shared file
+    system for a cluster of several machines).
+    """
+    return {"hash": variant.hash, "scenario": str(sweep.scenario), "overrides": variant.overrides,
+            "fmu_dir": str(fmu_dir) if fmu_dir else None}
+
+
 @dataclass
 class SweepResult:
     """Rows by variant index, and how the run went."""
@@ -287,11 +310,13 @@ class SweepResult:
     workers: int = 1
     statuses: dict = field(default_factory=dict)
 
-    def count(self, *statuses):
+    def count(self, *statuses: str) -> int:
+        """Rows with one of ``statuses``."""
         return sum(1 for r in self.rows.values() if r["status"] in statuses)
 
 
-def run_sweep(sweep, out, executor_, cache=None, fmu_dir=None, progress=True, on_row=None):
+def run_sweep(sweep, out, executor_: Executor, cache=None, fmu_dir=None, progress: bool = True,
+              on_row=None) -> SweepResult:
     """Run the variants of ``sweep`` not in the cache; write the results into ``out``.
 
     Rows are appended to ``out/results.csv`` as they finish, so Ctrl-C (or a
@@ -336,7 +361,7 @@ def run_sweep(sweep, out, executor_, cache=None, fmu_dir=None, progress=True, on
                 writer.write(v, result.rows[v.index])
             result.cached += len(vs)
         else:
-            todo.append({"hash": h, "text": vs[0].text, "fmu_dir": str(fmu_dir) if fmu_dir else None})
+            todo.append(variant_task(sweep, vs[0], fmu_dir))
     bar = tqdm(total=len(sweep.variants), initial=result.cached, unit="variant", disable=not progress,
                desc=sweep.path.stem, leave=True)
     t0 = time.perf_counter()

@@ -2,24 +2,23 @@
 
 Kept apart from :mod:`gimbal_cosim.sweeps.run` (the client side) so a worker
 imports only this and the master (``run_scenario``). The worker is given the
-variant's scenario text, not a path: it writes it into a temporary directory of
-its own, so workers need to see the base scenario and the FMUs (absolute paths
-in the text; a shared file system for a cluster of several machines), nothing
-of the client's.
+base scenario's path and the variant's overrides
+(:func:`gimbal_cosim.sweeps.run.variant_task`): it reads the base's files the
+first time and builds each variant from them in memory, writing nothing. So
+workers need to see the base scenario and the FMUs (absolute paths; a shared
+file system for a cluster of several machines), nothing of the client's.
 """
 import logging
 import os
 import signal
 import socket
-import tempfile
 import threading
 import time
-from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
 
-def run_variant(task):
+def run_variant(task: dict) -> dict:
     """Run one variant's co-simulation; a row dict (status, message, metrics, wall time).
 
     Runs in a Dask worker (or in this process). A failing run is a row, not an
@@ -30,7 +29,8 @@ def run_variant(task):
     Parameters
     ----------
     task : dict
-        ``hash``, ``text`` (the scenario) and ``fmu_dir`` (str or None).
+        ``hash``, ``scenario`` (the base scenario's path), ``overrides``
+        (:class:`~gimbal_cosim.scenario.overrides.Overrides`) and ``fmu_dir`` (str or None).
 
     Returns
     -------
@@ -46,11 +46,9 @@ def run_variant(task):
     level = logger.level
     logger.setLevel(logging.CRITICAL)  # FMU messages are in the row; keep worker logs quiet
     try:
-        with tempfile.TemporaryDirectory(prefix="gimbal_variant_") as tmp:
-            path = Path(tmp) / "variant.yaml"
-            path.write_text(task["text"])
-            # one process per variant: the sweep already runs a variant per core
-            outcome = run_scenario(path, fmu_dir=task["fmu_dir"], plots=False, separate_processes=False)
+        # one process per variant: the sweep already runs a variant per core
+        outcome = run_scenario(task["scenario"], fmu_dir=task["fmu_dir"], plots=False, separate_processes=False,
+                               overrides=task["overrides"])
         res = outcome.result
         if res.ok:
             row["metrics"] = {c.label: c.value for c in outcome.checks}
@@ -70,7 +68,7 @@ def run_variant(task):
     return row
 
 
-def ignore_interrupt():
+def ignore_interrupt() -> None:
     """Ignore SIGINT in this process (a local cluster's worker).
 
     Ctrl-C in a terminal reaches the whole process group, the local cluster's

@@ -1,0 +1,111 @@
+"""Checks of single fields of a marked document, shared by the section parsers.
+
+Each takes the mapping, the key and the field's label for messages, reports a
+problem at the key's place and returns a usable value (a default) so that the
+parsers go on and report every problem at once.
+"""
+import math
+from pathlib import Path
+
+from .problems import Problems
+from .yamlmarks import MarkedDict, MarkedList
+
+
+def number(d: MarkedDict, key: str, problems: Problems, fld: str, required: bool = False,
+           positive: bool = False, non_negative: bool = False, default: float | None = None) -> float | None:
+    """``d[key]`` as a finite float, or ``default`` (and a problem unless the key is absent and optional)."""
+    if key not in d:
+        if required:
+            problems.add(d.where, fld, "missing")
+        return default
+    v = d[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        problems.add(d.at(key), fld, f"must be a finite number, got {v!r}")
+        return default
+    if positive and not v > 0:
+        problems.add(d.at(key), fld, f"must be > 0, got {v!r}")
+        return default
+    if non_negative and v < 0:
+        problems.add(d.at(key), fld, f"must be >= 0, got {v!r}")
+        return default
+    return float(v)
+
+
+def unknown_keys(d: MarkedDict, allowed, problems: Problems, prefix: str) -> None:
+    """A problem for every key of ``d`` not in ``allowed`` (unknown keys are errors)."""
+    for k in d:
+        if k not in allowed:
+            problems.add(d.at(k), f"{prefix}{k}", f"unknown key (allowed: {', '.join(allowed)})")
+
+
+def mapping(d: MarkedDict, key: str, problems: Problems, fld: str) -> MarkedDict:
+    """``d[key]`` if a mapping; an empty one if absent or (with a problem) not a mapping."""
+    return _container(d, key, problems, fld, MarkedDict, "a mapping")
+
+
+def sequence(d: MarkedDict, key: str, problems: Problems, fld: str) -> MarkedList:
+    """``d[key]`` if a list; an empty one if absent or (with a problem) not a list."""
+    return _container(d, key, problems, fld, MarkedList, "a list")
+
+
+def _container(d: MarkedDict, key: str, problems: Problems, fld: str, kind: type, what: str):
+    v = d.get(key)
+    if isinstance(v, kind):
+        return v
+    if v is not None:
+        problems.add(d.at(key), fld, f"must be {what}")
+    return kind(where=d.at(key))
+
+
+def entries(d: MarkedDict, key: str, problems: Problems, fld: str, shape: str, allowed=None):
+    """The mappings of the list ``d[key]``: ``(index, field label, entry, where)`` for each.
+
+    An item that is not a mapping is a problem (``shape`` names what it should
+    hold); so is a key of an entry not in ``allowed`` (None: any key).
+    """
+    items = sequence(d, key, problems, fld)
+    for i, e in enumerate(items):
+        label = f"{fld}[{i}]"
+        if not isinstance(e, MarkedDict):
+            problems.add(items.at(i), label, f"must be a mapping ({shape})")
+            continue
+        if allowed is not None:
+            unknown_keys(e, allowed, problems, f"{label}.")
+        yield i, label, e, items.at(i)
+
+
+def parse_connection(text) -> tuple | None:
+    """``"a.x -> b.y"`` to ``(("a", "x"), ("b", "y"))``, or None if malformed."""
+    if not isinstance(text, str) or text.count("->") != 1:
+        return None
+    left, right = (s.strip() for s in text.split("->"))
+    ends = []
+    for side in (left, right):
+        inst, dot, var = side.partition(".")
+        if not dot or not inst or not var or " " in side:
+            return None
+        ends.append((inst, var))
+    return tuple(ends)
+
+
+def parse_signal(text) -> tuple | None:
+    """``"inst.var"`` to ``("inst", "var")``, or None."""
+    if not isinstance(text, str):
+        return None
+    inst, dot, var = text.partition(".")
+    return (inst, var) if dot and inst and var and " " not in text else None
+
+
+def fmu_path(spec: MarkedDict, fmu_dir=None) -> Path | None:
+    """The FMU file an instance mapping names: relative to the file that names it, or
+    the file of that name in ``fmu_dir`` when there is one; None if ``fmu`` is not text."""
+    fmu = spec.get("fmu")
+    if not isinstance(fmu, str):
+        return None
+    path = (Path(spec.at("fmu")[0]).parent / fmu).resolve()
+    if fmu_dir is not None and (Path(fmu_dir) / path.name).is_file():
+        path = Path(fmu_dir) / path.name
+    return path
+
+
+__all__ = ["number", "unknown_keys", "mapping", "sequence", "entries", "parse_connection", "parse_signal", "fmu_path"]

@@ -169,3 +169,58 @@ def test_a_sweep_variant_ships_as_base_path_and_overrides(tmp_path, base, monkey
     outcome = run_scenario(shipped["scenario"], overrides=shipped["overrides"], separate_processes=False)
     assert reads == [] and peak(outcome) == 4.0
     assert len({x.hash for x in sw.variants}) == 2
+
+
+# ------------------------------------------------------------------ the public API
+def _public_api(packages):
+    """``(dotted name, object)`` of every class, function and method the packages' modules export."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    for package in packages:
+        pkg = importlib.import_module(package)
+        for m in pkgutil.iter_modules(pkg.__path__):
+            mod = importlib.import_module(f"{package}.{m.name}")
+            for name in getattr(mod, "__all__", ()):
+                obj = getattr(mod, name)
+                if getattr(obj, "__module__", None) != mod.__name__:
+                    continue
+                if inspect.isfunction(obj):
+                    yield f"{mod.__name__}.{name}", obj
+                elif inspect.isclass(obj):
+                    yield f"{mod.__name__}.{name}", obj
+                    for attr, member in vars(obj).items():
+                        if attr.startswith("_") and attr != "__init__":
+                            continue
+                        member = member.fget if isinstance(member, property) else member
+                        member = member.__func__ if isinstance(member, (staticmethod, classmethod)) else member
+                        if inspect.isfunction(member):
+                            yield f"{mod.__name__}.{name}.{attr}", member
+
+
+def test_the_scenario_and_sweep_api_has_docstrings_and_type_hints():
+    """Every exported class, function and method of scenario/ and sweeps/ says what it
+    is and annotates its parameters and result; every module names its API in ``__all__``."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    bad = []
+    for package in ("gimbal_cosim.scenario", "gimbal_cosim.sweeps"):
+        for m in pkgutil.iter_modules(importlib.import_module(package).__path__):
+            if not hasattr(importlib.import_module(f"{package}.{m.name}"), "__all__"):
+                bad.append(f"{package}.{m.name}: no __all__")
+    for where, obj in _public_api(("gimbal_cosim.scenario", "gimbal_cosim.sweeps")):
+        if not inspect.getdoc(obj) and not where.endswith(".__init__"):
+            bad.append(f"{where}: no docstring")
+        if inspect.isclass(obj):
+            continue
+        sig = inspect.signature(obj)
+        for p in sig.parameters.values():
+            if p.name not in ("self", "cls") and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) \
+                    and p.annotation is p.empty:
+                bad.append(f"{where}: parameter {p.name} has no type hint")
+        if sig.return_annotation is sig.empty and not where.endswith(".__init__"):
+            bad.append(f"{where}: no return type hint")
+    assert not bad, "\n".join(bad)

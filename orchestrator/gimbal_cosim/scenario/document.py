@@ -41,7 +41,7 @@ def _stamp(path: Path) -> tuple | None:
     return (st.st_mtime_ns, st.st_size)
 
 
-def read_document(path, problems: Problems) -> MarkedDict:
+def read_document(path: str | Path, problems: Problems) -> MarkedDict:
     """The merged document of the scenario file ``path``; its problems are added to ``problems``.
 
     Parameters

@@ -5,6 +5,7 @@ problem at the key's place and returns a usable value (a default) so that the
 parsers go on and report every problem at once.
 """
 import math
+from collections.abc import Collection, Iterator
 from pathlib import Path
 
 from .problems import Problems
@@ -31,7 +32,7 @@ def number(d: MarkedDict, key: str, problems: Problems, fld: str, required: bool
     return float(v)
 
 
-def unknown_keys(d: MarkedDict, allowed, problems: Problems, prefix: str) -> None:
+def unknown_keys(d: MarkedDict, allowed: Collection[str], problems: Problems, prefix: str) -> None:
     """A problem for every key of ``d`` not in ``allowed`` (unknown keys are errors)."""
     for k in d:
         if k not in allowed:
@@ -57,7 +58,8 @@ def _container(d: MarkedDict, key: str, problems: Problems, fld: str, kind: type
     return kind(where=d.at(key))
 
 
-def entries(d: MarkedDict, key: str, problems: Problems, fld: str, shape: str, allowed=None):
+def entries(d: MarkedDict, key: str, problems: Problems, fld: str, shape: str,
+            allowed: Collection[str] | None = None) -> Iterator[tuple]:
     """The mappings of the list ``d[key]``: ``(index, field label, entry, where)`` for each.
 
     An item that is not a mapping is a problem (``shape`` names what it should
@@ -74,7 +76,7 @@ def entries(d: MarkedDict, key: str, problems: Problems, fld: str, shape: str, a
         yield i, label, e, items.at(i)
 
 
-def parse_connection(text) -> tuple | None:
+def parse_connection(text: object) -> tuple | None:
     """``"a.x -> b.y"`` to ``(("a", "x"), ("b", "y"))``, or None if malformed."""
     if not isinstance(text, str) or text.count("->") != 1:
         return None
@@ -88,7 +90,7 @@ def parse_connection(text) -> tuple | None:
     return tuple(ends)
 
 
-def parse_signal(text) -> tuple | None:
+def parse_signal(text: object) -> tuple | None:
     """``"inst.var"`` to ``("inst", "var")``, or None."""
     if not isinstance(text, str):
         return None
@@ -96,7 +98,7 @@ def parse_signal(text) -> tuple | None:
     return (inst, var) if dot and inst and var and " " not in text else None
 
 
-def fmu_path(spec: MarkedDict, fmu_dir=None) -> Path | None:
+def fmu_path(spec: MarkedDict, fmu_dir: str | Path | None = None) -> Path | None:
     """The FMU file an instance mapping names: relative to the file that names it, or
     the file of that name in ``fmu_dir`` when there is one; None if ``fmu`` is not text."""
     fmu = spec.get("fmu")

@@ -20,8 +20,8 @@ from .problems import Problems, ScenarioError
 from .specs import Scenario
 
 
-def load_scenario(path, metric_arguments: dict | None = None, problems: Problems | None = None,
-                  fmu_dir=None, overrides: Overrides | None = None) -> Scenario:
+def load_scenario(path: str | Path, metric_arguments: dict | None = None, problems: Problems | None = None,
+                  fmu_dir: str | Path | None = None, overrides: Overrides | None = None) -> Scenario:
     """Load, merge and structurally check a scenario file.
 
     Parameters

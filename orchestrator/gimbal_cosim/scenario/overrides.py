@@ -25,7 +25,9 @@ A value replaces what is there (a mapping or list too, whole); a key new to
 its mapping is added after the mapping's own, as an including file's would be.
 """
 import re
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from .fields import fmu_path
 from .problems import Problems, Where
@@ -78,7 +80,8 @@ class Target:
     type: str = None
 
 
-def target(key, instances, variables) -> Target | None:
+def target(key: str, instances: Collection[str] | None,
+           variables: Callable[[str], tuple | None]) -> Target | None:
     """The place in the document an override ``key`` sets.
 
     The one reading of override keys: :func:`apply` places overrides with it,
@@ -165,7 +168,8 @@ def _variable_target(inst: str, var: str, section: str | None, variables) -> Tar
     return Target(("instances", inst, section or setting_section(v), var), v.type)
 
 
-def apply(doc: MarkedDict, overrides: Overrides, problems: Problems, fmu_dir=None) -> MarkedDict:
+def apply(doc: MarkedDict, overrides: Overrides, problems: Problems,
+          fmu_dir: str | Path | None = None) -> MarkedDict:
     """The document with ``overrides`` set into it (a new mapping; ``doc`` is left as it is).
 
     An override that cannot be placed is a problem at its own place; the

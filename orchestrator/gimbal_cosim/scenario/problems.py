@@ -50,6 +50,7 @@ class Problems:
         self.items.append(Problem(where, fld, message))
 
     def raise_if_any(self) -> None:
+        """Raise :class:`ScenarioError` with every problem collected, if there is one."""
         if self.items:
             raise ScenarioError(self.items)
 

@@ -53,7 +53,7 @@ def parse_top(d: MarkedDict, problems: Problems) -> tuple:
     return description, start_time, stop_time
 
 
-def parse_instances(d: MarkedDict, problems: Problems, fmu_dir=None) -> dict:
+def parse_instances(d: MarkedDict, problems: Problems, fmu_dir: str | Path | None = None) -> dict:
     """The ``instances:`` section: ``{name: InstanceSpec}`` of the valid ones.
 
     Parameters
@@ -133,7 +133,8 @@ def _connections(d: MarkedDict, key: str, problems: Problems):
             yield i, c, parsed, items.at(i)
 
 
-def parse_algorithm(d: MarkedDict, problems: Problems, instances: dict, start_time, stop_time) -> Timing:
+def parse_algorithm(d: MarkedDict, problems: Problems, instances: dict, start_time: float | None,
+                    stop_time: float | None) -> Timing:
     """``algorithm:`` (coupling, order, base step) and the run's span on the base-step grid.
 
     The base step is ``algorithm.base_step`` or the greatest common divisor
@@ -185,8 +186,8 @@ def _order(alg: MarkedDict, problems: Problems, instances: dict) -> list | None:
     return list(order) or None
 
 
-def parse_events(d: MarkedDict, problems: Problems, instances: dict, start_time, stop_time,
-                 timing: Timing) -> list:
+def parse_events(d: MarkedDict, problems: Problems, instances: dict, start_time: float | None,
+                 stop_time: float | None, timing: Timing) -> list:
     """``events:`` as :class:`EventSpec`, each with its tick on the base-step grid."""
     events = []
     for _i, fld, e, where in entries(d, "events", problems, "events", "time, instance, variable, action, value",

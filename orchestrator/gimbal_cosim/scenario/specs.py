@@ -149,3 +149,7 @@ class Scenario:
     plots: list
     derived: list = field(default_factory=list)
     data: dict = field(repr=False, default=None)  # merged document, overrides included
+
+
+__all__ = ["InstanceSpec", "Timing", "ConnectionSpec", "EventSpec", "MetricSpec", "ReferenceSpec", "DerivedSpec",
+           "PlotSpec", "Scenario"]

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fmpy import read_model_description
+from fmpy.model_description import ModelDescription, ModelVariable
 
 from ..master.algorithms import gauss_seidel_order
 from ..master.manipulators import ACTIONS
@@ -27,6 +28,7 @@ from ..results.derived import PREFIX as DERIVED
 from ..timebase import round_ns
 from .fields import parse_signal
 from .problems import Problems
+from .specs import Scenario
 
 _TYPE_CHECK = {
     "Real": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
@@ -52,9 +54,10 @@ class ResolvedInstance:
 
     @property
     def name(self) -> str:
+        """The instance's name in the scenario."""
         return self.spec.name
 
-    def outputs(self, types=("Real",)) -> list:
+    def outputs(self, types: tuple = ("Real",)) -> list:
         """Names of the outputs of these FMI types."""
         return [v.name for v in self.md.modelVariables if v.causality == "output" and v.type in types]
 
@@ -79,7 +82,7 @@ def _stamp(path: Path) -> tuple:
     return (str(path), st.st_mtime_ns, st.st_size)
 
 
-def model_description(path: Path):
+def model_description(path: Path) -> ModelDescription:
     """The FMU's parsed ``modelDescription.xml``, read once per file version."""
     key = _stamp(path)
     if key not in _md_cache:
@@ -107,12 +110,13 @@ def _sha256(path: Path) -> str:
     return _sha_cache[key]
 
 
-def setting_section(v) -> str | None:
+def setting_section(v: ModelVariable) -> str | None:
     """``parameters`` or ``start``: the section that sets the variable ``v``; None if none can."""
     return SECTION_OF.get(v.causality)
 
 
-def setting_problem(v, section: str | None, value=None, check_value: bool = False) -> str | None:
+def setting_problem(v: ModelVariable, section: str | None, value: object = None,
+                    check_value: bool = False) -> str | None:
     """What is wrong with giving variable ``v`` a value under ``section``, or None.
 
     The one check of a value set on an FMU variable, by a scenario's
@@ -139,7 +143,7 @@ def setting_problem(v, section: str | None, value=None, check_value: bool = Fals
     return None
 
 
-def resolve(scenario, problems: Problems | None = None) -> System:
+def resolve(scenario: Scenario, problems: Problems | None = None) -> System:
     """Check ``scenario`` against its FMUs; return a :class:`System`.
 
     Parameters

@@ -6,6 +6,7 @@ the ``(file, line)`` of each key or item. Only YAML's safe subset is accepted
 (``yaml.SafeLoader``); duplicate keys, which plain YAML silently collapses,
 are reported.
 """
+import os
 import re
 
 import yaml
@@ -19,7 +20,7 @@ class MarkedDict(dict):
         self.where = where
         self.key_where: dict = {}
 
-    def at(self, key) -> tuple | None:
+    def at(self, key: object) -> tuple | None:
         """``(file, line)`` where ``key`` was written (or the mapping's own)."""
         return self.key_where.get(key, self.where)
 
@@ -39,7 +40,7 @@ class MarkedList(list):
         return self.where
 
 
-def marked(value, where: tuple):
+def marked(value: object, where: tuple) -> object:
     """``value`` with every mapping and list in it marked as written at ``where``.
 
     Data given in memory (an override's value) then reads like data loaded
@@ -99,7 +100,7 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _construct_sequence)
 
 
-def load_marked(path) -> tuple:
+def load_marked(path: str | os.PathLike) -> tuple:
     """Load a YAML file safely into marked containers.
 
     Parameters
@@ -125,3 +126,6 @@ def load_marked(path) -> tuple:
     finally:
         loader.dispose()
     return data, loader.duplicates
+
+
+__all__ = ["MarkedDict", "MarkedList", "marked", "load_marked"]

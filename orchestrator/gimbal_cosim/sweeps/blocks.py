@@ -25,7 +25,7 @@ DISTRIBUTIONS = {"uniform": 2, "loguniform": 2, "normal": 2, "integers": 2, "cho
 GENERATORS = {"range": (2, 3), "linspace": (3,)}
 
 
-def scalar_ok(v) -> bool:
+def scalar_ok(v: object) -> bool:
     """A value a sweep may give an override: a number, text or true/false."""
     return isinstance(v, (bool, int, str)) or (isinstance(v, float) and math.isfinite(v))
 
@@ -108,7 +108,7 @@ def _distribution(spec, where: tuple, fld: str, problems: Problems) -> tuple | N
     return name, [a, b]
 
 
-def draw(rng: np.random.Generator, dist: tuple):
+def draw(rng: np.random.Generator, dist: tuple) -> object:
     """One value of ``dist`` = ``(name, args)`` from the numpy Generator ``rng``."""
     name, args = dist
     if name == "uniform":

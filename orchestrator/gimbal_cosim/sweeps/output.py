@@ -14,15 +14,37 @@ Monte Carlo sweep. ``sweep.json``: how the sweep ran.
 import csv
 import json
 import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from .spec import Sweep, Variant
 
 PERCENTILES = (5, 25, 50, 75, 95)
 SUMMARY_FIELDS = ("metric", "n", "n_inf", "mean", "std", "min") + tuple(f"p{p}" for p in PERCENTILES) + ("max",)
 
 
-def columns(sweep) -> list:
+@dataclass
+class SweepResult:
+    """Rows by variant index, and how the run went."""
+
+    rows: dict
+    computed: int = 0
+    cached: int = 0
+    interrupted: bool = False
+    wall_time: float = 0.0
+    executor: str = ""
+    workers: int = 1
+    statuses: dict = field(default_factory=dict)
+
+    def count(self, *statuses: str) -> int:
+        """Rows with one of ``statuses``."""
+        return sum(1 for r in self.rows.values() if r["status"] in statuses)
+
+
+def columns(sweep: Sweep) -> list:
     """Column names of results.csv."""
     return (["index"] + sweep.varied + sweep.fixed + ["status", "message", "wall_time_s", "cached", "worker"]
             + sweep.labels + ["hash"])
@@ -38,7 +60,7 @@ def _cell(v):
     return str(v)
 
 
-def row_cells(sweep, variant, row: dict) -> list:
+def row_cells(sweep: Sweep, variant: Variant, row: dict) -> list:
     """The cells of a variant's results.csv row, in :func:`columns` order."""
     m = row.get("metrics") or {}
     return ([variant.index] + [variant.values.get(k) for k in sweep.varied + sweep.fixed]
@@ -49,23 +71,24 @@ def row_cells(sweep, variant, row: dict) -> list:
 class RowWriter:
     """Appends rows to results.csv as they finish (flushed: Ctrl-C or a crash keeps them)."""
 
-    def __init__(self, path: Path, sweep):
+    def __init__(self, path: Path, sweep: Sweep):
         self.sweep = sweep
         self.f = open(path, "w", newline="", encoding="utf-8")
         self.w = csv.writer(self.f)
         self.w.writerow(columns(sweep))
         self.f.flush()
 
-    def write(self, variant, row: dict) -> None:
+    def write(self, variant: Variant, row: dict) -> None:
         """Append the variant's row and flush it."""
         self.w.writerow([_cell(c) for c in row_cells(self.sweep, variant, row)])
         self.f.flush()
 
     def close(self) -> None:
+        """Close the file (its rows are already on disk)."""
         self.f.close()
 
 
-def write_csv(path: Path, sweep, rows: dict) -> None:
+def write_csv(path: Path, sweep: Sweep, rows: dict) -> None:
     """results.csv in variant order (written through a temporary file, then renamed)."""
     tmp = Path(path).with_suffix(".csv.tmp")
     with open(tmp, "w", newline="", encoding="utf-8") as f:
@@ -84,7 +107,7 @@ def read_csv(path: Path) -> list:
 
 
 # ------------------------------------------------------------------ statistics
-def statistics(values) -> dict:
+def statistics(values: Iterable) -> dict:
     """Summary of a metric over variants: dict of :data:`SUMMARY_FIELDS` (but ``metric``).
 
     NaN values (a metric that could not be computed) are dropped; infinite
@@ -103,7 +126,7 @@ def statistics(values) -> dict:
     return out
 
 
-def summary(sweep, rows: dict) -> list:
+def summary(sweep: Sweep, rows: dict) -> list:
     """``[{metric, n, n_inf, mean, ...}]`` over the rows that ran (pass or fail)."""
     ran = [r for r in rows.values() if r["status"] in ("pass", "fail")]
     return [dict(metric=lab, **statistics([r["metrics"].get(lab) for r in ran])) for lab in sweep.labels]
@@ -119,7 +142,7 @@ def write_summary_csv(path: Path, stats: list) -> None:
 
 
 # ------------------------------------------------------------------ Markdown
-def fmt(v, digits: int = 4) -> str:
+def fmt(v: object, digits: int = 4) -> str:
     """A number for a Markdown table (``inf`` kept: "did not settle")."""
     if v is None or v == "":
         return "-"
@@ -146,7 +169,7 @@ def short_labels(labels: list) -> list:
     return [s if short.count(s) == 1 else lab for s, lab in zip(short, labels)]
 
 
-def markdown(sweep, result) -> str:
+def markdown(sweep: Sweep, result: SweepResult) -> str:
     """results.md: the header, one table row per variant, the summary statistics."""
     rows = result.rows
     lines = [f"# Sweep {sweep.path.name}", ""]
@@ -195,7 +218,7 @@ def _numeric(vals):
     return all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in vals)
 
 
-def plot(path: Path, sweep, rows: dict) -> Path | None:
+def plot(path: Path, sweep: Sweep, rows: dict) -> Path | None:
     """plot.png: each metric against the swept parameter (histograms for Monte Carlo).
 
     Returns the path, or None when nothing ran.
@@ -248,7 +271,7 @@ def plot(path: Path, sweep, rows: dict) -> Path | None:
 
 
 # ------------------------------------------------------------------ all of it
-def write_all(out: Path, sweep, result) -> None:
+def write_all(out: Path, sweep: Sweep, result: SweepResult) -> None:
     """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png."""
     out = Path(out)
     write_csv(out / "results.csv", sweep, result.rows)
@@ -263,7 +286,7 @@ def write_all(out: Path, sweep, result) -> None:
     plot(out / "plot.png", sweep, result.rows)  # last: the slowest (matplotlib), the least needed
 
 
-def summary_line(sweep, result, out) -> str:
+def summary_line(sweep: Sweep, result: SweepResult, out: str | Path) -> str:
     """One line for the terminal."""
     done = len(result.rows)
     return (f"{sweep.path.name}: {done} of {len(sweep.variants)} variants ({result.computed} computed, "
@@ -271,3 +294,7 @@ def summary_line(sweep, result, out) -> str:
             + f") in {result.wall_time:.1f} s on {result.executor}"
             + ("; INTERRUPTED" if result.interrupted else "") + f"; wrote {out}/results.csv, results.md, "
             "summary.csv, plot.png")
+
+
+__all__ = ["SweepResult", "columns", "row_cells", "RowWriter", "write_csv", "read_csv", "statistics", "summary", "write_summary_csv",
+           "fmt", "short_labels", "markdown", "plot", "write_all", "summary_line", "PERCENTILES", "SUMMARY_FIELDS"]

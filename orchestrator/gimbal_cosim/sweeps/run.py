@@ -7,7 +7,7 @@ the base's files once and builds every variant it runs from them
 (:mod:`gimbal_cosim.scenario.document`). The default cluster is a LocalCluster
 with one single-threaded worker process per core: pythonfmu FMUs run inside
 the worker's Python, so every worker loads its FMUs itself, and a process runs
-its co-simulations one after another, which pythonfmu supports (slave.py).
+its co-simulations one after another, which pythonfmu supports (master/slave.py).
 
 Failures: a run that fails (an FMU error, a NaN) is a row with status
 ``error`` and the run's message; the others go on. A worker that dies (killed,
@@ -16,149 +16,30 @@ it to another worker, up to :data:`ALLOWED_FAILURES` times (Dask's
 ``distributed.scheduler.allowed-failures``), after which the row is ``lost``.
 Ctrl-C cancels what is left and keeps the rows finished so far.
 
-Cache: a finished run (pass, fail or error: deterministic outcomes) is stored
-under :func:`variant_hash`, the SHA-256 of the variant's merged scenario
-document, its overrides, the SHA-256 of each FMU file, the reference CSV and
-the master's code a run executes, so a rerun or an extended sweep computes
-only what is new. ``lost`` rows and exceptions of the master itself are not cached.
+Cache (:mod:`gimbal_cosim.sweeps.cache`): a finished run (pass, fail or
+error: deterministic outcomes) is stored under its variant's hash, so a rerun
+or an extended sweep computes only what is new. ``lost`` rows and exceptions
+of the master itself are not cached.
 """
 import contextlib
-import hashlib
-import json
 import logging
+from collections.abc import Callable, Iterator
 import os
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
+from . import output as sweep_output
+from .cache import ResultCache
+from .output import SweepResult
+from .spec import Sweep, Variant
 from .worker import interrupt_guard, run_variant
 
-#: Bumped when a cached row would no longer mean the same thing.
-CACHE_VERSION = 1
 #: How often a variant may lose its worker before it is given up (``lost``).
 ALLOWED_FAILURES = 2
 #: Statuses of a finished co-simulation: cached, counted as done.
 FINISHED = ("pass", "fail", "error")
-
-_master_digest = None
-
-
-def master_modules(entry: str = "runner") -> list:
-    """The master's modules a run executes: ``entry`` and every module of the
-    ``gimbal_cosim`` package it imports, directly or not (relative and absolute
-    imports, also those inside functions), found by parsing the sources (so the
-    answer does not depend on what this process imported).
-
-    Returns
-    -------
-    list of str
-        Dotted module names relative to the package (``"master.execution"``;
-        a package's ``__init__`` as the package's name).
-    """
-    import ast
-
-    root = Path(__file__).resolve().parents[1]
-
-    def source(parts):
-        path = root.joinpath(*parts)
-        if path.is_dir() and (path / "__init__.py").is_file():
-            return path / "__init__.py"
-        path = path.with_suffix(".py")
-        return path if path.is_file() else None
-
-    seen, todo = set(), [tuple(entry.split("."))]
-    while todo:
-        parts = todo.pop()
-        path = source(parts)
-        if not parts or parts in seen or path is None:
-            continue
-        seen.add(parts)
-        package = parts if path.name == "__init__.py" else parts[:-1]
-        for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            if isinstance(node, ast.ImportFrom):
-                module = tuple(node.module.split(".")) if node.module else ()
-                if node.level:
-                    target = package[:len(package) - (node.level - 1)] + module
-                elif module[:1] == (root.name,):
-                    target = module[1:]
-                else:
-                    continue
-                todo += [target[:k] for k in range(1, len(target) + 1)]  # the packages run their __init__
-                todo += [target + (a.name,) for a in node.names]  # a submodule imported by name
-            elif isinstance(node, ast.Import):
-                for a in node.names:
-                    parts = tuple(a.name.split("."))
-                    if parts[0] == root.name:
-                        todo += [parts[1:k] for k in range(2, len(parts) + 1)]
-    return sorted(".".join(p) for p in seen if p)
-
-
-def master_digest() -> str:
-    """SHA-256 over the sources of :func:`master_modules`.
-
-    A cached metric is valid only for the code that computed it: the master's
-    stepping, recording, metrics and derived signals. Modules a run does not
-    execute (the report generators, SSP export, this sweep machinery) do not
-    count, so editing them keeps the cache.
-    """
-    global _master_digest
-    if _master_digest is None:
-        h = hashlib.sha256()
-        root = Path(__file__).resolve().parents[1]
-        for name in master_modules():
-            path = root.joinpath(*name.split("."))
-            path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
-            h.update(name.encode() + b"\0" + path.read_bytes() + b"\0")
-        _master_digest = h.hexdigest()
-    return _master_digest
-
-
-def variant_hash(variant) -> str:
-    """Cache key of a variant (after :func:`gimbal_cosim.sweeps.spec.load_sweep` has resolved it).
-
-    ``description`` and ``plots`` are left out of the scenario document: they do
-    not change a result.
-
-    Returns
-    -------
-    str
-        Hex SHA-256 of the JSON of the merged document (overrides in it), the
-        override values, the FMUs' and the reference's checksums and :func:`master_digest`.
-    """
-    doc = {k: v for k, v in variant.data.items() if k not in ("description", "plots")}
-    payload = {"version": CACHE_VERSION, "scenario": doc, "overrides": variant.values,
-               "fmus": variant.fmus, "reference": variant.reference, "master": master_digest()}
-    text = json.dumps(payload, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-class ResultCache:
-    """Finished rows as JSON files ``DIR/ab/abcdef....json`` keyed by the variant hash."""
-
-    def __init__(self, directory: Path):
-        self.dir = Path(directory)
-
-    def _path(self, key: str) -> Path:
-        return self.dir / key[:2] / f"{key}.json"
-
-    def get(self, key: str) -> dict | None:
-        """The row stored under ``key``, or None."""
-        p = self._path(key)
-        try:
-            return json.loads(p.read_text())
-        except (OSError, ValueError):
-            return None
-
-    def put(self, key: str, row: dict) -> None:
-        """Store ``row`` under ``key`` (atomically)."""
-        p = self._path(key)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        tmp = p.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(row, sort_keys=True))  # inf / nan as JSON's Infinity / NaN
-        os.replace(tmp, p)  # atomic: a reader sees the old file or the new one
-
 
 # ------------------------------------------------------------------ executors
 class Executor:
@@ -238,7 +119,7 @@ class Executor:
         return f"{'Dask cluster ' + self.scheduler if self.scheduler else 'Dask LocalCluster'}, " \
                f"{self.n_workers} worker{'s' if self.n_workers != 1 else ''}"
 
-    def run(self, tasks: list):
+    def run(self, tasks: list) -> Iterator[tuple]:
         """Yield ``(task, row)`` as each task finishes (in completion order)."""
         if not tasks:
             return
@@ -286,7 +167,7 @@ def executor(workers: int | None = None, scheduler: str | None = None, sequentia
 
 
 # ------------------------------------------------------------------ a sweep
-def variant_task(sweep, variant, fmu_dir=None) -> dict:
+def variant_task(sweep: Sweep, variant: Variant, fmu_dir: str | Path | None = None) -> dict:
     """What a worker is given for a variant: hash, base scenario path, overrides, FMU directory.
 
     The overrides are a picklable :class:`~gimbal_cosim.scenario.overrides.Overrides`;
@@ -297,26 +178,9 @@ def variant_task(sweep, variant, fmu_dir=None) -> dict:
             "fmu_dir": str(fmu_dir) if fmu_dir else None}
 
 
-@dataclass
-class SweepResult:
-    """Rows by variant index, and how the run went."""
-
-    rows: dict
-    computed: int = 0
-    cached: int = 0
-    interrupted: bool = False
-    wall_time: float = 0.0
-    executor: str = ""
-    workers: int = 1
-    statuses: dict = field(default_factory=dict)
-
-    def count(self, *statuses: str) -> int:
-        """Rows with one of ``statuses``."""
-        return sum(1 for r in self.rows.values() if r["status"] in statuses)
-
-
-def run_sweep(sweep, out, executor_: Executor, cache=None, fmu_dir=None, progress: bool = True,
-              on_row=None) -> SweepResult:
+def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | Path | None = None,
+              fmu_dir: str | Path | None = None, progress: bool = True,
+              on_row: Callable[[Variant, dict], None] | None = None) -> SweepResult:
     """Run the variants of ``sweep`` not in the cache; write the results into ``out``.
 
     Rows are appended to ``out/results.csv`` as they finish, so Ctrl-C (or a
@@ -341,8 +205,6 @@ def run_sweep(sweep, out, executor_: Executor, cache=None, fmu_dir=None, progres
     SweepResult
     """
     from tqdm import tqdm
-
-    from . import output as sweep_output
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -389,3 +251,6 @@ def run_sweep(sweep, out, executor_: Executor, cache=None, fmu_dir=None, progres
     result.statuses = {s: result.count(s) for s in ("pass", "fail", "error", "lost")}
     sweep_output.write_all(out, sweep, result)
     return result
+
+
+__all__ = ["variant_task", "Executor", "executor", "SweepResult", "run_sweep", "ALLOWED_FAILURES", "FINISHED"]

@@ -32,6 +32,7 @@ from ..scenario.problems import Problem, Problems, ScenarioError
 from ..scenario.system import resolve
 from ..scenario.yamlmarks import MarkedDict
 from .blocks import read_sweep, scalar_ok
+from .cache import variant_hash
 
 PLOT_KEYS = ("x", "metrics")
 
@@ -53,7 +54,7 @@ class Override:
     key: str                  # as written: "stop_time", "instance.variable", ...
     target: Target            # the document path and the value's FMI type (None: not a variable's)
 
-    def coerce(self, value):
+    def coerce(self, value: object) -> object:
         """An integer given for a Real as a float, so 750 and 750.0 are one variant (one hash)."""
         if self.target.type == "Real" and isinstance(value, int) and not isinstance(value, bool):
             return float(value)
@@ -69,7 +70,7 @@ class Variant:
     values: dict              # key -> value, the ``set`` overrides included
     where: dict               # key -> (file, line)
     overrides: Overrides = None   # the values found sound, each at its place and label
-    hash: str = ""            # cache key (sweeps.run.variant_hash)
+    hash: str = ""            # cache key (sweeps.cache.variant_hash)
     data: object = None       # merged scenario document, the overrides in it
     fmus: dict = None         # instance -> SHA-256 of its FMU
     reference: str = None     # SHA-256 of the reference CSV, when the scenario has one
@@ -227,8 +228,6 @@ def _labels(system, doc: MarkedDict, plot_metrics, problems: Problems) -> list:
 
 def _resolve_variants(variants: list, base: Path, fmu_dir, fixed: dict, overrides: dict, problems: Problems):
     """Give each variant its :class:`Overrides` and load it; its checksums and hash when sound."""
-    from .run import variant_hash
-
     grouped = {}
     for v in variants:
         v.overrides = Overrides({k: (x, v.where[k][:2] + (f"{'set' if k in fixed else v.origin}.{k}",))
@@ -239,14 +238,14 @@ def _resolve_variants(variants: list, base: Path, fmu_dir, fixed: dict, override
             v.fmus = {n: r.sha256 for n, r in vs.instances.items()}
             ref = vs.scenario.reference
             v.reference = _file_sha256(ref.file) if ref is not None and ref.file.is_file() else None
-            v.hash = variant_hash(v)
+            v.hash = variant_hash(v.data, v.values, v.fmus, v.reference)
     for p, idx in grouped.items():
         which = (f"variant {idx[0]}" if len(idx) == 1 else
                  f"variants {', '.join(map(str, idx[:5]))}{', ...' if len(idx) > 5 else ''} ({len(idx)} in all)")
         problems.add(p.where, p.field, f"{p.message} [{which}]")
 
 
-def load_sweep(path, fmu_dir=None) -> Sweep:
+def load_sweep(path: str | Path, fmu_dir: str | Path | None = None) -> Sweep:
     """Read, check and expand a sweep file.
 
     Parameters

@@ -80,7 +80,7 @@ def ignore_interrupt() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def interrupt_guard():
+def interrupt_guard() -> object:
     """A Dask WorkerPlugin calling :func:`ignore_interrupt` in every worker, restarted ones too."""
     from distributed.diagnostics.plugin import WorkerPlugin
 
@@ -91,3 +91,6 @@ def interrupt_guard():
             ignore_interrupt()
 
     return IgnoreInterrupt()
+
+
+__all__ = ["run_variant", "ignore_interrupt", "interrupt_guard"]

@@ -17,7 +17,7 @@ plant.eta and plant.eps only. Prints microseconds per 1 ms macro step:
   (same inputs, same order; the bench checks the equality), not by
   profiling; the difference is the cost of the FMI boundary (fmpy's ctypes
   call, pythonfmu's C++ -> Python dispatch, variable get/set);
-* libcosim (libcosimpy, ``gimbal_cosim.interop.osp.run_libcosim``) on the same FMUs
+* libcosim (libcosimpy, ``gimbal_cosim.interop.libcosim.run_libcosim``) on the same FMUs
   at the same step sizes, and the ratio ours / libcosim (target <= 0.7);
 * the ratio of our co-simulated run to the direct loop (target <= 2).
 
@@ -206,7 +206,7 @@ def on_grid(t, y, t_grid):
 
 def main():
     try:
-        from gimbal_cosim.interop.osp import LibcosimRun, run_libcosim
+        from gimbal_cosim.interop.libcosim import LibcosimRun, run_libcosim
         import libcosimpy  # noqa: F401
     except ImportError as exc:
         raise SystemExit(f"bench_master needs libcosimpy (pip install -e '.[bench]'): {exc}")
@@ -303,7 +303,7 @@ def main():
     for sig in SIGNALS:
         print(f"  {sig}: ours with coupling: jacobi against libcosim: max |dev| = "
               f"{np.abs(jac[sig] - lc[sig]).max():.1e} rad (libcosim couples Jacobi; the rest is how "
-              "doStep's t and h are rounded, gimbal_cosim/interop/osp.py)")
+              "doStep's t and h are rounded, gimbal_cosim/interop/libcosim.py)")
 
 
 if __name__ == "__main__":

@@ -48,10 +48,11 @@ from crossrun import ours
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.results import tube
 from gimbal_cosim.cli import main as cli_main
+from gimbal_cosim.interop.fmpy_ssp import fmpy_parameter_set, run_fmpy_ssp
 from gimbal_cosim.interop.osp import libcosim_scenario, libcosim_seconds, write_libcosim_scenario
+from gimbal_cosim.interop.ssp import (SspError, export_ssp, read_ssp, schema_dir, ssd_documents, validate_ssd,
+                                      validate_ssp)
 from gimbal_cosim.runner import load
-from gimbal_cosim.interop.ssp import (SspError, export_ssp, fmpy_parameter_set, read_ssp, run_fmpy_ssp, schema_dir,
-                              ssd_documents, validate_ssd, validate_ssp)
 
 STEP = 1_000_000  # ns
 SIGNALS = ["plant.eta", "plant.eps", "controller.torque_cmd_outer", "actuators.tau_outer"]
@@ -193,14 +194,14 @@ def test_libcosim_scenario_refuses_ambiguous_events(scenario, fmu_dir, tmp_path)
 @pytest.fixture(scope="module")
 def libcosim():
     pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (test extra: pip install -e '.[test]')")
-    from gimbal_cosim.interop import osp
-    return osp
+    from gimbal_cosim.interop import libcosim
+    return libcosim
 
 
-def libcosim_from_ssp(osp, s, folder, signals=SIGNALS):
+def libcosim_from_ssp(libcosim, s, folder, signals=SIGNALS):
     ssp = export_ssp(s, folder / f"{s.scenario.path.stem}_{s.base_ns}.ssp")
     scen = write_libcosim_scenario(s, folder / f"{s.scenario.path.stem}_{s.base_ns}.json")
-    return osp.run_libcosim_ssp(s, ssp, signals, scenario_file=scen)
+    return libcosim.run_libcosim_ssp(s, ssp, signals, scenario_file=scen)
 
 
 def test_libcosim_runs_the_ssp_as_our_jacobi_master(libcosim, scenario, fmu_dir, tmp_path):

@@ -19,7 +19,7 @@ Tolerances, as in bench/bench_master.py:
   stay below 2e-3 rad, or the tolerance would hide a real discrepancy.
 * Our master with ``coupling: jacobi`` is libcosim's algorithm: the two must
   agree to rounding (measured 4e-14 rad over 5 s; the rest is how the
-  doStep arguments t and h are rounded, see gimbal_cosim/interop/osp.py).
+  doStep arguments t and h are rounded, see gimbal_cosim/interop/libcosim.py).
 """
 import numpy as np
 import pytest
@@ -31,7 +31,8 @@ from gimbal_cosim.results import tube
 
 pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (optional: pip install -e '.[bench]')")
 
-from gimbal_cosim.interop.osp import run_libcosim, write_osp_config  # noqa: E402
+from gimbal_cosim.interop.libcosim import run_libcosim  # noqa: E402
+from gimbal_cosim.interop.osp import write_osp_config  # noqa: E402
 
 SIGNALS = ["plant.eta", "plant.eps"]
 STEP = 1_000_000  # ns

@@ -1,3 +1,4 @@
-"""Other tools' formats and masters: SSP 1.0 archives (:mod:`.ssp`, and running
-them with ``fmpy.ssp``), libcosim's OspSystemStructure.xml, scenario files and
-runs through libcosimpy (:mod:`.osp`)."""
+"""Other tools' formats and masters: SSP 1.0 archives (:mod:`.ssp`) and their
+runs by ``fmpy.ssp`` (:mod:`.fmpy_ssp`), libcosim's OspSystemStructure.xml and
+scenario files (:mod:`.osp`), and runs of the same system in libcosim through
+libcosimpy (:mod:`.libcosim`)."""

@@ -52,7 +52,7 @@ def test_direct_form_lqi_fails_the_large_steps_the_velocity_form_meets(fmu_dir):
     direct form of eqs 3.8/3.11. At 2 rad with the 2 Hz pre-filter (thesis: 25.9 %, then
     unstable above) the velocity form meets the criteria and the direct form does not."""
     v = thesis.run_step("outer", 2.0, 2, fmu_dir=fmu_dir, mode="global_lqi")
-    d = thesis.run_step("outer", 2.0, 2, fmu_dir=fmu_dir, mode="global_lqi", extra="lqi_form: direct")
+    d = thesis.run_step("outer", 2.0, 2, fmu_dir=fmu_dir, mode="global_lqi", controller={"lqi_form": "direct"})
     assert thesis._meets(*v)
     assert d[0] is None or d[0] > thesis.MAX_OVERSHOOT
 

@@ -16,12 +16,18 @@ Tables 3.14-3.15: the ISE / IAE / ITAE comparisons under platform motion
 form against our velocity form, Table 2.3's motors as labelled against our
 swap. Stabilisation: scenarios/stabilise_rough_sea.yaml and variants that
 remove one cause each (friction, gravity, elevation, sea state).
+
+Every run is a base scenario (scenarios/thesis/ for the steps and the error
+integrals) loaded with the row's values as
+:class:`~gimbal_cosim.scenario.overrides.Overrides` (:func:`step_overrides`,
+:func:`error_overrides`); nothing is written to disk.
 """
 import math
-import tempfile
 from pathlib import Path
 
 from .. import REPO_ROOT
+from ..runner import Outcome, run_scenario
+from ..scenario.overrides import Overrides
 
 #: (reference rad, pre-filter Hz, thesis overshoot %, thesis settling s; None = "> 3 s")
 TABLE_3_5 = (
@@ -64,47 +70,61 @@ MAX_OVERSHOOT, MAX_SETTLING = 10.0, 2.0
 STOP_TIME = 5.0
 
 
-def _instance_lines(instances):
-    """``  name: {parameters: {k: v, ...}}`` YAML lines of parameter overrides per instance."""
-    return [f"  {name}: {{parameters: {{{', '.join(f'{k}: {v}' for k, v in params.items())}}}}}"
-            for name, params in (instances or {}).items()]
+#: The base scenarios of the runs: a step from rest per axis, a step under platform motion per axis.
+STEP_BASE = {axis: REPO_ROOT / f"scenarios/thesis/step_{axis}.yaml" for axis in ("inner", "outer")}
+ERROR_BASE = {axis: REPO_ROOT / f"scenarios/thesis/error_{axis}.yaml" for axis in ("inner", "outer")}
+STABILISATION_BASE = REPO_ROOT / "scenarios/stabilise_rough_sea.yaml"
 
 
-def _instances_yaml(instances):
-    """An ``instances:`` section of parameter overrides ("" without any)."""
-    return "\n".join(["instances:"] + _instance_lines(instances)) + "\n" if instances else ""
+def _parameters(instances: dict | None) -> dict:
+    """``{instance: {parameter: value}}`` as override keys ``instance.parameter``."""
+    return {f"{name}.{k}": v for name, params in (instances or {}).items() for k, v in params.items()}
 
 
-def step_scenario(axis, ref, cutoff_hz, anti_windup="none", stop_time=STOP_TIME, mode="cascade_pi",
-                  extra="", instances=None):
-    """Scenario text of one step (``axis`` is ``inner`` or ``outer``); ``extra`` adds
-    controller parameters (YAML flow text), ``instances`` parameters of other instances."""
-    var = "eps" if axis == "inner" else "eta"
-    system = REPO_ROOT / "scenarios/systems/closed_loop.yaml"
-    more = "".join("\n" + line for line in _instance_lines(instances))
-    return f"""description: thesis step, {axis} {ref} rad, {cutoff_hz} Hz pre-filter, anti-windup {anti_windup}
-include: {system}
-stop_time: {stop_time}
-instances:
-  environment: {{parameters: {{preset: zero}}}}
-  controller: {{parameters: {{mode: {mode}, prefilter_hz_{axis}: {float(cutoff_hz)}, anti_windup: {anti_windup}{', ' + extra if extra else ''}}}}}{more}
-events:
-  - {{time: 0.0, instance: controller, variable: {var}_ref, action: override, value: {float(ref)}}}
-record:
-  signals: [plant.{var}, actuators.motor_torque_{axis}]
-expect:
-  metrics:
-    - {{metric: overshoot, signal: plant.{var}, r: {float(ref)}, y0: 0.0, max: 1.0e9}}
-    - {{metric: settling_time, signal: plant.{var}, r: {float(ref)}, y0: 0.0, max: 1.0e9}}
-"""
+def _overrides(values: dict, what: str) -> Overrides:
+    return Overrides.of(values, file=f"{__name__}.{what}")
 
 
-def run_step(axis, ref, cutoff_hz, anti_windup="none", fmu_dir=None, workdir=None, mode="cascade_pi",
-             extra="", instances=None):
-    """``(overshoot %, settling s)`` of one step run by the master; ``(None, None)``
-    when the run diverges (a non-finite output stops it)."""
-    outcome = run_text(step_scenario(axis, ref, cutoff_hz, anti_windup, mode=mode, extra=extra,
-                                     instances=instances), fmu_dir, workdir)
+def step_overrides(axis: str, ref: float, cutoff_hz: float, anti_windup: str = "none",
+                   stop_time: float = STOP_TIME, mode: str = "cascade_pi", controller: dict | None = None,
+                   instances: dict | None = None) -> tuple:
+    """One step from rest as the axis's base scenario and overrides.
+
+    Parameters
+    ----------
+    axis : str
+        ``inner`` or ``outer``.
+    ref : float
+        Step size, rad (the event's value and the metrics' ``r``).
+    cutoff_hz : float
+        Reference pre-filter cut-off, Hz.
+    anti_windup, mode : str
+        The controller's parameters of those names.
+    stop_time : float
+        Length of the run, s.
+    controller : dict, optional
+        Further controller parameters (``{"lqi_form": "direct"}``).
+    instances : dict, optional
+        Parameters of other instances, ``{instance: {parameter: value}}``.
+
+    Returns
+    -------
+    (Path, Overrides)
+    """
+    values = {"description": f"thesis step, {axis} {ref} rad, {cutoff_hz} Hz pre-filter, anti-windup {anti_windup}",
+              "stop_time": float(stop_time), "controller.mode": mode,
+              f"controller.prefilter_hz_{axis}": float(cutoff_hz), "controller.anti_windup": anti_windup,
+              **{f"controller.{k}": v for k, v in (controller or {}).items()}, **_parameters(instances),
+              "events[0].value": float(ref), "expect.metrics[0].r": float(ref), "expect.metrics[1].r": float(ref)}
+    return STEP_BASE[axis], _overrides(values, "step_overrides")
+
+
+def run_step(axis: str, ref: float, cutoff_hz: float, anti_windup: str = "none", fmu_dir: Path | None = None,
+             mode: str = "cascade_pi", controller: dict | None = None, instances: dict | None = None) -> tuple:
+    """``(overshoot %, settling s)`` of one step run by the master (:func:`step_overrides`);
+    ``(None, None)`` when the run diverges (a non-finite output stops it)."""
+    outcome = run(*step_overrides(axis, ref, cutoff_hz, anti_windup, mode=mode, controller=controller,
+                                  instances=instances), fmu_dir)
     if not outcome.result.ok:
         if "NaN" in outcome.result.message or "nan" in outcome.result.message or "inf" in outcome.result.message:
             return None, None
@@ -113,14 +133,9 @@ def run_step(axis, ref, cutoff_hz, anti_windup="none", fmu_dir=None, workdir=Non
     return overshoot, settling
 
 
-def run_text(text, fmu_dir=None, workdir=None):
-    """Run a scenario given as YAML text; returns the :class:`~gimbal_cosim.runner.Outcome`."""
-    from ..runner import run_scenario
-
-    with tempfile.TemporaryDirectory(dir=workdir) as tmp:
-        path = Path(tmp) / "scenario.yaml"
-        path.write_text(text)
-        return run_scenario(path, fmu_dir=fmu_dir)
+def run(base: Path, overrides: Overrides, fmu_dir: Path | None = None) -> Outcome:
+    """Run the scenario ``base`` with ``overrides``; the :class:`~gimbal_cosim.runner.Outcome`."""
+    return run_scenario(base, fmu_dir=fmu_dir, overrides=overrides)
 
 
 # ------------------------------------------------- Tables 3.14, 3.15: ISE / IAE / ITAE
@@ -152,26 +167,32 @@ ERROR_PREFILTER = {("global_lqi", "outer"): 1.0, ("global_lqi", "inner"): 10.0,
 ERROR_WINDOW = 3.0
 
 
-def error_scenario(axis, mode, ref, cutoff_hz, preset="rough"):
-    """A step with platform motion; its expectations are the six error integrals."""
-    var, gyro = ("eps", "gyro_inner") if axis == "inner" else ("eta", "gyro_outer")
-    system = REPO_ROOT / "scenarios/systems/closed_loop.yaml"
-    rows = "".join(
-        f"    - {{metric: {m}, signal: {sig}, t_to: {ERROR_WINDOW}, max: 1.0e9}}\n"
-        for sig in (f"plant.{var}, minus: controller.{var}_ref", f"plant.{gyro}") for m in ("ise", "iae", "itae"))
-    return f"""description: thesis error integrals, {axis} {ref} rad, {mode}, {cutoff_hz} Hz, {preset} sea
-include: {system}
-stop_time: {ERROR_WINDOW}
-instances:
-  environment: {{parameters: {{preset: {preset}}}}}
-  controller: {{parameters: {{mode: {mode}, prefilter_hz_{axis}: {float(cutoff_hz)}}}}}
-events:
-  - {{time: 0.0, instance: controller, variable: {var}_ref, action: override, value: {float(ref)}}}
-record:
-  signals: [plant.{var}, plant.{gyro}, controller.{var}_ref]
-expect:
-  metrics:
-{rows}"""
+def error_overrides(axis: str, mode: str, ref: float, cutoff_hz: float, preset: str = "rough") -> tuple:
+    """A step with platform motion as the axis's base scenario and overrides; its
+    expectations are the six error integrals over :data:`ERROR_WINDOW`.
+
+    Parameters
+    ----------
+    axis : str
+        ``inner`` or ``outer``.
+    mode : str
+        The controller's mode.
+    ref : float
+        Step size, rad.
+    cutoff_hz : float
+        Reference pre-filter cut-off, Hz.
+    preset : str
+        The environment's sea state.
+
+    Returns
+    -------
+    (Path, Overrides)
+    """
+    values = {"description": f"thesis error integrals, {axis} {ref} rad, {mode}, {cutoff_hz} Hz, {preset} sea",
+              "stop_time": ERROR_WINDOW, "environment.preset": preset, "controller.mode": mode,
+              f"controller.prefilter_hz_{axis}": float(cutoff_hz), "events[0].value": float(ref),
+              **{f"expect.metrics[{i}].t_to": ERROR_WINDOW for i in range(6)}}
+    return ERROR_BASE[axis], _overrides(values, "error_overrides")
 
 
 def error_rows(table_name, table, preset="rough", fmu_dir=None):
@@ -180,7 +201,7 @@ def error_rows(table_name, table, preset="rough", fmu_dir=None):
     for axis, mode, pos_t, rate_t in table:
         ref = ERROR_STEPS[(table_name, axis)]
         fc = ERROR_PREFILTER[(mode, axis)]
-        o = run_text(error_scenario(axis, mode, ref, fc, preset), fmu_dir)
+        o = run(*error_overrides(axis, mode, ref, fc, preset), fmu_dir)
         if not o.result.ok:
             raise o.result.error
         v = [c.value for c in o.checks]
@@ -224,7 +245,7 @@ def direct_form_rows(fmu_dir=None):
     out = []
     for ref, fc in ((0.5, 1), (2.0, 2), (2.5, 2), (3.0, 10)):
         v = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi")
-        d = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi", extra="lqi_form: direct")
+        d = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi", controller={"lqi_form": "direct"})
         thesis = next((os_, ts) for ax, r, f, os_, ts in TABLE_3_11 if ax == "outer" and r == ref and f == fc)
         out.append({"ref": ref, "cutoff": fc, "thesis": thesis, "velocity": v, "direct": d})
     return out
@@ -268,7 +289,7 @@ def stabilisation_rows(fmu_dir=None):
     """Metrics of the stabilisation scenario and its variants."""
     out = []
     for name, inst in STAB_VARIANTS:
-        o = run_text(f"include: {REPO_ROOT / 'scenarios/stabilise_rough_sea.yaml'}\n" + _instances_yaml(inst), fmu_dir)
+        o = run(STABILISATION_BASE, _overrides(_parameters(inst), "stabilisation_rows"), fmu_dir)
         if not o.result.ok:
             raise o.result.error
         out.append({"variant": name, "metrics": {c.label: c.value for c in o.checks}})

@@ -298,31 +298,39 @@ random:                                   # seeded samples
 plot: {x: controller.Kp_rate_inner, metrics: [overshoot, settling_time]}
 ```
 
-An override is `stop_time` or `instance.variable`: a parameter of the instance's FMU goes to
-its `parameters`, an input to its `start` values (the causality in the FMU's
-modelDescription.xml decides). The variants are the grid's, then the list's, then the random
+An override is `instance.variable`: a parameter of the instance's FMU goes to its
+`parameters`, an input to its `start` values (the causality in the FMU's
+modelDescription.xml decides); or an instance key (`instance.step`), or a field of the
+scenario written as its problems name it (`stop_time`, `record.interval`, `events[0].value`;
+docs/SCENARIOS.md, "Overrides"). The variants are the grid's, then the list's, then the random
 samples; without any of the three the sweep is the base scenario with `set` applied. Random
 sample i is drawn from a generator seeded with `(seed, i)`, so a sweep extended from 50 to 100
 samples keeps its first 50 variants. An integer given for a Real variable is that float (750
 and 750.0 are one variant).
 
-Each variant becomes a scenario that includes the base and adds its overrides, as
-`gimbal_cosim.thesis.report.run_text` runs the thesis report's variants. Everything is checked before
-anything runs: unknown keys, malformed values and distributions, overrides of instances or
-variables the base scenario does not have or of outputs, a key both set and varied, then
-every variant's scenario against the FMUs like any scenario (value types, `stop_time` on the
-base-step grid, events inside the run). All problems are reported at once, each as
-`file:line: field: message` at the sweep file's line (a problem common to several variants
-once, naming them); the base scenario's own problems at its lines. The base scenario must have
+Each variant is the base scenario loaded with its values as in-memory overrides
+(`gimbal_cosim.scenario.Overrides`, as the thesis report builds its runs), each value
+remembering the sweep file's line and its label (`grid.controller.Kp_pos_inner`); no scenario
+file is written, and the base's files are read once per process. Everything is checked before
+anything runs: unknown keys, malformed values and distributions, a key both set and varied,
+each key once against the base scenario's FMUs (instances or variables it does not have,
+outputs), then every variant against the FMUs like any scenario (value types, `stop_time` on
+the base-step grid, events inside the run). All problems are reported at once, each as
+`file:line: field: message`: one an override causes at the sweep file's line under the
+override's label (a problem common to several variants once, naming them); the base
+scenario's own problems at its lines, and one of the base that only a variant's overrides
+cause at the base's line, marked "(with this variant's overrides)". The base scenario must have
 an `expect:` block: its metrics are the sweep's columns.
 
 ## How a sweep runs
 
 - **Dask distributed.** By default a `LocalCluster` with one worker process per core
   (`processes=True, threads_per_worker=1`), started only when something is to be computed.
-  Each variant is one task: a whole co-simulation (`run_scenario` on the variant's scenario)
-  inside a worker. pythonfmu FMUs run in the worker's own Python, so each worker loads its
-  FMUs itself, and a worker runs its variants one after another, which pythonfmu supports
+  Each variant is one task: a whole co-simulation (`run_scenario` on the base scenario with
+  the variant's overrides) inside a worker, which is given the base's path, the overrides and
+  the FMU directory and reads the base's files once for all the variants it runs. pythonfmu
+  FMUs run in the worker's own Python, so each worker loads its FMUs itself, and a worker runs
+  its variants one after another, which pythonfmu supports
   (orchestrator/gimbal_cosim/slave.py). One task per worker at a time
   (`worker-saturation: 1.0`): variants are long, and a dying worker then takes only its own.
 - **An existing cluster.** Start a scheduler and workers (one single-threaded process per core)
@@ -346,8 +354,8 @@ an `expect:` block: its metrics are the sweep's columns.
   appended to as each row finishes, so even a killed client keeps them) and writes the outputs
   for them; the local cluster's workers ignore Ctrl-C and are shut down by the client.
 - **Cache.** Each finished row (`pass`, `fail`, `error`) is stored under a SHA-256 of the
-  variant: its scenario after include-merging (without `description` and `plots`, which change
-  no result), its overrides, the SHA-256 of every FMU file it loads, the SHA-256 of a reference
+  variant: its scenario after include-merging with its overrides in it (without `description`
+  and `plots`, which change no result), its overrides, the SHA-256 of every FMU file it loads, the SHA-256 of a reference
   trace it compares with, and of the master's code a run executes (runner.py and the modules it
   imports: execution, metrics, derived signals, ...; a metric cached by other code is not
   reused, while editing a report generator or an exporter keeps the cache). A rerun, or a sweep extended with

@@ -11,7 +11,6 @@ functions too, so a lazy import cannot hide a dependency), and:
   modules its docstring lists.
 """
 import ast
-from pathlib import Path
 
 import pytest
 
@@ -156,3 +155,62 @@ def test_every_package_names_its_public_api():
         listed = all(f".{m}`" in doc or f"{m}.py" in doc for m in modules)
         assert has_all or listed, (f"{init.relative_to(REPO_ROOT)}: give __all__, or list every module "
                                    f"in the docstring ({modules})")
+
+
+def _public_api(package):
+    """``(dotted name, object)`` of every class, function and method the package's modules export."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    pkg = importlib.import_module(package)
+    names = ([m.name for m in pkgutil.walk_packages(pkg.__path__, prefix=f"{package}.")]
+             if hasattr(pkg, "__path__") else [package])
+    for module in names:
+        mod = importlib.import_module(module)
+        if not hasattr(mod, "__all__"):
+            yield module, None
+            continue
+        for name in mod.__all__:
+            obj = getattr(mod, name)
+            if getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            if inspect.isfunction(obj):
+                yield f"{mod.__name__}.{name}", obj
+            elif inspect.isclass(obj):
+                yield f"{mod.__name__}.{name}", obj
+                for attr, member in vars(obj).items():
+                    if attr.startswith("_") and attr != "__init__":
+                        continue
+                    member = member.fget if isinstance(member, property) else member
+                    member = member.__func__ if isinstance(member, (staticmethod, classmethod)) else member
+                    if inspect.isfunction(member):
+                        yield f"{mod.__name__}.{name}.{attr}", member
+
+
+@pytest.mark.parametrize("package", ["gimbal_cosim.master", "gimbal_cosim.scenario", "gimbal_cosim.sweeps",
+                                     "gimbal_cosim.runner"])
+def test_the_public_api_has_docstrings_and_type_hints(package):
+    """As python-control's docstrings test: every module names its API in ``__all__``, and
+    every exported class, function and method says what it is (its own docstring or the
+    one it overrides) and annotates its parameters and result (``__init__``: parameters,
+    in the class docstring)."""
+    import inspect
+
+    bad = []
+    for where, obj in _public_api(package):
+        if obj is None:
+            bad.append(f"{where}: no __all__")
+            continue
+        if not inspect.getdoc(obj) and not where.endswith(".__init__"):
+            bad.append(f"{where}: no docstring")
+        if inspect.isclass(obj):
+            continue
+        sig = inspect.signature(obj)
+        for p in sig.parameters.values():
+            if p.name not in ("self", "cls") and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) \
+                    and p.annotation is p.empty:
+                bad.append(f"{where}: parameter {p.name} has no type hint")
+        if sig.return_annotation is sig.empty and not where.endswith(".__init__"):
+            bad.append(f"{where}: no return type hint")
+    assert not bad, "\n".join(bad)

@@ -3,7 +3,6 @@ linearisation, LQI, gains file. Expected values come from closed forms, the
 plant's own functions called on plain floats, and independent numerics
 (central differences, hand-reduced models); the whole pipeline runs on the
 coarse --quick grid."""
-import argparse
 import copy
 import json
 import math
@@ -16,7 +15,6 @@ from gimbal_actuators import friction
 from gimbal_actuators import params as actuator_params
 from gimbal_design import DesignError, cluster, gains, linearize, lqi, models, pipeline, trim
 from gimbal_design import validate_gains
-from gimbal_design.cli import add_parser
 from gimbal_plant import dynamics, kinematics
 
 DEG = math.pi / 180.0
@@ -367,8 +365,9 @@ def test_gains_document_validates_and_the_validator_finds_problems(quick):
 
 
 def test_cli_writes_gains_and_report(tmp_path):
-    ap = argparse.ArgumentParser()
-    add_parser(ap.add_subparsers(dest="command", required=True))
+    from gimbal_cosim.cli import make_parser
+
+    ap = make_parser()
     out, rep = tmp_path / "g" / "gains.json", tmp_path / "report.md"
     args = ap.parse_args(["design", "--quick", "--quiet", "--out", str(out), "--report", str(rep)])
     assert args.func(args) == 0

@@ -12,7 +12,7 @@ gains       the versioned gains file: names, build, write, :func:`validate_gains
 report      docs/DESIGN-REPORT.md
 check       the scheduled laws on the coupled nonlinear model (direct and velocity form)
 pipeline    the stages in order, timed
-cli         ``add_parser(subparsers)`` registering ``design``
+cli         :func:`run_command`, what ``gimbal-cosim design`` runs
 """
 from .errors import DesignError
 from .gains import validate_gains

@@ -1,36 +1,14 @@
 """``gimbal-cosim design``: run the design pipeline, write the gains file and the report.
 
-Wire it in with ``gimbal_design.cli.add_parser(subparsers)``; the heavy
-imports (NumPy, SciPy, scikit-learn, python-control) happen inside the command.
+The command line (``gimbal_cosim.cli``) parses the arguments and calls
+:func:`run_command`; the heavy imports (NumPy, SciPy, scikit-learn,
+python-control) happen inside it.
 """
 from pathlib import Path
 
 _CONTROLLER_SRC = Path(__file__).resolve().parents[1]
 DEFAULT_GAINS = _CONTROLLER_SRC / "gains" / "default_gains.json"
 DEFAULT_REPORT = _CONTROLLER_SRC.parent / "docs" / "DESIGN-REPORT.md"
-
-
-def add_parser(subparsers):
-    """Register the ``design`` subcommand on an ``argparse`` subparsers object."""
-    p = subparsers.add_parser(
-        "design", help="LQI design: trims, clustering, linearisation, gains file",
-        description="Trim grid (thesis 2.8.3), K-means + Calinski-Harabasz, complex-step "
-                    "Jacobians and gain-scheduled LQI (3.2); writes the gains file the "
-                    "Controller FMU reads and a Markdown report.")
-    p.add_argument("--out", type=Path, default=DEFAULT_GAINS,
-                   help=f"gains file to write (default: {DEFAULT_GAINS})")
-    p.add_argument("--report", type=Path, default=DEFAULT_REPORT,
-                   help=f"Markdown report to write (default: {DEFAULT_REPORT})")
-    p.add_argument("--quick", action="store_true",
-                   help="coarse grid (2^8 disturbances x 5 x 5 angles), for tests")
-    p.add_argument("--scaling", choices=("standardised", "raw"), default="standardised",
-                   help="clustering feature scaling (both are swept and reported)")
-    p.add_argument("--k", type=int, default=None, metavar="N",
-                   help="clusters (subsystems) per model instead of the Calinski-Harabasz "
-                        "choice; 1 gives one LTI controller per model")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(func=run_command)
-    return p
 
 
 def run_command(args):

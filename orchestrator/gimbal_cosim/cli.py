@@ -110,8 +110,10 @@ def cmd_report(args):
 
 
 def cmd_design(args):
-    from gimbal_design.cli import run_command
+    from gimbal_design.cli import DEFAULT_GAINS, DEFAULT_REPORT, run_command
 
+    args.out = args.out or DEFAULT_GAINS
+    args.report = args.report or DEFAULT_REPORT
     return run_command(args)
 
 
@@ -222,15 +224,15 @@ def _add_report(sub):
 
 
 def _add_design(sub):
-    gains = REPO_ROOT / "controller_src/gains/default_gains.json"
-    report = DOCS / "DESIGN-REPORT.md"
     p = sub.add_parser(
         "design", help="LQI design: trims, clustering, linearisation, gains file",
         description="Trim grid (thesis 2.8.3), K-means + Calinski-Harabasz, complex-step "
                     "Jacobians and gain-scheduled LQI (3.2); writes the gains file the "
                     "Controller FMU reads and a Markdown report.")
-    p.add_argument("--out", type=Path, default=gains, help=f"gains file to write (default: {gains})")
-    p.add_argument("--report", type=Path, default=report, help=f"Markdown report to write (default: {report})")
+    p.add_argument("--out", type=Path, default=None,
+                   help="gains file to write (default: controller_src/gains/default_gains.json)")
+    p.add_argument("--report", type=Path, default=None,
+                   help="Markdown report to write (default: docs/DESIGN-REPORT.md)")
     p.add_argument("--quick", action="store_true", help="coarse grid (2^8 disturbances x 5 x 5 angles), for tests")
     p.add_argument("--scaling", choices=("standardised", "raw"), default="standardised",
                    help="clustering feature scaling (both are swept and reported)")

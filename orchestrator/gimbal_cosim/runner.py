@@ -6,6 +6,8 @@ plots, also when the run failed part way (what was recorded is kept).
 :func:`evaluate` computes the ``expect:`` metrics and compares reference
 traces with a tube.
 """
+from __future__ import annotations
+
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +16,7 @@ import numpy as np
 import yaml
 
 from .master.execution import Execution
+from .master.parts import RunResult
 from .master.manipulators import EventPlayer
 from .master.observers import ProgressBar, Recorder
 from .results import derived as derived_mod
@@ -24,7 +27,7 @@ from .results.plots import plot_results
 from .scenario.loader import load_scenario
 from .scenario.overrides import Overrides
 from .scenario.problems import Problems
-from .scenario.system import resolve
+from .scenario.system import System, resolve
 
 log = logging.getLogger("gimbal_cosim")
 
@@ -44,24 +47,41 @@ class Check:
 
 @dataclass
 class Outcome:
-    system: object
-    result: object
+    """What :func:`run_scenario` gives back: the system, how the run ended, what it recorded and the verdicts.
+
+    Attributes
+    ----------
+    system : System
+    result : RunResult
+    names : list of str
+        Column names of ``data``, ``"time"`` first, derived signals last.
+    data : numpy.ndarray
+        (samples, columns) recorded values, times in s.
+    checks : list of Check
+        The judged expectations (empty when the run did not complete).
+    out_dir : Path or None
+        Where the files were written.
+    """
+
+    system: System
+    result: RunResult
     names: list
-    data: object
+    data: np.ndarray
     checks: list = field(default_factory=list)
-    out_dir: Path = None
+    out_dir: Path | None = None
 
     @property
-    def passed(self):
+    def passed(self) -> bool:
+        """The run completed and met every expectation."""
         return self.result.ok and all(c.passed for c in self.checks)
 
 
-def metric_arguments():
+def metric_arguments() -> dict[str, set[str]]:
     """``{metric: set of keyword names}`` for the scenario checks."""
     return {name: set(kw) for name, (_unit, kw) in metrics_mod.arguments().items()}
 
 
-def load(path, fmu_dir=None, overrides: Overrides | None = None):
+def load(path: str | Path, fmu_dir: str | Path | None = None, overrides: Overrides | None = None) -> System:
     """Load and fully validate a scenario; returns the resolved System.
 
     Parameters
@@ -82,7 +102,8 @@ def load(path, fmu_dir=None, overrides: Overrides | None = None):
     return resolve(scenario, problems=problems)
 
 
-def run_system(system, quiet=True, separate_processes=True):
+def run_system(system: System, quiet: bool = True,
+               separate_processes: bool = True) -> tuple[RunResult, Recorder, Execution]:
     """Execute a resolved system; returns ``(result, recorder, execution)``.
 
     A ``${out}`` placeholder not yet substituted (no output directory) becomes "".
@@ -107,7 +128,7 @@ def run_system(system, quiet=True, separate_processes=True):
 OUT_DIR_PLACEHOLDER = "${out}"
 
 
-def substitute_out_dir(system, out):
+def substitute_out_dir(system: System, out: Path | None) -> None:
     """Replace :data:`OUT_DIR_PLACEHOLDER` in string parameters by the output directory.
 
     Without an output directory (``out`` None) such a parameter is set to ""
@@ -120,7 +141,7 @@ def substitute_out_dir(system, out):
                 spec.parameters[name] = (new, where)
 
 
-def with_derived(system, names, data):
+def with_derived(system: System, names: list[str], data: np.ndarray) -> tuple[list[str], np.ndarray]:
     """Append the scenario's derived signals (``derived.<name>``) as columns."""
     specs = system.scenario.derived
     if not specs:
@@ -142,7 +163,7 @@ def _units(system):
     return units
 
 
-def evaluate(system, names, data):
+def evaluate(system: System, names: list[str], data: np.ndarray) -> list[Check]:
     """Judge the scenario's expectations on recorded ``data``; list of :class:`Check`."""
     sc = system.scenario
     col = {n: i for i, n in enumerate(names)}
@@ -186,13 +207,15 @@ def evaluate(system, names, data):
     return checks
 
 
-def metrics_json(checks):
+def metrics_json(checks: list[Check]) -> list[dict]:
+    """The checks as metrics.json's entries: name, value, unit, bounds, verdict (and why it failed)."""
     return [{"name": c.label, "value": c.value, "unit": c.unit, "min": c.min, "max": c.max,
              "pass": c.passed, **({"detail": c.detail} if c.detail else {})} for c in checks]
 
 
-def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True, separate_processes=True,
-                 overrides: Overrides | None = None):
+def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: bool = True,
+                 fmu_dir: str | Path | None = None, plots: bool = True, separate_processes: bool = True,
+                 overrides: Overrides | None = None) -> Outcome:
     """Validate, run, judge and (with ``out_dir``) write everything.
 
     ``separate_processes=False`` runs the instances marked
@@ -225,7 +248,7 @@ def run_scenario(path, out_dir=None, quiet=True, fmu_dir=None, plots=True, separ
     return outcome
 
 
-def update_reference(path, fmu_dir=None):
+def update_reference(path: str | Path, fmu_dir: str | Path | None = None) -> Path | None:
     """Run a scenario and rewrite its reference CSV with the referenced signals."""
     system = load(path, fmu_dir=fmu_dir)
     ref = system.scenario.reference
@@ -242,7 +265,7 @@ def update_reference(path, fmu_dir=None):
     return ref.file
 
 
-def scenarios_with_expectations(root):
+def scenarios_with_expectations(root: str | Path) -> list[Path]:
     """Every scenario file under ``root`` (systems excluded) with an ``expect:`` block,
     its own or one it includes."""
     def has_expect(path, depth=0):

@@ -12,7 +12,7 @@ import pytest
 
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.cli import make_parser
-from gimbal_cosim.sweeps.blocks import random_samples
+from gimbal_cosim.sweeps.variants import random_samples
 from gimbal_cosim.sweeps.spec import SweepError, load_sweep
 from gimbal_cosim.sweeps.output import markdown, read_csv, short_labels, statistics
 from gimbal_cosim.sweeps.run import ALLOWED_FAILURES, executor, run_sweep

@@ -64,3 +64,13 @@ def test_motors_as_labelled_do_not_reproduce_the_outer_steps(fmu_dir):
     (row,) = [r for r in thesis.motor_rows(fmu_dir) if r["ref"] == 0.5]
     assert thesis._meets(*row["ours"])
     assert row["labelled"][0] > thesis.MAX_OVERSHOOT
+
+
+def test_the_quick_report_is_written(fmu_dir, tmp_path):
+    """``report thesis --quick`` (one row per table) writes every section it has rows for."""
+    out = tmp_path / "quick.md"
+    text = thesis.report(out, fmu_dir=fmu_dir, quick=True)
+    assert out.read_text() == text
+    for heading in ("Table 3.5", "Table 3.10", "Table 3.11", "Table 3.14"):
+        assert heading in text, heading
+    assert "- Table 3.14, 'global LQI lower on every integral than local LQI': thesis outer position" in text

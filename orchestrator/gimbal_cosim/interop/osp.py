@@ -44,9 +44,9 @@ def import_libcosimpy():
     return libcosimpy
 
 
-def _seconds(ticks):
-    """Seconds as text libcosim reads back as exactly ``ticks`` ns (:func:`libcosim_seconds`)."""
-    return libcosim_seconds(ticks)
+def _seconds(ns):
+    """Seconds as text libcosim reads back as exactly ``ns`` ns (:func:`libcosim_seconds`)."""
+    return libcosim_seconds(ns)
 
 
 def _value_text(var_type, value):
@@ -184,8 +184,8 @@ def coupling_note(system):
     return f"the scenario couples {coupling}; libcosim and fmpy.ssp couple {theirs} (docs/INTEROP.md)"
 
 
-def libcosim_seconds(ticks):
-    """Seconds as text that libcosim reads back as exactly ``ticks`` ns.
+def libcosim_seconds(ns):
+    """Seconds as text that libcosim reads back as exactly ``ns`` integer nanoseconds.
 
     libcosim converts a time in seconds with ``to_duration``, a
     ``duration_cast`` that multiplies by 1e9 in double and *truncates*: the
@@ -195,8 +195,8 @@ def libcosim_seconds(ticks):
     decimation factor. This returns the shortest decimal when it survives
     the round trip, else the next double up that does.
     """
-    x = ticks / NS_PER_SECOND
-    while int(x * NS_PER_SECOND) < ticks:
+    x = ns / NS_PER_SECOND
+    while int(x * NS_PER_SECOND) < ns:
         x = float(np.nextafter(x, np.inf))
     return repr(x)
 

@@ -231,8 +231,10 @@ def _better(rs, a, b):
     """``{(axis, error kind): True if controller a has every integral below b's}``."""
     out = {}
     for axis in ("outer", "inner"):
-        ra = next(r for r in rs if r["axis"] == axis and r["mode"] == a)
-        rb = next(r for r in rs if r["axis"] == axis and r["mode"] == b)
+        ra = next((r for r in rs if r["axis"] == axis and r["mode"] == a), None)
+        rb = next((r for r in rs if r["axis"] == axis and r["mode"] == b), None)
+        if ra is None or rb is None:   # a partial table (--quick): only the axes with both
+            continue
         for k, what in enumerate(("position", "rate")):
             out[(axis, what)] = (all(x < y for x, y in zip(ra["thesis"][k], rb["thesis"][k])),
                                  all(x < y for x, y in zip(ra["ours"][k], rb["ours"][k])))
@@ -416,138 +418,166 @@ def markdown(inner, outer, lqi=()):
     return "\n".join(lines)
 
 
+def _error_integrals_markdown(err14, err15):
+    """Tables 3.14 and 3.15 (the ISE / IAE / ITAE comparisons) and their reading."""
+    lines = []
+    lines += [
+        "# Tables 3.14 and 3.15: error integrals (ISE, IAE, ITAE)",
+        "",
+        "Assumed (the thesis does not state them): one gimbal stepped at a time from rest, the",
+        "other held at 0; the rough sea (our preset, 79-93 % of the Table 2.6 bounds) and the gyro",
+        "noise on, since the thesis's figures 3.14-3.17 show disturbance rejection; position error",
+        "= step command - encoder angle; rate error = 0 - gyro rate (the stabilisation objective);",
+        f"integrals over the first {ERROR_WINDOW:g} s. Step sizes inferred from the figures",
+        "themselves (orchestrator/gimbal_cosim/thesis/report.py, ERROR_STEPS): 0.5 rad, except 1.0 rad",
+        "for the outer gimbal in Table 3.15, whose position integrals are 4.1 / 2.0 / 2.0 times",
+        "Table 3.14's (square and linear scaling). Pre-filters: the thesis's choice in 3.3.3, 1 Hz",
+        "outer and 10 Hz inner for the LQI, 1 Hz for the cascade PI.",
+        "",
+    ]
+    if err14:
+        lines += error_markdown("Table 3.14: global against local LQI", err14)
+    if err15:
+        lines += error_markdown("Table 3.15: global LQI against cascade PI", err15)
+    lines += ["Reading:", ""]
+    for name, rs, other in (("3.14", err14, "local_lqi"), ("3.15", err15, "cascade_pi")):
+        if not rs:
+            continue
+        b = _better(rs, "global_lqi", other)
+        lines.append(f"- Table {name}, 'global LQI lower on every integral than {_MODE_NAME[other]}': thesis "
+                     + ", ".join(f"{ax} {what} {'yes' if t else 'no'}" for (ax, what), (t, _o) in b.items())
+                     + "; ours " + ", ".join(f"{ax} {what} {'yes' if o else 'no'}"
+                                            for (ax, what), (_t, o) in b.items()) + ".")
+    lines += [
+        "- Our integrals are smaller than the thesis's throughout (the position ones 1.7-4",
+        "  times, the rate ones 3-11 times), consistent with our faster, better damped step",
+        "  responses in Tables 3.5-3.13. The orderings differ where the two controllers are close:",
+        "  our local LQI is slightly lower than our global on the outer position error, and our",
+        "  designed global and local LQI give nearly the same inner-axis figures (with k = 2",
+        "  subsystems on both models, docs/DESIGN-REPORT.md, the inner gains come out almost",
+        "  equal; the thesis's local designs had 2 and 3).",
+        "- The text defines neither the rate error (rate command - gyro, or the gyro alone; rad/s",
+        "  or deg/s) nor the platform motion of these runs, and its rate integrals are larger",
+        "  relative to ours than its position ones, so the rate rows are compared by ordering",
+        "  only.",
+        "",
+    ]
+    return lines
+
+
+def _direct_form_markdown(direct):
+    """The isolating run of the LQI's direct form against our velocity form."""
+    lines = []
+    lines += [
+        "# Isolating runs",
+        "",
+        "## LQI: velocity form (ours) against the direct form of eqs 3.8 / 3.11 (the thesis's)",
+        "",
+        "Global LQI, outer steps, designed gains; `lqi_form: direct` blends the subsystems' trim-",
+        "offset commands with free integrators and leaves the saturation to the motors.",
+        "",
+        "| step (rad) | pre-filter (Hz) | thesis OS | thesis Ts | velocity OS | velocity Ts "
+        "| direct OS | direct Ts |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in direct:
+        lines.append(f"| {r['ref']:g} | {r['cutoff']:g} | {_cell(*r['thesis'])} | {_cell(*r['velocity'])} "
+                     f"| {_cell(*r['direct'])} |")
+    lines += [
+        "",
+        "The direct form reproduces the thesis's failure of the large steps (it never settles",
+        "within the run, '> 5'), while it behaves like the velocity form on the small step: the",
+        "difference in Tables 3.11-3.13 is the form of the scheduled law, not the gains.",
+        "",
+    ]
+    return lines
+
+
+def _motors_markdown(motors):
+    """The isolating run of Table 2.3's motors as labelled."""
+    lines = []
+    lines += [
+        "## Motor assignment: Table 2.3 read as labelled against our swapped reading",
+        "",
+        "Outer cascade PI steps, 1 Hz pre-filter. 'as labelled' puts the 35.3 N m motor on the",
+        "outer axis (and its rotor inertia in the plant), as Table 2.3's column titles say.",
+        "",
+        "| step (rad) | thesis OS | thesis Ts | ours (203 N m outer) OS | Ts | as labelled (35.3 N m outer) OS | Ts |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in motors:
+        lines.append(f"| {r['ref']:g} | {_cell(*r['thesis'])} | {_cell(*r['ours'])} | {_cell(*r['labelled'])} |")
+    lines += [
+        "",
+        "As labelled, the small motor saturates on the outer axis (about 24 kg m^2 with the",
+        "inner gimbal, 18.1 N m Coulomb friction) and the steps overshoot far beyond the thesis's",
+        "1-2 %: the swap (docs/MODEL.md, 'Departures from the thesis') is what reproduces the thesis.",
+        "",
+    ]
+    return lines
+
+
+def _stabilisation_markdown(stab):
+    """The stabilisation study: the rough-sea rate loops and the runs that isolate its limits."""
+    lines = []
+    keys = [("jitter_rms(derived.los_right, t_from=2.0)", "right jitter RMS"),
+            ("jitter_peak(derived.los_right, t_from=2.0)", "right jitter peak"),
+            ("drift(derived.los_right, t_from=2.0)", "right drift"),
+            ("jitter_rms(derived.los_up, t_from=2.0)", "up jitter RMS"),
+            ("jitter_peak(derived.los_up, t_from=2.0)", "up jitter peak"),
+            ("drift(derived.los_up, t_from=2.0)", "up drift"),
+            ("stab_rms(plant.gyro_outer, t_from=2.0)", "outer gyro RMS"),
+            ("stab_rms(plant.gyro_inner, t_from=2.0)", "inner gyro RMS")]
+    lines += [
+        "# Stabilisation on a rough sea (scenarios/stabilise_rough_sea.yaml)",
+        "",
+        "Rate mode (the two rate PI loops with the thesis's gains, zero rate references), rough",
+        "sea, 20 s, metrics from 2 s on. LOS deviation from its initial direction resolved to the",
+        "right and up (derived signals), jitter = RMS / peak about the least-squares line, drift",
+        "= its slope. Jitter in microradians, drift in microradians per second, gyro RMS in rad/s.",
+        "",
+        "| variant | " + " | ".join(k[1] for k in keys) + " |",
+        "|---|" + "---|" * len(keys),
+    ]
+    for r in stab:
+        m = r["metrics"]
+        lines.append(f"| {r['variant']} | " + " | ".join(
+            (f"{m[k]:.0f}" if "gyro" not in k else f"{m[k]:.4f}") for k, _ in keys) + " |")
+    lines += [
+        "",
+        "Reading (each cause isolated by the variant that removes it):",
+        "",
+        "- Gravity: the static unbalance about the outer axis under deck roll and pitch (our model:",
+        "  -90 N m per sin(roll), +280 N m per sin(pitch), docs/MODEL.md) is the main outer-axis",
+        "  disturbance. Against the thesis's outer rate PI (300 N m s/rad, 150 N m/rad on about",
+        "  24.5 kg m^2) a linear estimate gives a residual rate of 0.035 rad/s RMS from the first",
+        "  roll and pitch components; removing gravity removes most of the outer gyro residual.",
+        "- Friction damps: without it the outer residual grows towards that linear estimate.",
+        "- Geometry: a yaw-over-pitch gimbal whose outer gyro measures about the outer (deck-normal)",
+        "  axis cannot see the deck roll's component across the line of sight, about",
+        "  roll rate x sin(eps); with the boresight level (eps0 = 0) and no gravity the right",
+        "  jitter drops by an order of magnitude. Stabilising that component needs the gyro (or",
+        "  the rate loop) on the inner gimbal's cross-elevation axis.",
+        "- Up drift: the inner rate PI's integral is slow (Kp/Ki = 750/50 = 15 s), so a static",
+        "  inner torque T (gravity at eps0 = 0.2 rad about 3.9 N m, friction up to 3.2 N m) leaves a",
+        "  rate error of T/Kp decaying over 15 s; in rate mode nothing brings the angle back.",
+        "- The thesis gives no stabilisation figures to compare with; these are ours, with causes.",
+        "",
+    ]
+    return lines
+
+
 def extra_markdown(err14=(), err15=(), direct=(), motors=(), stab=()):
     """The sections after the step tables: error integrals, isolating runs, stabilisation."""
     lines = []
     if err14 or err15:
-        lines += [
-            "# Tables 3.14 and 3.15: error integrals (ISE, IAE, ITAE)",
-            "",
-            "Assumed (the thesis does not state them): one gimbal stepped at a time from rest, the",
-            "other held at 0; the rough sea (our preset, 79-93 % of the Table 2.6 bounds) and the gyro",
-            "noise on, since the thesis's figures 3.14-3.17 show disturbance rejection; position error",
-            "= step command - encoder angle; rate error = 0 - gyro rate (the stabilisation objective);",
-            f"integrals over the first {ERROR_WINDOW:g} s. Step sizes inferred from the figures",
-            "themselves (orchestrator/gimbal_cosim/thesis/report.py, ERROR_STEPS): 0.5 rad, except 1.0 rad",
-            "for the outer gimbal in Table 3.15, whose position integrals are 4.1 / 2.0 / 2.0 times",
-            "Table 3.14's (square and linear scaling). Pre-filters: the thesis's choice in 3.3.3, 1 Hz",
-            "outer and 10 Hz inner for the LQI, 1 Hz for the cascade PI.",
-            "",
-        ]
-        if err14:
-            lines += error_markdown("Table 3.14: global against local LQI", err14)
-        if err15:
-            lines += error_markdown("Table 3.15: global LQI against cascade PI", err15)
-        lines += ["Reading:", ""]
-        for name, rs, other in (("3.14", err14, "local_lqi"), ("3.15", err15, "cascade_pi")):
-            if not rs:
-                continue
-            b = _better(rs, "global_lqi", other)
-            lines.append(f"- Table {name}, 'global LQI lower on every integral than {_MODE_NAME[other]}': thesis "
-                         + ", ".join(f"{ax} {what} {'yes' if t else 'no'}" for (ax, what), (t, _o) in b.items())
-                         + "; ours " + ", ".join(f"{ax} {what} {'yes' if o else 'no'}"
-                                                for (ax, what), (_t, o) in b.items()) + ".")
-        lines += [
-            "- Our integrals are smaller than the thesis's throughout (the position ones 1.7-4",
-            "  times, the rate ones 3-11 times), consistent with our faster, better damped step",
-            "  responses in Tables 3.5-3.13. The orderings differ where the two controllers are close:",
-            "  our local LQI is slightly lower than our global on the outer position error, and our",
-            "  designed global and local LQI give nearly the same inner-axis figures (with k = 2",
-            "  subsystems on both models, docs/DESIGN-REPORT.md, the inner gains come out almost",
-            "  equal; the thesis's local designs had 2 and 3).",
-            "- The text defines neither the rate error (rate command - gyro, or the gyro alone; rad/s",
-            "  or deg/s) nor the platform motion of these runs, and its rate integrals are larger",
-            "  relative to ours than its position ones, so the rate rows are compared by ordering",
-            "  only.",
-            "",
-        ]
+        lines += _error_integrals_markdown(err14, err15)
     if direct:
-        lines += [
-            "# Isolating runs",
-            "",
-            "## LQI: velocity form (ours) against the direct form of eqs 3.8 / 3.11 (the thesis's)",
-            "",
-            "Global LQI, outer steps, designed gains; `lqi_form: direct` blends the subsystems' trim-",
-            "offset commands with free integrators and leaves the saturation to the motors.",
-            "",
-            "| step (rad) | pre-filter (Hz) | thesis OS | thesis Ts | velocity OS | velocity Ts "
-            "| direct OS | direct Ts |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        for r in direct:
-            lines.append(f"| {r['ref']:g} | {r['cutoff']:g} | {_cell(*r['thesis'])} | {_cell(*r['velocity'])} "
-                         f"| {_cell(*r['direct'])} |")
-        lines += [
-            "",
-            "The direct form reproduces the thesis's failure of the large steps (it never settles",
-            "within the run, '> 5'), while it behaves like the velocity form on the small step: the",
-            "difference in Tables 3.11-3.13 is the form of the scheduled law, not the gains.",
-            "",
-        ]
+        lines += _direct_form_markdown(direct)
     if motors:
-        lines += [
-            "## Motor assignment: Table 2.3 read as labelled against our swapped reading",
-            "",
-            "Outer cascade PI steps, 1 Hz pre-filter. 'as labelled' puts the 35.3 N m motor on the",
-            "outer axis (and its rotor inertia in the plant), as Table 2.3's column titles say.",
-            "",
-            "| step (rad) | thesis OS | thesis Ts | ours (203 N m outer) OS | Ts | as labelled (35.3 N m outer) OS | Ts |",
-            "|---|---|---|---|---|---|---|",
-        ]
-        for r in motors:
-            lines.append(f"| {r['ref']:g} | {_cell(*r['thesis'])} | {_cell(*r['ours'])} | {_cell(*r['labelled'])} |")
-        lines += [
-            "",
-            "As labelled, the small motor saturates on the outer axis (about 24 kg m^2 with the",
-            "inner gimbal, 18.1 N m Coulomb friction) and the steps overshoot far beyond the thesis's",
-            "1-2 %: the swap (docs/MODEL.md, 'Departures from the thesis') is what reproduces the thesis.",
-            "",
-        ]
+        lines += _motors_markdown(motors)
     if stab:
-        keys = [("jitter_rms(derived.los_right, t_from=2.0)", "right jitter RMS"),
-                ("jitter_peak(derived.los_right, t_from=2.0)", "right jitter peak"),
-                ("drift(derived.los_right, t_from=2.0)", "right drift"),
-                ("jitter_rms(derived.los_up, t_from=2.0)", "up jitter RMS"),
-                ("jitter_peak(derived.los_up, t_from=2.0)", "up jitter peak"),
-                ("drift(derived.los_up, t_from=2.0)", "up drift"),
-                ("stab_rms(plant.gyro_outer, t_from=2.0)", "outer gyro RMS"),
-                ("stab_rms(plant.gyro_inner, t_from=2.0)", "inner gyro RMS")]
-        lines += [
-            "# Stabilisation on a rough sea (scenarios/stabilise_rough_sea.yaml)",
-            "",
-            "Rate mode (the two rate PI loops with the thesis's gains, zero rate references), rough",
-            "sea, 20 s, metrics from 2 s on. LOS deviation from its initial direction resolved to the",
-            "right and up (derived signals), jitter = RMS / peak about the least-squares line, drift",
-            "= its slope. Jitter in microradians, drift in microradians per second, gyro RMS in rad/s.",
-            "",
-            "| variant | " + " | ".join(k[1] for k in keys) + " |",
-            "|---|" + "---|" * len(keys),
-        ]
-        for r in stab:
-            m = r["metrics"]
-            lines.append(f"| {r['variant']} | " + " | ".join(
-                (f"{m[k]:.0f}" if "gyro" not in k else f"{m[k]:.4f}") for k, _ in keys) + " |")
-        lines += [
-            "",
-            "Reading (each cause isolated by the variant that removes it):",
-            "",
-            "- Gravity: the static unbalance about the outer axis under deck roll and pitch (our model:",
-            "  -90 N m per sin(roll), +280 N m per sin(pitch), docs/MODEL.md) is the main outer-axis",
-            "  disturbance. Against the thesis's outer rate PI (300 N m s/rad, 150 N m/rad on about",
-            "  24.5 kg m^2) a linear estimate gives a residual rate of 0.035 rad/s RMS from the first",
-            "  roll and pitch components; removing gravity removes most of the outer gyro residual.",
-            "- Friction damps: without it the outer residual grows towards that linear estimate.",
-            "- Geometry: a yaw-over-pitch gimbal whose outer gyro measures about the outer (deck-normal)",
-            "  axis cannot see the deck roll's component across the line of sight, about",
-            "  roll rate x sin(eps); with the boresight level (eps0 = 0) and no gravity the right",
-            "  jitter drops by an order of magnitude. Stabilising that component needs the gyro (or",
-            "  the rate loop) on the inner gimbal's cross-elevation axis.",
-            "- Up drift: the inner rate PI's integral is slow (Kp/Ki = 750/50 = 15 s), so a static",
-            "  inner torque T (gravity at eps0 = 0.2 rad about 3.9 N m, friction up to 3.2 N m) leaves a",
-            "  rate error of T/Kp decaying over 15 s; in rate mode nothing brings the angle back.",
-            "- The thesis gives no stabilisation figures to compare with; these are ours, with causes.",
-            "",
-        ]
+        lines += _stabilisation_markdown(stab)
     lines += [
         "# Tuning tables 3.1-3.4 and 3.6-3.9, and the tracking Monte Carlo",
         "",
@@ -559,7 +589,6 @@ def extra_markdown(err14=(), err15=(), direct=(), motors=(), stab=()):
     ]
     return lines
 
-
 def report(out, fmu_dir=None, quick=False):
     """Run the tables and write the Markdown report to ``out``; returns its text."""
     select = {0} if quick else None
@@ -569,13 +598,13 @@ def report(out, fmu_dir=None, quick=False):
            ("Table 3.12: local LQI, inner gimbal", lqi_rows(TABLE_3_12, "local_lqi", fmu_dir, select)),
            ("Table 3.13: local LQI, outer gimbal", lqi_rows(TABLE_3_13, "local_lqi", fmu_dir, select)))
     if quick:
-        err14 = error_rows("3.14", TABLE_3_14[:1] + TABLE_3_14[2:3], fmu_dir=fmu_dir)
+        err14 = error_rows("3.14", TABLE_3_14[:2], fmu_dir=fmu_dir)
         err15, direct, motors, stab = (), (), (), ()
     else:
         err14 = error_rows("3.14", TABLE_3_14, fmu_dir=fmu_dir)
         err15 = error_rows("3.15", TABLE_3_15, fmu_dir=fmu_dir)
         direct, motors, stab = direct_form_rows(fmu_dir), motor_rows(fmu_dir), stabilisation_rows(fmu_dir)
-    text = markdown(inner, outer, lqi) + "\n".join(extra_markdown(err14, err15, direct, motors, stab)) + "\n"
+    text = (markdown(inner, outer, lqi) + "\n".join(extra_markdown(err14, err15, direct, motors, stab))).rstrip("\n") + "\n"
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)

@@ -331,7 +331,7 @@ an `expect:` block: its metrics are the sweep's columns.
   the FMU directory and reads the base's files once for all the variants it runs. pythonfmu
   FMUs run in the worker's own Python, so each worker loads its FMUs itself, and a worker runs
   its variants one after another, which pythonfmu supports
-  (orchestrator/gimbal_cosim/slave.py). One task per worker at a time
+  (orchestrator/gimbal_cosim/master/slave.py). One task per worker at a time
   (`worker-saturation: 1.0`): variants are long, and a dying worker then takes only its own.
 - **An existing cluster.** Start a scheduler and workers (one single-threaded process per core)
   on machines that share the repository's file system (the workers read the base scenario and

@@ -7,8 +7,7 @@ functions too, so a lazy import cannot hide a dependency), and:
 * no two modules import each other, directly or round a cycle;
 * the block packages (plant, actuators, environment, controller, design,
   tracker, common, build) never import the master;
-* every package names its public API in ``__all__`` or is a namespace of
-  modules its docstring lists.
+* every package names its public API in ``__all__``.
 """
 import ast
 
@@ -147,14 +146,9 @@ def test_nothing_but_the_command_line_imports_the_thesis_studies():
 def test_every_package_names_its_public_api():
     for init in PACKAGE.rglob("__init__.py"):
         tree = ast.parse(init.read_text())
-        doc = ast.get_docstring(tree)
-        assert doc, f"{init.relative_to(REPO_ROOT)} has no docstring"
-        has_all = any(isinstance(n, ast.Assign) and any(getattr(t, "id", None) == "__all__" for t in n.targets)
-                      for n in tree.body)
-        modules = [p.stem for p in init.parent.glob("*.py") if p.name != "__init__.py"]
-        listed = all(f".{m}`" in doc or f"{m}.py" in doc for m in modules)
-        assert has_all or listed, (f"{init.relative_to(REPO_ROOT)}: give __all__, or list every module "
-                                   f"in the docstring ({modules})")
+        assert ast.get_docstring(tree), f"{init.relative_to(REPO_ROOT)} has no docstring"
+        assert any(isinstance(n, ast.Assign) and any(getattr(t, "id", None) == "__all__" for t in n.targets)
+                   for n in tree.body), f"{init.relative_to(REPO_ROOT)} names no __all__"
 
 
 def _public_api(package):

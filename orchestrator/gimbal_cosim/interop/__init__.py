@@ -2,3 +2,5 @@
 runs by ``fmpy.ssp`` (:mod:`.fmpy_ssp`), libcosim's OspSystemStructure.xml and
 scenario files (:mod:`.osp`), and runs of the same system in libcosim through
 libcosimpy (:mod:`.libcosim`)."""
+
+__all__ = ["ssp", "fmpy_ssp", "osp", "libcosim"]

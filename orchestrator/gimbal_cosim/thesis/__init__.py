@@ -2,3 +2,5 @@
 rerun, each notable difference with a run that isolates its cause) and the
 thesis sweep files' report with the Monte Carlo reading (:mod:`.sweeps`). It
 uses the master; nothing else in the package imports it."""
+
+__all__ = ["report", "sweeps"]

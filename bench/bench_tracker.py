@@ -71,7 +71,8 @@ def main(argv=None):
     from gimbal_tracker.camera import Camera
     from gimbal_tracker.detect import detect
     from gimbal_tracker.overlay import draw_overlay
-    from gimbal_tracker.render import Scene, render
+    from gimbal_tracker.render import render
+    from gimbal_tracker.scene import Scene
     from gimbal_tracker.video import VideoWriter
 
     if args.threads is not None:

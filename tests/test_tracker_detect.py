@@ -14,7 +14,8 @@ from gimbal_common.errors import ParameterError
 from gimbal_plant.kinematics import inner_attitude
 from gimbal_tracker.camera import Camera
 from gimbal_tracker.detect import detect, gate_window, robust_sigma
-from gimbal_tracker.render import Scene, render
+from gimbal_tracker.render import render
+from gimbal_tracker.scene import Scene
 
 CAM = Camera()
 BUSY = dict(n_clouds=30, n_buildings=80, clutter_azimuth_deg=(-40.0, 70.0), cloud_elevation_deg=(1.0, 25.0))

@@ -16,7 +16,8 @@ from gimbal_common.errors import ModelStateError, ParameterError
 from gimbal_plant.kinematics import inner_attitude
 from gimbal_tracker.camera import Camera
 from gimbal_tracker.overlay import draw_overlay
-from gimbal_tracker.render import SKY_STEP, Scene, horizon_line, render
+from gimbal_tracker.render import SKY_STEP, horizon_line, render
+from gimbal_tracker.scene import Scene
 from gimbal_tracker.video import VideoWriteError, VideoWriter
 
 CAM = Camera()

@@ -43,7 +43,8 @@ from .detect import detect
 from .estimate import PlaneTracker, direction_from_plane, plane_from_direction
 from .geometry import GeometryError, pointing_references
 from .params import validate
-from .render import Scene, render
+from .render import render
+from .scene import Scene
 
 ACQUIRING, TRACKING, LOST = 0, 1, 2
 

@@ -4,7 +4,7 @@ Camera (thesis Chapter 4): 1080 x 800 px, 45 deg field of view on the
 shorter side (VRML's default; the thesis gives none, docs/MODEL.md), 50 Hz (the FMU's communication
 step is the frame period, and the Kalman filter's dt). Kalman filter: the
 thesis's P0, Q and R (eqs 4.1-4.7, :mod:`.estimate`) on the picture plane at
-``plane_range``. Scene: :class:`.render.Scene`'s defaults; the counts, seed,
+``plane_range``. Scene: :class:`.scene.Scene`'s defaults; the counts, seed,
 noise and target contrast are parameters here.
 
 Track logic (:mod:`.model`): a detection starts the track; ``coast_frames``

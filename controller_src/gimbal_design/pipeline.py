@@ -146,6 +146,64 @@ def _steps(d, model, friction_states, t_end=6.0, dt=1e-3):
     return out
 
 
+def _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample):
+    """The Calinski-Harabasz sweep of every model in both feature scalings.
+
+    Returns
+    -------
+    ch : dict
+        ``{model: {scaling: sweep}}``.
+    features : dict
+        ``{model: scaled features}`` in the ``scaling`` the final clustering uses.
+    """
+    ch, features = {}, {}
+    for name, ts in trims.items():
+        gamma = ts.gamma
+        ch[name] = {}
+        for sc in clustering.SCALINGS:
+            off, s = clustering.feature_scaling(gamma, sc)
+            f = (gamma - off) / s
+            if sc == scaling:
+                features[name] = f
+            ch[name][sc] = clustering.ch_sweep(f, random_state=random_state, n_init=n_init,
+                                               sample=sweep_sample)
+    return ch, features
+
+
+def _design_model(name, ts, cl, p, bryson, anchor_gain, residual, ch):
+    """Linearise one model at its cluster representatives and design their LQI.
+
+    Returns
+    -------
+    result : ModelResult
+    t_lin, t_lqi : float
+        Wall time of the linearisations and of the LQI designs with their step responses, s.
+    """
+    t_lin = t_lqi = 0.0
+    model = _instance(name, p, ts)
+    fr = [i for i, s in enumerate(model.states) if s.startswith("z_")]
+    z_max, u_max = bryson_maxima(model, p, bryson)
+    Q, R = lqi.bryson(z_max, u_max, bryson["rho"])
+    subs = []
+    for ci, row in enumerate(cl.representatives):
+        ta = time.perf_counter()
+        lin = linearize.jacobians(model, ts.x[row], ts.u[row], ts.w[row])
+        ctrb = linearize.controllability(lin.A, lin.B)
+        tb = time.perf_counter()
+        d = lqi.design(lin, model.integrated, fr, Q, R, anchor_gain=anchor_gain)
+        ctrb_aug = linearize.controllability(d.A_hat, d.B_hat)
+        ctrb_red = linearize.controllability(*d.open_loop_controllable)
+        steps = _steps(d, model, fr)
+        full = lqi.full_lqr_attempt(d) if ci == 0 else ""
+        t_lin += tb - ta
+        t_lqi += time.perf_counter() - tb
+        subs.append(Subsystem(int(row), int(cl.sizes[ci]), ts.x[row], ts.u[row], ts.w[row],
+                              lin, ctrb, ctrb_aug, ctrb_red, d, steps, full))
+    result = ModelResult(name, len(ts), residual, ch, cl.k, subs, schedule_scale=z_max[:len(model.states)],
+                         bryson=(z_max, u_max), held=dict(ts.held))
+    return result, t_lin, t_lqi
+
+
 def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=BRYSON,
         sweep_sample=100_000, n_init=4, random_state=0, anchor_gain="compensate",
         nonlinear=True, k=None, log=None):
@@ -188,17 +246,7 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
     residuals = {name: trim.residual(_instance(name, p, ts), ts) for name, ts in trims.items()}
     t = stage("trim residual", t)
 
-    ch, features = {}, {}
-    for name, ts in trims.items():
-        gamma = ts.gamma
-        ch[name] = {}
-        for sc in clustering.SCALINGS:
-            off, s = clustering.feature_scaling(gamma, sc)
-            f = (gamma - off) / s
-            if sc == scaling:
-                features[name] = f
-            ch[name][sc] = clustering.ch_sweep(f, random_state=random_state, n_init=n_init,
-                                               sample=sweep_sample)
+    ch, features = _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample)
     t = stage("CH sweep", t)
 
     clusters = {name: clustering.cluster(features[name],
@@ -210,29 +258,10 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
     results = {}
     t_lin = t_lqi = 0.0
     for name, ts in trims.items():
-        model = _instance(name, p, ts)
-        fr = [i for i, s in enumerate(model.states) if s.startswith("z_")]
-        z_max, u_max = bryson_maxima(model, p, bryson)
-        Q, R = lqi.bryson(z_max, u_max, bryson["rho"])
-        subs = []
-        cl = clusters[name]
-        for ci, row in enumerate(cl.representatives):
-            ta = time.perf_counter()
-            lin = linearize.jacobians(model, ts.x[row], ts.u[row], ts.w[row])
-            ctrb = linearize.controllability(lin.A, lin.B)
-            tb = time.perf_counter()
-            d = lqi.design(lin, model.integrated, fr, Q, R, anchor_gain=anchor_gain)
-            ctrb_aug = linearize.controllability(d.A_hat, d.B_hat)
-            ctrb_red = linearize.controllability(*d.open_loop_controllable)
-            steps = _steps(d, model, fr)
-            full = lqi.full_lqr_attempt(d) if ci == 0 else ""
-            t_lin += tb - ta
-            t_lqi += time.perf_counter() - tb
-            subs.append(Subsystem(int(row), int(cl.sizes[ci]), ts.x[row], ts.u[row], ts.w[row],
-                                  lin, ctrb, ctrb_aug, ctrb_red, d, steps, full))
-        results[name] = ModelResult(name, len(ts), residuals[name], ch[name], cl.k, subs,
-                                    schedule_scale=z_max[:len(model.states)],
-                                    bryson=(z_max, u_max), held=dict(ts.held))
+        results[name], dt_lin, dt_lqi = _design_model(name, ts, clusters[name], p, bryson, anchor_gain,
+                                                      residuals[name], ch[name])
+        t_lin += dt_lin
+        t_lqi += dt_lqi
     timings["linearise"] = t_lin
     timings["LQI design + step responses"] = t_lqi
     say(f"linearise: {t_lin:.2f} s")

@@ -1,6 +1,7 @@
 """Helpers shared by the cross-runs against other masters (test_libcosim, test_interop)."""
 from gimbal_cosim.results.files import results_array
 from gimbal_cosim.runner import load, run_system
+from gimbal_cosim.timebase import NS_PER_SECOND, seconds
 
 
 def system(path, fmu_dir, step, coupling=None):
@@ -12,10 +13,10 @@ def system(path, fmu_dir, step, coupling=None):
         sc.coupling = coupling
     if step != s.base_ns:
         for inst in s.instances.values():
-            inst.spec.step_ns, inst.spec.step = step, step / 1e9
-        s.base_ns, sc.base_step, sc.record_interval = step, step / 1e9, step / 1e9
+            inst.spec.step_ns, inst.spec.step = step, seconds(step)
+        s.base_ns, sc.base_step, sc.record_interval = step, seconds(step), seconds(step)
         for e in sc.events:
-            e.tick = round((e.time - sc.start_time) * 1e9 / step)
+            e.tick = round((e.time - sc.start_time) * NS_PER_SECOND / step)
     return s
 
 

@@ -99,7 +99,8 @@ def model_variables(path: Path) -> tuple | None:
     return Path(path).name, {v.name: v for v in md.modelVariables}
 
 
-def _sha256(path: Path) -> str:
+def file_sha256(path: Path) -> str:
+    """SHA-256 (hex) of a file, computed once per file version (path, mtime, size)."""
     key = _stamp(path)
     if key not in _sha_cache:
         h = hashlib.sha256()
@@ -185,7 +186,7 @@ def _resolve_instances(scenario, problems: Problems) -> dict:
         if md.fmiVersion != "2.0" or md.coSimulation is None:
             problems.add(spec.where, f"instances.{name}.fmu", "not an FMI 2.0 co-simulation FMU")
             continue
-        inst = ResolvedInstance(spec, md, {v.name: v for v in md.modelVariables}, _sha256(spec.fmu))
+        inst = ResolvedInstance(spec, md, {v.name: v for v in md.modelVariables}, file_sha256(spec.fmu))
         instances[name] = inst
         for section, values in (("parameters", spec.parameters), ("start", spec.start)):
             for var, (value, where) in values.items():
@@ -319,4 +320,4 @@ def _check_signals_recorded(scenario, names: _Names, rec_set: set, problems: Pro
 
 
 __all__ = ["System", "ResolvedInstance", "resolve", "model_description", "model_variables", "setting_section",
-           "setting_problem", "SECTION_OF"]
+           "setting_problem", "SECTION_OF", "file_sha256"]

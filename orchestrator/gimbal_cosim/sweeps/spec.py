@@ -18,7 +18,6 @@ file, of the base and of its variants are reported together, each as
 (:mod:`gimbal_cosim.scenario.document`). :mod:`gimbal_cosim.sweeps.run` runs
 the variants (on Dask), :mod:`gimbal_cosim.sweeps.output` writes the results.
 """
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +28,7 @@ from ..scenario.fields import unknown_keys
 from ..scenario.loader import load_scenario
 from ..scenario.overrides import OverrideError, Overrides, Target, target
 from ..scenario.problems import Problem, Problems, ScenarioError
-from ..scenario.system import resolve
+from ..scenario.system import file_sha256, resolve
 from ..scenario.yamlmarks import MarkedDict
 from .variants import read_sweep, scalar_ok
 from .cache import variant_hash
@@ -237,7 +236,7 @@ def _resolve_variants(variants: list, base: Path, fmu_dir, fixed: dict, override
             v.data = vs.scenario.data
             v.fmus = {n: r.sha256 for n, r in vs.instances.items()}
             ref = vs.scenario.reference
-            v.reference = _file_sha256(ref.file) if ref is not None and ref.file.is_file() else None
+            v.reference = file_sha256(ref.file) if ref is not None and ref.file.is_file() else None
             v.hash = variant_hash(v.data, v.values, v.fmus, v.reference)
     for p, idx in grouped.items():
         which = (f"variant {idx[0]}" if len(idx) == 1 else
@@ -298,10 +297,6 @@ def load_sweep(path: str | Path, fmu_dir: str | Path | None = None) -> Sweep:
         raise SweepError(sorted(problems.items, key=lambda p: (p.where or ("", 0))[:2]))
     return Sweep(path, description, base, system, overrides, varied, list(fixed), variants, labels,
                  plot_x, plot_metrics)
-
-
-def _file_sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 __all__ = ["load_sweep", "Sweep", "Variant", "Override", "SweepError", "PLOT_KEYS"]

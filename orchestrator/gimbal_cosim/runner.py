@@ -22,12 +22,12 @@ from .master.observers import ProgressBar, Recorder
 from .results import derived as derived_mod
 from .results import metrics as metrics_mod
 from .results import tube
-from .results.files import read_results_csv, results_array, run_info, write_json, write_results_csv
+from .results.files import read_results_csv, results_array, results_text, run_info, write_json, write_results_csv
 from .results.plots import plot_results
 from .scenario.loader import load_scenario
 from .scenario.overrides import Overrides
 from .scenario.problems import Problems
-from .scenario.system import System, resolve
+from .scenario.system import System, resolve, unit_of
 
 log = logging.getLogger("gimbal_cosim")
 
@@ -56,11 +56,16 @@ class Outcome:
     names : list of str
         Column names of ``data``, ``"time"`` first, derived signals last.
     data : numpy.ndarray
-        (samples, columns) recorded values, times in s.
+        (samples, columns) recorded values, times in s; Integers,
+        Enumerations and Booleans (0/1) as numbers, a String column NaN.
     checks : list of Check
         The judged expectations (empty when the run did not complete).
     out_dir : Path or None
         Where the files were written.
+    text : dict of str to list of str
+        The recorded String columns' values.
+    types : dict of str to str
+        The FMI type of every recorded column (derived signals are Real).
     """
 
     system: System
@@ -69,6 +74,8 @@ class Outcome:
     data: np.ndarray
     checks: list = field(default_factory=list)
     out_dir: Path | None = None
+    text: dict = field(default_factory=dict)
+    types: dict = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -159,8 +166,13 @@ def _units(system):
     units = {dv.signal: dv.unit for dv in system.scenario.derived}
     for name, r in system.instances.items():
         for v in r.variables.values():
-            units[f"{name}.{v.name}"] = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+            units[f"{name}.{v.name}"] = unit_of(v)
     return units
+
+
+def column_types(system: System) -> dict[str, str]:
+    """The FMI type of every recorded ``instance.variable`` column."""
+    return {f"{i}.{v}": system.instances[i].variables[v].type for i, v in system.recorded}
 
 
 def evaluate(system: System, names: list[str], data: np.ndarray) -> list[Check]:
@@ -236,9 +248,9 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
     result, recorder, execution = run_system(system, quiet=quiet, separate_processes=separate_processes)
     names, data = with_derived(system, *results_array(recorder, execution))
     checks = evaluate(system, names, data) if result.ok else []
-    outcome = Outcome(system, result, names, data, checks)
+    outcome = Outcome(system, result, names, data, checks, text=results_text(recorder), types=column_types(system))
     if out is not None:
-        write_results_csv(out / "results.csv", names, data)
+        write_results_csv(out / "results.csv", names, data, outcome.types, outcome.text)
         write_json(out / "metrics.json", metrics_json(checks))
         write_json(out / "run.json", run_info(system, execution, result))
         if plots and len(data):
@@ -261,7 +273,7 @@ def update_reference(path: str | Path, fmu_dir: str | Path | None = None) -> Pat
     col = {n: i for i, n in enumerate(names)}
     keep = ["time"] + ref.signals
     ref.file.parent.mkdir(parents=True, exist_ok=True)
-    write_results_csv(ref.file, keep, data[:, [col[k] for k in keep]])
+    write_results_csv(ref.file, keep, data[:, [col[k] for k in keep]], column_types(system))
     return ref.file
 
 

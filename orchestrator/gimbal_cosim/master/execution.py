@@ -34,7 +34,7 @@ from gimbal_common.errors import GimbalCosimError
 from .algorithms import COUPLINGS
 from .algorithms.algorithm import Algorithm
 from .clock import Clock
-from .errors import RunInterrupted
+from .errors import RunInterrupted, SlaveError
 from .instance import Instance
 from .parts import RunResult
 from .remote import RemoteSlave
@@ -168,6 +168,26 @@ class Execution:
         self.algorithm.initialize()
 
     # ----------------------------------------------------------- running
+    def start(self) -> None:
+        """Initialise the instances and tell the observers (the first step starts at tick 0)."""
+        self.initialize()
+        for obs in self.observers:
+            obs.started(self)
+
+    def simulate_until(self, tick: int) -> None:
+        """Take macro steps until the current tick is ``tick`` (at most the stop tick), after :meth:`start`."""
+        commencing, do_step = self.algorithm.step_commencing, self.algorithm.do_step
+        observers, manipulators = self.observers, self.manipulators
+        for k in range(self.tick, min(tick, self.clock.stop_tick)):
+            self.tick = k
+            commencing(k)
+            for m in manipulators:
+                m.before_step(self, k)
+            do_step(k)
+            self.tick = k + 1
+            for obs in observers:
+                obs.stepped(self, k + 1)
+
     def run(self) -> RunResult:
         """Initialise and run to the stop time; always terminates and frees.
 
@@ -182,20 +202,8 @@ class Execution:
         result = RunResult()
         wall0 = time.perf_counter()
         try:
-            self.initialize()
-            for obs in self.observers:
-                obs.started(self)
-            commencing, do_step = self.algorithm.step_commencing, self.algorithm.do_step
-            observers, manipulators = self.observers, self.manipulators
-            for tick in range(self.clock.stop_tick):
-                self.tick = tick
-                commencing(tick)
-                for m in manipulators:
-                    m.before_step(self, tick)
-                do_step(tick)
-                self.tick = tick + 1
-                for obs in observers:
-                    obs.stepped(self, tick + 1)
+            self.start()
+            self.simulate_until(self.clock.stop_tick)
             result.status = "completed"
         except KeyboardInterrupt:
             result.status = "interrupted"
@@ -206,17 +214,85 @@ class Execution:
             result.message = str(exc)
             result.error = exc
         finally:
-            result.ticks = self.tick
-            result.simulated_time = self.tick * self.base_step
-            for slave in self.slaves:
-                slave.close()
-            result.wall_time = time.perf_counter() - wall0
-            for obs in self.observers:
-                try:
-                    obs.finished(self, result)
-                except Exception as exc:  # an observer must not hide the run's own error
-                    log.error("observer %s failed: %s", type(obs).__name__, exc)
+            self.finish(result, wall0)
         return result
+
+    def finish(self, result: RunResult, wall0: float | None = None) -> None:
+        """Free every slave and tell the observers how the run ended (also after a failure)."""
+        result.ticks = self.tick
+        result.simulated_time = self.tick * self.base_step
+        for slave in self.slaves:
+            slave.close()
+        if wall0 is not None:
+            result.wall_time = time.perf_counter() - wall0
+        for obs in self.observers:
+            try:
+                obs.finished(self, result)
+            except Exception as exc:  # an observer must not hide the run's own error
+                log.error("observer %s failed: %s", type(obs).__name__, exc)
+
+    # ----------------------------------------------------------- state
+    def save_state(self) -> ExecutionState:
+        """The state between two macro steps: every FMU's (fmi2GetFMUstate), the master's
+        arrays and modifiers, the tick.
+
+        Every instance's FMU must declare ``canGetAndSetFMUstate``. Observers
+        keep what they saw: after :meth:`restore_state` they see the steps
+        again (a recorder's rows carry their tick). Free it with
+        :meth:`release_state` (or leave it to the end of the run).
+
+        Raises
+        ------
+        SlaveError
+            Naming every instance whose FMU cannot save its state.
+        """
+        cannot = [n for n, inst in self.instances.items() if not inst.slave.can_save_state]
+        if cannot:
+            raise SlaveError(f"cannot save the execution's state: the FMU of {', '.join(cannot)} "
+                             "cannot save its state (canGetAndSetFMUstate is false)")
+        states = {}
+        try:
+            for name, inst in self.instances.items():
+                states[name] = inst.save_state()
+        except GimbalCosimError:
+            for name, st in states.items():
+                self.instances[name].release_state(st)
+            raise
+        return ExecutionState(self.tick, states, self.algorithm.save_state())
+
+    def restore_state(self, state: ExecutionState) -> None:
+        """Return to a state :meth:`save_state` gave: the instances, the tick, the manipulators' place."""
+        for name, inst in self.instances.items():
+            inst.restore_state(state.instances[name])
+        self.tick = state.tick
+        self.algorithm.restore_state(state.algorithm)
+        for m in self.manipulators:
+            m.state_restored(self, state.tick)
+
+    def release_state(self, state: ExecutionState) -> None:
+        """Free the FMU states of a :meth:`save_state` (fmi2FreeFMUstate)."""
+        for name, inst in self.instances.items():
+            inst.release_state(state.instances[name])
+
+
+class ExecutionState:
+    """A saved execution state (:meth:`Execution.save_state`).
+
+    Attributes
+    ----------
+    tick : int
+        The tick the next macro step starts at.
+    instances : dict of str to tuple
+        Every instance's state (:meth:`Instance.save_state
+        <gimbal_cosim.master.instance.Instance.save_state>`).
+    algorithm : object
+        The algorithm's (``Algorithm.save_state``).
+    """
+
+    def __init__(self, tick: int, instances: dict, algorithm: object = None):
+        self.tick = tick
+        self.instances = instances
+        self.algorithm = algorithm
 
 
 _LEVELS = {0: logging.DEBUG, 1: logging.WARNING, 2: logging.WARNING, 3: logging.ERROR, 4: logging.CRITICAL}
@@ -226,4 +302,4 @@ def _fmu_logger(instance, status, category, message):
     log.log(_LEVELS.get(status, logging.INFO), "[%s] %s: %s", instance, category, message)
 
 
-__all__ = ["Execution", "RunResult"]
+__all__ = ["Execution", "ExecutionState", "RunResult"]

@@ -2,7 +2,7 @@
 arrays, and the interfaces the execution's other parts use.
 
 * The algorithm steps it: :meth:`Instance.pull` (connected outputs and
-  input modifiers into the input array), :meth:`~Instance.push`,
+  input modifiers into the input arrays), :meth:`~Instance.push`,
   :meth:`~Instance.do_step`, :meth:`~Instance.stepped`,
   :meth:`~Instance.publish`, and the initialisation calls.
 * Observers read it as libcosim's ``observable``: :meth:`Instance.reader`
@@ -10,11 +10,15 @@ arrays, and the interfaces the execution's other parts use.
 * Manipulators act on it as libcosim's ``manipulable``:
   :meth:`Instance.set_input_modifier`, :meth:`~Instance.set_output_modifier`,
   :meth:`~Instance.clear_modifier`.
+* The execution saves and restores it (:meth:`Instance.save_state`).
 
-Per macro step no dictionaries or names are looked up: every instance has
-one ctypes input array and one output array (plus, for an instance slower
-than the base step, copies for what the others and the recorder see), and
-connections are ``(destination index, source array, source index)`` triples.
+Per macro step no dictionaries or names are looked up: every instance has,
+per kind of value it exchanges (:data:`gimbal_cosim.master.values.KINDS`:
+Real, Integer for Integer and Enumeration, Boolean, String), one ctypes
+input array and one output array (plus, for an instance slower than the
+base step, copies for what the others and the recorder see), and
+connections are ``(destination index, source array, source index)`` triples
+within one kind.
 """
 from __future__ import annotations
 
@@ -27,10 +31,93 @@ from gimbal_common.errors import GimbalCosimError
 
 from .errors import NonFiniteError, SlaveError
 from .slave import AbstractSlave
+from .values import KIND_OF, KINDS, start_value, stored, to_value
 from ..timebase import Nanoseconds, seconds
 
-#: A modifier: the manipulated value from the unmanipulated one (the variable's unit).
-Modifier = Callable[[float], float]
+#: A modifier: the manipulated value from the unmanipulated one, both as the
+#: variable's kind stores them (:func:`gimbal_cosim.master.values.stored`).
+Modifier = Callable[[Any], Any]
+
+
+def _copier(kind: str) -> Callable[[ctypes.Array, ctypes.Array], None]:
+    """``copy(dst, src)`` of two equal arrays of ``kind``: their memory for numbers, the
+    strings themselves for String (a pointer copy would outlive the strings)."""
+    if kind == "String":
+        def copy(dst, src):
+            dst[:] = src[:]
+    else:
+        def copy(dst, src):
+            ctypes.memmove(dst, src, ctypes.sizeof(src))
+    return copy
+
+
+class _Outputs:
+    """An instance's outputs of one kind, as read from the FMU and as the others and observers see them.
+
+    ``port`` holds the outputs, the live ones first, then those observed,
+    then the rest when the instance reads only what it needs (``split``);
+    ``live`` and ``rec`` are the parts read after every step and when an
+    observer samples; ``coupled`` and ``recorded`` what the others and the
+    observers see (``port.values`` itself for a one-base-step instance).
+    """
+
+    __slots__ = ("kind", "names", "index", "port", "live", "rec", "n_read", "coupled", "recorded",
+                 "raw", "mods", "mod_list", "copy")
+
+    def __init__(self, kind: str, names: list[str], slave: AbstractSlave, n: int,
+                 live: Collection[str] | None, observed: Collection[str], split: bool):
+        split = split and kind != "String"
+        if split:  # the live outputs first, then those observed, then the rest (each in FMU order)
+            rank = {v: 0 if v in live else 1 if v in observed else 2 for v in names}
+            names = sorted(names, key=rank.__getitem__)
+        self.kind = kind
+        self.names = names
+        self.index = {v: i for i, v in enumerate(names)}
+        self.port = slave.port(names, kind)
+        if split:
+            n_live = sum(1 for v in names if rank[v] == 0)
+            n_rec = sum(1 for v in names if rank[v] == 1)
+            self.live = self.port.part(0, n_live)
+            self.rec = self.port.part(n_live, n_live + n_rec) if n_rec else None
+        else:
+            self.live, self.rec = self.port, None
+        self.n_read = self.live.n + (self.rec.n if self.rec is not None else 0)
+        if n > 1:
+            self.coupled = self.port.new_values()
+            self.recorded = self.port.new_values()
+        else:
+            self.coupled = self.recorded = self.port.values
+        self.raw = self.port.new_values()   # the outputs before manipulation, while modifiers exist
+        self.mods = {}                      # position -> modifier
+        self.mod_list = ()                  # (position, modifier)
+        self.copy = _copier(kind)
+
+
+class _Inputs:
+    """An instance's inputs of one kind that the master writes: connected or manipulated."""
+
+    __slots__ = ("kind", "names", "index", "links", "linked", "fixed", "mods", "mod_list", "port")
+
+    def __init__(self, kind: str):
+        self.kind = kind
+        self.names = []
+        self.index = {}
+        self.links = []      # (dst position, source values array, source position)
+        self.linked = set()  # positions fed by a connection
+        self.fixed = {}      # unconnected position -> its unmanipulated value
+        self.mods = {}       # position -> modifier
+        self.mod_list = ()   # (position, unmanipulated value or None if connected, modifier)
+        self.port = None
+
+    def add(self, name: str) -> int:
+        if name not in self.index:
+            self.index[name] = len(self.names)
+            self.names.append(name)
+        return self.index[name]
+
+    def rebuild(self) -> None:
+        self.mod_list = tuple((pos, None if pos in self.linked else self.fixed[pos], modify)
+                              for pos, modify in self.mods.items())
 
 
 class Reader(NamedTuple):
@@ -38,8 +125,9 @@ class Reader(NamedTuple):
 
     Attributes
     ----------
-    values : ctypes array of double
-        The array that holds the value (shared with the instance; read, never written).
+    values : ctypes array
+        The array that holds the value (shared with the instance; read, never
+        written), of the variable's kind (:func:`gimbal_cosim.master.values.stored`).
     index : int
         The variable's position in it.
     refresh : callable or None
@@ -94,9 +182,11 @@ class Instance:
     out : Port
         Every Real output.
     live : Port
-        The outputs read after every step (the first ones of :attr:`out`).
+        The Real outputs read after every step (the first ones of :attr:`out`).
     rec : Port or None
-        The outputs read only when observed (after :attr:`live` in :attr:`out`).
+        The Real outputs read only when observed (after :attr:`live` in :attr:`out`).
+    outputs : dict of str to _Outputs
+        The outputs by kind (Real always; another kind where the FMU has such outputs).
     """
 
     def __init__(self, resolved: Any, slave: AbstractSlave, base_ns: Nanoseconds,
@@ -114,81 +204,73 @@ class Instance:
         self.fixed_h = (None if cs is None or cs.canHandleVariableCommunicationStepSize
                         else seconds(spec.step_ns))
         self._observed = frozenset(observed)
-        names = resolved.outputs()
         split = live is not None and self.n == 1 and not slave.step_returns_outputs
-        if split:  # the live outputs first, then those observed, then the rest (each in FMU order)
-            rank = {n: 0 if n in live else 1 if n in observed else 2 for n in names}
-            names = sorted(names, key=rank.__getitem__)
-        self.out_names = names
-        self.out = slave.port(self.out_names)
-        if split:
-            n_live = sum(1 for n in names if rank[n] == 0)
-            n_rec = sum(1 for n in names if rank[n] == 1)
-            self.live = self.out.part(0, n_live)
-            self.rec = self.out.part(n_live, n_live + n_rec) if n_rec else None
-        else:
-            self.live, self.rec = self.out, None
-        self._read_out = self.live.n + (self.rec.n if self.rec is not None else 0)
-        # What the others (coupled) and the recorder see. For a one-base-step
-        # instance that is the output array itself; a slower one publishes
-        # copies when time reaches the step's end (gimbal_cosim.master.algorithms.fixed_step).
-        m = len(self.out_names)
-        if self.n > 1:
-            self._coupled = (ctypes.c_double * m)()
-            self._recorded = (ctypes.c_double * m)()
-        else:
-            self._coupled = self._recorded = self.out.values
+        by_kind = {k: [] for k in KINDS}
+        for v in resolved.md.modelVariables:
+            if v.causality == "output":
+                by_kind[KIND_OF[v.type]].append(v.name)
+        self.outputs = {k: _Outputs(k, names, slave, self.n, live, observed, split)
+                        for k, names in by_kind.items() if names or k == "Real"}
+        self._outs = tuple(self.outputs.values())
+        self._others = tuple(o for o in self._outs if o.kind != "Real")
+        real = self.outputs["Real"]
+        self.out_names, self.out, self.live, self.rec = real.names, real.port, real.live, real.rec
+        self._real = real
         self._pending = None     # end time of a slower instance's step whose outputs are unread
-        slave.set_step_outputs(self.out)
-        self.out_index = {n: i for i, n in enumerate(self.out_names)}
-        self._in_names = []
-        self._in_index = {}
-        self._links = []          # (dst position, source values array, source position)
-        self._linked = set()      # input positions fed by a connection
-        self._fixed = {}          # unconnected input position -> its unmanipulated value
-        self._in_mods = {}        # input position -> modifier
-        self._in_mod_list = ()    # (position, unmanipulated value or None if connected, modifier)
-        self._out_mods = {}       # output position -> modifier
-        self._out_mod_list = ()   # (position, modifier)
-        self._raw = (ctypes.c_double * m)()   # outputs before manipulation, while output modifiers exist
-        self._inp = None
+        slave.set_step_outputs([o.port for o in self._outs])
+        self._out_kind = {v: o for o in self._outs for v in o.names}
+        self.out_index = real.index
+        self._ins = {}            # kind -> _Inputs
+        self._in_lanes = ()
         self.has_inputs = False
 
     # -------------------------------------------------------- wiring (execution)
-    def _add_input(self, name: str) -> int:
-        if name not in self._in_index:
-            self._in_index[name] = len(self._in_names)
-            self._in_names.append(name)
-        return self._in_index[name]
+    def _inputs(self, variable: str) -> _Inputs:
+        kind = KIND_OF[self.variables[variable].type]
+        if kind not in self._ins:
+            self._ins[kind] = _Inputs(kind)
+        return self._ins[kind]
 
     def source(self, output: str) -> tuple[ctypes.Array, int]:
         """``(values, index)`` where the others read ``output`` (what is coupled to them)."""
-        return self._coupled, self.out_index[output]
+        o = self._out_kind[output]
+        return o.coupled, o.index[output]
 
     def connect(self, input: str, source: tuple[ctypes.Array, int]) -> None:
-        """Feed ``input`` from ``source`` (another instance's :meth:`source`) before every step."""
-        pos = self._add_input(input)
-        self._linked.add(pos)
-        self._links.append((pos, source[0], source[1]))
+        """Feed ``input`` from ``source`` (another instance's :meth:`source`, same kind) before every step."""
+        lane = self._inputs(input)
+        pos = lane.add(input)
+        lane.linked.add(pos)
+        lane.links.append((pos, source[0], source[1]))
 
     def expose_for_setting(self, variable: str) -> None:
         """Prepare ``variable`` for modifiers (libcosim's ``expose_for_setting``).
 
-        An input gets its place in the input array, holding its start value
-        when nothing is connected to it (call after :meth:`connect`). An
-        output needs no preparation here: it was named ``live``.
+        An input gets its place in its kind's input array, holding its start
+        value when nothing is connected to it (call after :meth:`connect`).
+        An output needs no preparation here: it was named ``live``.
         """
         var = self.variables[variable]
         if var.causality == "input":
-            pos = self._add_input(variable)
-            if pos not in self._linked:
-                start = self._spec.start.get(variable, (None,))[0]
-                self._fixed[pos] = float(start if start is not None else (var.start or 0.0))
+            lane = self._inputs(variable)
+            pos = lane.add(variable)
+            if pos not in lane.linked:
+                given = self._spec.start.get(variable)
+                value = start_value(var) if given is None else given[0]
+                lane.fixed[pos] = self.stored_value(variable, value)
+
+    def stored_value(self, variable: str, value: Any) -> Any:
+        """``value`` (a scenario's: an Enumeration by item name or value, ...) as
+        ``variable``'s kind stores it (:func:`gimbal_cosim.master.values.stored`)."""
+        var = self.variables[variable]
+        return stored(KIND_OF[var.type], to_value(var, value))
 
     def finish_setup(self) -> None:
-        """Make the input array, once every input is connected or exposed."""
-        self._inp = self.slave.port(self._in_names) if self._in_names else None
-        self.has_inputs = self._inp is not None
+        """Make the input arrays, once every input is connected or exposed."""
+        for lane in self._ins.values():
+            lane.port = self.slave.port(lane.names, lane.kind)
+        self._in_lanes = tuple(self._ins[k] for k in KINDS if k in self._ins)
+        self.has_inputs = bool(self._in_lanes)
 
     # ------------------------------------------------------- initialisation
     def set_start_values(self) -> None:
@@ -209,22 +291,25 @@ class Instance:
         self.slave.exit_initialization()
 
     def reset_fixed_inputs(self) -> None:
-        """Put the unconnected inputs' unmanipulated values into the input array."""
-        values = self._inp.values
-        for pos, val in self._fixed.items():
-            values[pos] = val
+        """Put the unconnected inputs' unmanipulated values into the input arrays."""
+        for lane in self._in_lanes:
+            values = lane.port.values
+            for pos, val in lane.fixed.items():
+                values[pos] = val
 
     def read_all(self) -> None:
         """Read every output (in initialisation mode; no modifiers, no NaN check)."""
-        self.slave.read(self.out)
+        for o in self._outs:
+            self.slave.read(o.port)
 
     @property
     def can_run_ahead(self) -> bool:
         """Whether the instance may be handed its whole step schedule (:meth:`plan`):
-        its slave can run ahead, nothing writes its inputs, and no observer
-        reads one (that would be read from the FMU)."""
+        its slave can run ahead, nothing writes its inputs, no observer
+        reads one (that would be read from the FMU), and its outputs are all
+        Real (what a planned run streams)."""
         reads_inputs = any(self.variables[v].causality == "input" for v in self._observed)
-        return self.slave.can_run_ahead and not self.has_inputs and not reads_inputs
+        return self.slave.can_run_ahead and not self.has_inputs and not reads_inputs and not self._others
 
     def plan(self, steps: Sequence[tuple[float, float]]) -> None:
         """Hand the slave every step to come, ``(t, h)`` in s (:attr:`can_run_ahead`)."""
@@ -232,17 +317,20 @@ class Instance:
 
     # ---------------------------------------------------------- per step
     def pull(self) -> None:
-        """Copy connected outputs, then the input modifiers' values, into the input array."""
-        v = self._inp.values
-        for dst, arr, src in self._links:
-            v[dst] = arr[src]
-        if self._in_mod_list:
-            for pos, fixed, modify in self._in_mod_list:
-                v[pos] = modify(v[pos] if fixed is None else fixed)
+        """Copy connected outputs, then the input modifiers' values, into the input arrays."""
+        for lane in self._in_lanes:
+            v = lane.port.values
+            for dst, arr, src in lane.links:
+                v[dst] = arr[src]
+            if lane.mod_list:
+                for pos, fixed, modify in lane.mod_list:
+                    v[pos] = modify(v[pos] if fixed is None else fixed)
 
     def push(self) -> None:
-        """fmi2SetReal of the input array."""
-        self.slave.write(self._inp)
+        """fmi2SetReal (Integer, Boolean, String) of the input arrays."""
+        write = self.slave.write
+        for lane in self._in_lanes:
+            write(lane.port)
 
     def step_size(self, t: float, t1: float) -> float:
         """``h`` of the step from ``t`` to ``t1`` (s): the one constant step for a slave that
@@ -271,30 +359,40 @@ class Instance:
         if self._pending is not None:
             t, self._pending = self._pending, None
             self.read(t)
-        size = ctypes.sizeof(self._coupled)
-        if coupled:
-            ctypes.memmove(self._coupled, self.out.values, size)
-        if recorded:
-            ctypes.memmove(self._recorded, self.out.values, size)
+        for o in self._outs:
+            if coupled:
+                o.copy(o.coupled, o.port.values)
+            if recorded:
+                o.copy(o.recorded, o.port.values)
 
     def read(self, t: float, after: str = "fmi2DoStep") -> None:
-        """Read the live outputs, apply the output modifiers, check for NaN/Inf.
+        """Read the live outputs, apply the output modifiers, check the Reals for NaN/Inf.
 
         ``t`` (s) and ``after`` (the FMI function) name the failure.
         """
-        vals = self.slave.read(self.live)
-        if self._out_mod_list:
-            ctypes.memmove(self._raw, vals, ctypes.sizeof(vals))
-            for pos, modify in self._out_mod_list:
+        real = self._real
+        vals = self.slave.read(real.live)
+        if real.mod_list:
+            ctypes.memmove(real.raw, vals, ctypes.sizeof(vals))
+            for pos, modify in real.mod_list:
                 vals[pos] = modify(vals[pos])
         if not math.isfinite(sum(vals)):
             self._non_finite(vals, 0, t, after)
+        for o in self._others:
+            if o.live.n:
+                vals = self.slave.read(o.live)
+                if o.mod_list:
+                    o.copy(o.raw, o.port.values)
+                    for pos, modify in o.mod_list:
+                        vals[pos] = modify(vals[pos])
 
     def read_recorded(self, t: float) -> None:
-        """Read the outputs only observers need (after the live ones in ``out``)."""
-        vals = self.slave.read(self.rec)
-        if not math.isfinite(sum(vals)):
-            self._non_finite(vals, self.live.n, t, "fmi2DoStep")
+        """Read the outputs only observers need (after the live ones in each kind's port)."""
+        for o in self._outs:
+            if o.rec is not None:
+                vals = self.slave.read(o.rec)
+                if o.kind == "Real" and not math.isfinite(sum(vals)):
+                    self._non_finite(vals, o.live.n, t, "fmi2DoStep")
 
     def _non_finite(self, vals, offset, t, after):
         bad = [self.out_names[offset + i] for i, x in enumerate(vals) if not math.isfinite(x)]
@@ -304,7 +402,8 @@ class Instance:
 
     # ------------------------------------------------- observable (observers)
     def reader(self, variable: str) -> Reader:
-        """Where ``variable``'s value is, for an observer (libcosim's ``get_real``).
+        """Where ``variable``'s value is, for an observer (libcosim's ``get_real``,
+        ``get_integer``, ...).
 
         An output: the newest value that belongs to the current time or
         earlier (for a slower instance, its copy published at its time). An
@@ -317,14 +416,16 @@ class Instance:
             For an output that is neither live nor observed (read never);
             name it in :meth:`gimbal_cosim.master.observers.Observer.observed`.
         """
-        if variable in self.out_index:
-            pos = self.out_index[variable]
-            if pos >= self._read_out:
+        o = self._out_kind.get(variable)
+        if o is not None:
+            pos = o.index[variable]
+            if pos >= o.n_read:
                 raise GimbalCosimError(f"{self.name}.{variable} is not read from the FMU: "
                                        "name it in the observer's observed()")
-            return Reader(self._recorded, pos, self.read_recorded if pos >= self.live.n else None)
-        if variable in self._in_index:
-            return Reader(self._inp.values, self._in_index[variable], None)
+            return Reader(o.recorded, pos, self.read_recorded if pos >= o.live.n else None)
+        lane = self._ins.get(KIND_OF[self.variables[variable].type])
+        if lane is not None and variable in lane.index:
+            return Reader(lane.port.values, lane.index[variable], None)
         port = self.slave.port([variable])   # an input nothing writes keeps its start value: read it
         slave = self.slave
 
@@ -338,14 +439,15 @@ class Instance:
 
         ``v`` is the unmanipulated value: the connected output, or the start
         value of an unconnected input (which the input array then holds at
-        once). One modifier per variable: this one replaces an earlier one.
-        The input must have been exposed (:meth:`expose_for_setting`).
+        once), as the variable's kind stores it. One modifier per variable:
+        this one replaces an earlier one. The input must have been exposed
+        (:meth:`expose_for_setting`).
         """
-        pos = self._input_position(variable)
-        self._in_mods[pos] = modifier
-        if pos not in self._linked:
-            self._inp.values[pos] = modifier(self._fixed[pos])
-        self._rebuild_in_mods()
+        lane, pos = self._input_position(variable)
+        lane.mods[pos] = modifier
+        if pos not in lane.linked:
+            lane.port.values[pos] = modifier(lane.fixed[pos])
+        lane.rebuild()
 
     def set_output_modifier(self, variable: str, modifier: Modifier) -> None:
         """From now on, the others and the observers see ``modifier(v)`` for the output ``variable``.
@@ -355,42 +457,73 @@ class Instance:
         per variable: this one replaces an earlier one, and applies to the
         unmanipulated value.
         """
-        pos = self.out_index[variable]
-        if pos >= self.live.n:
+        o = self._out_kind[variable]
+        pos = o.index[variable]
+        if pos >= o.live.n:
             raise GimbalCosimError(f"{self.name}.{variable} is not read after every step: "
                                    "name it in the manipulator's manipulated()")
         if self.n == 1:
-            vals = self.out.values
-            if not self._out_mods:  # nothing manipulated yet: these are raw
-                ctypes.memmove(self._raw, vals, ctypes.sizeof(vals))
-            vals[pos] = modifier(self._raw[pos])
-        self._out_mods[pos] = modifier
-        self._out_mod_list = tuple(self._out_mods.items())
+            vals = o.port.values
+            if not o.mods:  # nothing manipulated yet: these are raw
+                o.copy(o.raw, vals)
+            vals[pos] = modifier(o.raw[pos])
+        o.mods[pos] = modifier
+        o.mod_list = tuple(o.mods.items())
 
     def clear_modifier(self, variable: str) -> None:
         """Remove ``variable``'s modifier; it takes its unmanipulated value again."""
         if self.variables[variable].causality == "input":
-            pos = self._input_position(variable)
-            self._in_mods.pop(pos, None)
-            if pos not in self._linked:
-                self._inp.values[pos] = self._fixed[pos]
-            self._rebuild_in_mods()
+            lane, pos = self._input_position(variable)
+            lane.mods.pop(pos, None)
+            if pos not in lane.linked:
+                lane.port.values[pos] = lane.fixed[pos]
+            lane.rebuild()
         else:
-            pos = self.out_index[variable]
-            had = self._out_mods.pop(pos, None) is not None
+            o = self._out_kind[variable]
+            pos = o.index[variable]
+            had = o.mods.pop(pos, None) is not None
             if self.n == 1 and had:
-                self.out.values[pos] = self._raw[pos]
-            self._out_mod_list = tuple(self._out_mods.items())
+                o.port.values[pos] = o.raw[pos]
+            o.mod_list = tuple(o.mods.items())
 
-    def _input_position(self, variable: str) -> int:
-        if variable not in self._in_index:
+    def _input_position(self, variable: str) -> tuple[_Inputs, int]:
+        lane = self._ins.get(KIND_OF[self.variables[variable].type])
+        if lane is None or variable not in lane.index:
             raise GimbalCosimError(f"{self.name}.{variable} was not exposed for setting: "
                                    "name it in the manipulator's manipulated()")
-        return self._in_index[variable]
+        return lane, lane.index[variable]
 
-    def _rebuild_in_mods(self) -> None:
-        self._in_mod_list = tuple((pos, None if pos in self._linked else self._fixed[pos], modify)
-                                  for pos, modify in self._in_mods.items())
+    # ------------------------------------------------------------- state
+    def save_state(self) -> tuple:
+        """The instance's state: the FMU's (fmi2GetFMUstate) and the master's arrays and modifiers.
+
+        Release it with :meth:`release_state`.
+        """
+        fmu = self.slave.save_state()
+        outs = [(o.port.values[:], o.coupled[:], o.recorded[:], o.raw[:], dict(o.mods)) for o in self._outs]
+        ins = [(lane.port.values[:], dict(lane.mods)) for lane in self._in_lanes]
+        return fmu, outs, ins, self._pending
+
+    def restore_state(self, state: tuple) -> None:
+        """Return to a state :meth:`save_state` gave (fmi2SetFMUstate and the arrays)."""
+        fmu, outs, ins, self._pending = state
+        self.slave.restore_state(fmu)
+        for o, (values, coupled, recorded, raw, mods) in zip(self._outs, outs):
+            o.port.values[:] = values
+            if o.coupled is not o.port.values:
+                o.coupled[:] = coupled
+                o.recorded[:] = recorded
+            o.raw[:] = raw
+            o.mods = dict(mods)
+            o.mod_list = tuple(o.mods.items())
+        for lane, (values, mods) in zip(self._in_lanes, ins):
+            lane.port.values[:] = values
+            lane.mods = dict(mods)
+            lane.rebuild()
+
+    def release_state(self, state: tuple) -> None:
+        """Free the FMU state of a :meth:`save_state` (fmi2FreeFMUstate)."""
+        self.slave.release_state(state[0])
 
     def __repr__(self) -> str:
         return f"<Instance {self.name} every {self.n} base steps>"

@@ -15,6 +15,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from .parts import ExecutionView
+from .values import KIND_OF, NUMERIC
+
+#: Every FMI 2.0 variable type.
+ALL_TYPES: frozenset[str] = frozenset(KIND_OF)
 
 if TYPE_CHECKING:
     from .instance import Modifier
@@ -32,9 +36,12 @@ class EventAction:
     takes_value : bool
         Whether the event carries a ``value`` (override, bias) or must not (reset).
     modify : callable or None
-        ``modify(v, value) -> float``: the manipulated value from the unmanipulated
-        value ``v`` and the event's ``value`` (both in the variable's unit); ``None``
-        when the action removes the variable's modifier.
+        ``modify(v, value)``: the manipulated value from the unmanipulated
+        value ``v`` and the event's ``value`` (both in the variable's unit, as
+        its kind stores them); ``None`` when the action removes the
+        variable's modifier.
+    types : frozenset of str
+        The FMI types the action applies to.
     uses_original : bool
         Whether the manipulated value depends on ``v``; one that does not
         (override) libcosim's override manipulator can play on any variable.
@@ -42,10 +49,11 @@ class EventAction:
 
     name: str
     takes_value: bool
-    modify: Callable[[float, float], float] | None
+    modify: Callable[[Any, Any], Any] | None
     uses_original: bool = False
+    types: frozenset[str] = ALL_TYPES
 
-    def modifier(self, value: float) -> Modifier | None:
+    def modifier(self, value: Any) -> Modifier | None:
         """The modifier ``v -> modify(v, value)`` of this action with ``value``; ``None`` for reset."""
         modify = self.modify
         if modify is None:
@@ -53,19 +61,19 @@ class EventAction:
         return lambda v: modify(v, value)
 
 
-def _override(v: float, value: float) -> float:
+def _override(v: Any, value: Any) -> Any:
     return value
 
 
-def _bias(v: float, value: float) -> float:
+def _bias(v: int | float, value: int | float) -> int | float:
     return v + value
 
 
-#: The event actions by name: ``override`` replaces the value, ``bias`` adds to it,
-#: ``reset`` removes either.
+#: The event actions by name: ``override`` replaces the value (any type), ``bias``
+#: adds to it (Real and Integer), ``reset`` removes either.
 ACTIONS: dict[str, EventAction] = {a.name: a for a in (
     EventAction("override", True, _override),
-    EventAction("bias", True, _bias, uses_original=True),
+    EventAction("bias", True, _bias, uses_original=True, types=NUMERIC),
     EventAction("reset", False, None),
 )}
 
@@ -79,6 +87,10 @@ class Manipulator:
 
     def before_step(self, execution: ExecutionView, tick: int) -> None:
         """The macro step from ``tick`` is commencing (libcosim's ``step_commencing``)."""
+
+    def state_restored(self, execution: ExecutionView, tick: int) -> None:
+        """The execution returned to a saved state whose next step starts at ``tick``
+        (the instances' modifiers are those of that state)."""
 
 
 class EventPlayer(Manipulator):
@@ -112,6 +124,11 @@ class EventPlayer(Manipulator):
             self._apply(execution, events[self.next])
             self.next += 1
 
+    def state_restored(self, execution: ExecutionView, tick: int) -> None:
+        """The events before ``tick`` were applied (their modifiers came back with the
+        instances' state); those from ``tick`` on are played again."""
+        self.next = sum(1 for e in self.events if e.tick < tick)
+
     @staticmethod
     def _apply(execution, e):
         inst = execution.instances[e.instance]
@@ -119,9 +136,9 @@ class EventPlayer(Manipulator):
         if action.modify is None:
             inst.clear_modifier(e.variable)
         elif inst.variables[e.variable].causality == "input":
-            inst.set_input_modifier(e.variable, action.modifier(float(e.value)))
+            inst.set_input_modifier(e.variable, action.modifier(inst.stored_value(e.variable, e.value)))
         else:
-            inst.set_output_modifier(e.variable, action.modifier(float(e.value)))
+            inst.set_output_modifier(e.variable, action.modifier(inst.stored_value(e.variable, e.value)))
 
 
 __all__ = ["ACTIONS", "EventAction", "Manipulator", "EventPlayer"]

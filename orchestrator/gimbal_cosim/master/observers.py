@@ -44,7 +44,7 @@ class Recorder(Observer):
     Parameters
     ----------
     signals : iterable of (str, str)
-        ``(instance, variable)`` of every recorded signal (Real inputs and outputs).
+        ``(instance, variable)`` of every recorded signal (inputs and outputs of any type).
     every : int
         The record interval in base steps.
 
@@ -53,7 +53,11 @@ class Recorder(Observer):
     names : list of str
         ``"instance.variable"`` of every signal, in column order.
     rows : list of list
-        The samples: the tick, then each signal's value (its unit).
+        The samples: the tick, then each signal's value (its unit) as its
+        kind stores it (:func:`gimbal_cosim.master.values.stored`: a
+        Boolean 0 or 1, a String UTF-8 ``bytes``).
+    types : list of str
+        The FMI type of every signal (known once the run has started).
     """
 
     def __init__(self, signals: Iterable[tuple[str, str]], every: int):
@@ -61,6 +65,7 @@ class Recorder(Observer):
         self.every = every
         self.rows: list[list] = []
         self.names = [f"{i}.{v}" for i, v in self.signals]
+        self.types: list[str] = []
         self._getters = None
 
     def observed(self) -> list[tuple[str, str]]:
@@ -68,6 +73,7 @@ class Recorder(Observer):
 
     def started(self, execution: ExecutionView) -> None:
         self._time_of = execution.time_of
+        self.types = [execution.instances[i].variables[v].type for i, v in self.signals]
         readers = [execution.instances[i].reader(v) for i, v in self.signals]
         self._getters = [(r.values, r.index) for r in readers]
         self._refresh = []   # values read from the FMUs only when sampled, each once

@@ -176,11 +176,12 @@ class RemoteSlave(AbstractSlave):
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.messages = []
         self.time = None
-        self._step_outputs = None  # the port read after every step: its values come with the reply
+        self._step_outputs = ()    # the ports read after every step: their values come with the reply
+        self._step_ids = []
         self._logger = logger
         self._writes = []          # (port id, values) sent with the next request
         self._owed = []            # replies not yet received, in order: "load", "step"
-        self._step_values = None   # outputs of the last step, once received
+        self._step_values = {}     # outputs of the last step by port id, once received
         self._plan = None          # a _Plan while running ahead
         self._key = reuse_key
         self._dir = None           # where the worker extracted the FMU
@@ -220,7 +221,7 @@ class RemoteSlave(AbstractSlave):
             kind = self._owed.pop(0)
             result = self._receive("fmi2Instantiate" if kind == "load" else "fmi2DoStep")[1]
             if kind == "step":
-                self._step_values = result
+                self._step_values = dict(zip(self._step_ids, result)) if result is not None else {}
             else:
                 self._dir = result
 
@@ -230,11 +231,11 @@ class RemoteSlave(AbstractSlave):
         return self._receive(what)[1]
 
     # ---------------------------------------------------------------- setup
-    def port(self, names: Sequence[str]) -> Port:
+    def port(self, names: Sequence[str], kind: str | None = None) -> Port:
         if self._plan is not None:
             raise GimbalCosimError(f"{self.name}: runs ahead of the master; no new ports")
-        p = Port(names, self.vars)
-        p.remote_id = self._call("port", list(names), what="port set-up")
+        p = Port(names, self.vars, kind)
+        p.remote_id = self._call("port", list(names), p.kind, what="port set-up")
         return p
 
     def set_start_values(self, values: Mapping[str, Any]) -> None:
@@ -248,9 +249,10 @@ class RemoteSlave(AbstractSlave):
         self._call("exit_init", what="fmi2ExitInitializationMode")
 
     # ------------------------------------------------------------- stepping
-    def set_step_outputs(self, port: Port) -> None:
-        """The port read after every step: the worker sends its values with each step's reply."""
-        self._step_outputs = port
+    def set_step_outputs(self, ports: Sequence[Port]) -> None:
+        """The ports read after every step: the worker sends their values with each step's reply."""
+        self._step_outputs = tuple(ports)
+        self._step_ids = [p.remote_id for p in ports]
 
     def write(self, port: Port) -> None:
         """Queue the port's current values; they go with the next request."""
@@ -263,24 +265,24 @@ class RemoteSlave(AbstractSlave):
         else:
             self._settle()
             writes, self._writes = self._writes, []
-            out = self._step_outputs.remote_id if self._step_outputs is not None else None
-            self._send(("step", writes, t, h, out), "fmi2DoStep")
+            self._send(("step", writes, t, h, self._step_ids or None), "fmi2DoStep")
             self._owed.append("step")
-            self._step_values = None
+            self._step_values = {}
         self.time = t + h
 
     def read(self, port: Port) -> ctypes.Array:
         """The port's values; for the step outputs after a step, those the step returned."""
         if self._plan is not None:
-            if port is not self._step_outputs:
+            if port is not self._step_outputs[0]:
                 raise GimbalCosimError(f"{self.name}: runs ahead of the master; only its step outputs can be read")
             return self._planned_read(port)
-        if port is self._step_outputs and ("step" in self._owed or self._step_values is not None):
+        pid = port.remote_id
+        if "step" in self._owed:
             self._settle()
-            values, self._step_values = self._step_values, None
-        else:
+        values = self._step_values.pop(pid, None)
+        if values is None:
             writes, self._writes = self._writes, []
-            values = self._call("io", writes, port.remote_id, what="fmi2GetReal")
+            values = self._call("io", writes, pid, what=f"fmi2Get{port.kind}")
         port.values[:] = values
         return port.values
 
@@ -292,7 +294,9 @@ class RemoteSlave(AbstractSlave):
         """
         self._settle()
         steps = list(steps)
-        self._send(("plan", steps, self._step_outputs.remote_id), "fmi2DoStep")
+        if len(self._step_outputs) != 1 or self._step_outputs[0].kind != "Real":
+            raise GimbalCosimError(f"{self.name}: a planned run streams one port of Real outputs")
+        self._send(("plan", steps, self._step_ids[0]), "fmi2DoStep")
         self._plan = _Plan(steps)
 
     def _planned_step(self, t, h):
@@ -312,6 +316,25 @@ class RemoteSlave(AbstractSlave):
         offset = (plan.next - 1 - plan.first) * m * _DOUBLE
         ctypes.memmove(port.values, plan.base + offset, m * _DOUBLE)
         return port.values
+
+    # ---------------------------------------------------------------- state
+    def save_state(self) -> Any:
+        """fmi2GetFMUstate in the worker; the handle is the worker's id of the state."""
+        if self._plan is not None:
+            raise GimbalCosimError(f"{self.name}: runs ahead of the master; its state cannot be saved")
+        writes, self._writes = self._writes, []
+        return (self._call("save_state", writes, what="fmi2GetFMUstate"), self.time)
+
+    def restore_state(self, state: Any) -> None:
+        """fmi2SetFMUstate in the worker."""
+        self._writes = []
+        self._call("restore_state", state[0], what="fmi2SetFMUstate")
+        self._step_values = {}
+        self.time = state[1]
+
+    def release_state(self, state: Any) -> None:
+        """fmi2FreeFMUstate in the worker."""
+        self._call("release_state", state[0], what="fmi2FreeFMUstate")
 
     # ------------------------------------------------------------ teardown
     def close(self) -> None:

@@ -25,11 +25,12 @@ from typing import Any, ClassVar
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
-                       fmi2Real, fmi2True, fmi2ValueReference)
+                       fmi2True, fmi2ValueReference)
 
 from gimbal_common.errors import GimbalCosimError
 
 from .errors import SlaveError
+from .values import CTYPES, KIND_OF, to_value
 
 _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pending"}
 
@@ -55,36 +56,64 @@ def free_instance(fmu: FMU2Slave) -> None:
 
 
 class Port:
-    """A fixed list of real variables read or written together.
+    """A fixed list of variables of one kind (:data:`~gimbal_cosim.master.values.KINDS`)
+    read or written together.
+
+    Parameters
+    ----------
+    names : sequence of str
+    md_vars : mapping of str to fmpy ModelVariable
+    kind : str, optional
+        ``Real``, ``Integer`` (Integer and Enumeration variables), ``Boolean``
+        or ``String``; by default that of the variables (which must share
+        one), ``Real`` for none.
 
     Attributes
     ----------
     names : tuple of str
         The variables, in the order of :attr:`values`.
+    kind : str
     vr : ctypes array of fmi2ValueReference
         Their value references.
-    values : ctypes array of fmi2Real
-        Their values (in the variables' units), read into or written from.
+    values : ctypes array
+        Their values (in the variables' units), read into or written from:
+        doubles, ints (a Boolean 0 or 1) or ``bytes`` (UTF-8) after the kind.
     n : int
         Number of variables.
     """
 
-    def __init__(self, names: Sequence[str], md_vars: Mapping[str, Any]):
+    def __init__(self, names: Sequence[str], md_vars: Mapping[str, Any], kind: str | None = None):
         missing = [n for n in names if n not in md_vars]
         if missing:
             raise GimbalCosimError(f"unknown variable(s) {missing}")
+        kinds = {KIND_OF[md_vars[n].type] for n in names}
+        if kind is None:
+            kind = kinds.pop() if len(kinds) == 1 else "Real" if not kinds else None
+        if kind is None or kinds - {kind}:
+            found = ", ".join(f"{n} ({md_vars[n].type})" for n in names)
+            raise GimbalCosimError(f"a port holds variables of one kind{f' ({kind})' if kind else ''}: {found}")
         self.names = tuple(names)
+        self.kind = kind
         self.vr = (fmi2ValueReference * len(names))(*[md_vars[n].valueReference for n in names])
-        self.values = (fmi2Real * len(names))()
+        self.values = (CTYPES[kind] * len(names))()
         self.n = len(names)
 
+    def new_values(self) -> ctypes.Array:
+        """A zeroed array of this port's element type and length (for copies of :attr:`values`)."""
+        return (CTYPES[self.kind] * self.n)()
+
     def part(self, start: int, stop: int) -> Port:
-        """The variables ``start:stop`` as a port of their own that shares this one's memory."""
+        """The variables ``start:stop`` as a port of their own that shares this one's memory
+        (numeric kinds only: a String port's parts would not keep their strings alive)."""
+        if self.kind == "String":
+            raise GimbalCosimError("a String port cannot be split")
         p = Port.__new__(Port)
         n = stop - start
+        ctype = CTYPES[self.kind]
         p.names = self.names[start:stop]
+        p.kind = self.kind
         p.vr = (fmi2ValueReference * n).from_buffer(self.vr, start * ctypes.sizeof(fmi2ValueReference))
-        p.values = (fmi2Real * n).from_buffer(self.values, start * ctypes.sizeof(fmi2Real))
+        p.values = (ctype * n).from_buffer(self.values, start * ctypes.sizeof(ctype))
         p.n = n
         return p
 
@@ -117,13 +146,20 @@ class AbstractSlave(ABC):
     step_returns_outputs: ClassVar[bool] = False
     name: str
 
+    @property
+    def can_save_state(self) -> bool:
+        """Whether the FMU can save and restore its state (``canGetAndSetFMUstate``)."""
+        cs = self.md.coSimulation
+        return bool(cs is not None and cs.canGetAndSetFMUstate)
+
     @abstractmethod
-    def port(self, names: Sequence[str]) -> Port:
-        """A :class:`Port` of the real variables ``names``, for :meth:`read` and :meth:`write`."""
+    def port(self, names: Sequence[str], kind: str | None = None) -> Port:
+        """A :class:`Port` of the variables ``names`` (one kind), for :meth:`read` and :meth:`write`."""
 
     @abstractmethod
     def set_start_values(self, values: Mapping[str, Any]) -> None:
-        """Set parameters and start values by name (reals, integers, booleans, strings)."""
+        """Set parameters and start values by name: values of the variables' types
+        (:func:`gimbal_cosim.master.values.to_value`; an Enumeration by item name or value)."""
 
     @abstractmethod
     def setup(self, start_time: float, stop_time: float | None = None) -> None:
@@ -135,11 +171,11 @@ class AbstractSlave(ABC):
 
     @abstractmethod
     def write(self, port: Port) -> None:
-        """fmi2SetReal of the port's current values."""
+        """fmi2SetReal (Integer, Boolean, String after the port's kind) of the port's current values."""
 
     @abstractmethod
     def read(self, port: Port) -> ctypes.Array:
-        """fmi2GetReal into ``port.values``; returns ``port.values``."""
+        """fmi2GetReal (Integer, Boolean, String) into ``port.values``; returns ``port.values``."""
 
     @abstractmethod
     def do_step(self, t: float, h: float) -> None:
@@ -149,8 +185,19 @@ class AbstractSlave(ABC):
     def close(self) -> None:
         """Terminate (if initialised) and free the instance; never raises."""
 
-    def set_step_outputs(self, port: Port) -> None:
-        """Name the port read after every step (libcosim's ``expose_for_getting``).
+    def save_state(self) -> Any:
+        """fmi2GetFMUstate: a handle of the FMU's current state (:attr:`can_save_state`)."""
+        raise GimbalCosimError(f"{self.name}: cannot save its state")
+
+    def restore_state(self, state: Any) -> None:
+        """fmi2SetFMUstate of a handle :meth:`save_state` gave."""
+        raise GimbalCosimError(f"{self.name}: cannot restore a state")
+
+    def release_state(self, state: Any) -> None:
+        """fmi2FreeFMUstate of a handle :meth:`save_state` gave."""
+
+    def set_step_outputs(self, ports: Sequence[Port]) -> None:
+        """Name the ports read after every step (libcosim's ``expose_for_getting``).
 
         A slave in another process sends its values with each step's reply;
         one in this process has nothing to prepare.
@@ -234,29 +281,35 @@ class Slave(AbstractSlave):
                              + (f": {detail}" if detail else "")) from exc
         self._raw = self._fmu._functions
         self._c = self._fmu.component
-        self._set = self._raw["fmi2SetReal"]
-        self._get = self._raw["fmi2GetReal"]
+        self._set = {k: self._raw[f"fmi2Set{k}"] for k in CTYPES}
+        self._get = {k: self._raw[f"fmi2Get{k}"] for k in CTYPES}
         self._step = self._raw["fmi2DoStep"]
         self.time = None
+        self._states = []        # FMU state handles not yet freed
 
     # ---------------------------------------------------------------- setup
-    def port(self, names: Sequence[str]) -> Port:
-        return Port(names, self.vars)
+    def port(self, names: Sequence[str], kind: str | None = None) -> Port:
+        return Port(names, self.vars, kind)
 
     def set_start_values(self, values: Mapping[str, Any]) -> None:
-        """Set parameters/start values by name (reals, integers, strings)."""
+        """Set parameters/start values by name, each with its type's fmi2Set function."""
         for name, value in values.items():
             if name not in self.vars:
                 raise GimbalCosimError(f"{self.name}: unknown variable {name!r}")
             v = self.vars[name]
-            if v.type == "Real":
-                self._fmu.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self._fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self._fmu.setBoolean([v.valueReference], [bool(value)])
+            try:
+                value = to_value(v, value)
+            except ValueError as exc:
+                raise GimbalCosimError(f"{self.name}: {name} {exc}") from None
+            kind = KIND_OF[v.type]
+            if kind == "Real":
+                self._fmu.setReal([v.valueReference], [value])
+            elif kind == "Integer":
+                self._fmu.setInteger([v.valueReference], [value])
+            elif kind == "Boolean":
+                self._fmu.setBoolean([v.valueReference], [value])
             else:
-                self._fmu.setString([v.valueReference], [str(value)])
+                self._fmu.setString([v.valueReference], [value])
 
     def setup(self, start_time: float, stop_time: float | None = None) -> None:
         """fmi2SetupExperiment and fmi2EnterInitializationMode (times in s)."""
@@ -288,17 +341,23 @@ class Slave(AbstractSlave):
 
     # ------------------------------------------------------------- stepping
     def write(self, port: Port) -> None:
-        """fmi2SetReal of the port's values."""
-        status = self._set(self._c, port.vr, port.n, port.values)
+        """fmi2SetReal (Integer, Boolean, String) of the port's values."""
+        status = self._set[port.kind](self._c, port.vr, port.n, port.values)
         if status > 1:
-            self._fail("fmi2SetReal", status)
+            self._fail(f"fmi2Set{port.kind}", status)
 
     def read(self, port: Port) -> ctypes.Array:
-        """fmi2GetReal into ``port.values``, which it returns."""
-        status = self._get(self._c, port.vr, port.n, port.values)
+        """fmi2GetReal (Integer, Boolean, String) into ``port.values``, which it returns.
+
+        Strings are copied at once: the FMU's own are valid only until its next call.
+        """
+        values = port.values
+        status = self._get[port.kind](self._c, port.vr, port.n, values)
         if status > 1:
-            self._fail("fmi2GetReal", status)
-        return port.values
+            self._fail(f"fmi2Get{port.kind}", status)
+        if port.kind == "String":
+            values[:] = values[:]
+        return values
 
     def do_step(self, t: float, h: float) -> None:
         """fmi2DoStep from ``t`` over ``h`` (s), no earlier state discarded."""
@@ -306,6 +365,28 @@ class Slave(AbstractSlave):
         if status > 1:
             self._fail("fmi2DoStep", status, t)
         self.time = t + h
+
+    # ---------------------------------------------------------------- state
+    def save_state(self) -> Any:
+        """fmi2GetFMUstate; the handle is valid until :meth:`release_state` or :meth:`close`."""
+        if not self.can_save_state:
+            raise SlaveError(f"{self.name}: its FMU cannot save its state (canGetAndSetFMUstate is false)")
+        state = self._call("fmi2GetFMUstate", self._fmu.getFMUstate, self.time)
+        self._states.append(state)
+        return (state, self.time)
+
+    def restore_state(self, state: Any) -> None:
+        """fmi2SetFMUstate; the simulation time returns to the saved one."""
+        handle, t = state
+        self._call("fmi2SetFMUstate", lambda: self._fmu.setFMUstate(handle), self.time)
+        self.time = t
+
+    def release_state(self, state: Any) -> None:
+        """fmi2FreeFMUstate."""
+        handle = state[0]
+        if any(h is handle for h in self._states):
+            self._states = [h for h in self._states if h is not handle]
+            self._call("fmi2FreeFMUstate", lambda: self._fmu.freeFMUstate(handle), self.time)
 
     def _fail(self, fname, status, t=None):
         t = self.time if t is None else t
@@ -316,6 +397,12 @@ class Slave(AbstractSlave):
     # ------------------------------------------------------------ teardown
     def close(self) -> None:
         """Terminate (if initialised) and free the instance; never raises."""
+        try:
+            for handle in self._states:
+                self._fmu.freeFMUstate(handle)
+            self._states.clear()
+        except Exception:
+            pass
         try:
             if self.time is not None:
                 self._fmu.terminate()

@@ -59,6 +59,7 @@ class Host:
         self.slave = None
         self.name = "?"
         self.ports = []
+        self.states = []
         self.log = []
 
     def _logger(self, instance, status, category, message):
@@ -75,9 +76,9 @@ class Host:
         self.slave = Slave(fmu_path, name, logger=self._logger)
         return self.slave._dir   # the master removes it if this process dies
 
-    def op_port(self, names: list[str]) -> int:
-        """Make a port of ``names``; returns its id."""
-        self.ports.append(self.slave.port(names))
+    def op_port(self, names: list[str], kind: str) -> int:
+        """Make a port of ``names`` (of ``kind``); returns its id."""
+        self.ports.append(self.slave.port(names, kind))
         return len(self.ports) - 1
 
     def op_start_values(self, values: dict[str, Any]) -> None:
@@ -99,19 +100,35 @@ class Host:
             self.slave.write(port)
 
     def _read(self, pid):
-        return None if pid is None else list(self.slave.read(self.ports[pid]))
+        return None if pid is None else self.slave.read(self.ports[pid])[:]
 
-    def op_io(self, writes: list[tuple[int, list[float]]], read_id: int | None) -> list[float] | None:
+    def op_io(self, writes: list[tuple[int, list]], read_id: int | None) -> list | None:
         """Write ``(port id, values)`` pairs, then read the port ``read_id`` (if any)."""
         self._write(writes)
         return self._read(read_id)
 
-    def op_step(self, writes: list[tuple[int, list[float]]], t: float, h: float,
-                read_id: int | None) -> list[float] | None:
-        """Write, fmi2DoStep from ``t`` over ``h`` (s), read the port ``read_id`` (if any)."""
+    def op_step(self, writes: list[tuple[int, list]], t: float, h: float,
+                read_ids: list[int] | None) -> list[list] | None:
+        """Write, fmi2DoStep from ``t`` over ``h`` (s), read the ports ``read_ids`` (if any)."""
         self._write(writes)
         self.slave.do_step(t, h)
-        return self._read(read_id)
+        return None if read_ids is None else [self._read(pid) for pid in read_ids]
+
+    def op_save_state(self, writes: list[tuple[int, list]]) -> int:
+        """Write, then fmi2GetFMUstate; returns the state's id here."""
+        self._write(writes)
+        self.states.append(self.slave.save_state())
+        return len(self.states) - 1
+
+    def op_restore_state(self, sid: int) -> None:
+        """fmi2SetFMUstate of the state ``sid``."""
+        self.slave.restore_state(self.states[sid])
+
+    def op_release_state(self, sid: int) -> None:
+        """fmi2FreeFMUstate of the state ``sid``."""
+        if self.states[sid] is not None:
+            self.slave.release_state(self.states[sid])
+            self.states[sid] = None
 
     def plan(self, steps: list[tuple[float, float]], read_id: int) -> None:
         """Step through ``steps`` ((t, h) pairs), streaming the outputs; stop early on ``close``."""
@@ -150,7 +167,7 @@ class Host:
                 if op == "release":   # the instance ends, the process waits for the next load
                     self._close()
                     gc.collect()      # its Python objects sit in reference cycles (pythonfmu)
-                    self.ports, self.name = [], "?"
+                    self.ports, self.states, self.name = [], [], "?"
                     self._reply("ok", "released")
                     continue
                 if op == "plan":

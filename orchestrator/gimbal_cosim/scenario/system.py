@@ -16,6 +16,7 @@ by a scenario's ``parameters`` and ``start`` here and by an override
 Model descriptions and FMU checksums are read once per file version.
 """
 import hashlib
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,19 +25,13 @@ from fmpy.model_description import ModelDescription, ModelVariable
 
 from ..master.algorithms import gauss_seidel_order
 from ..master.manipulators import ACTIONS
+from ..master.values import KIND_OF, declared, items, range_problem, to_value
 from ..results.derived import PREFIX as DERIVED
 from ..timebase import round_ns
 from .fields import parse_signal
 from .problems import Problems
 from .specs import Scenario
 
-_TYPE_CHECK = {
-    "Real": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
-    "Integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
-    "Enumeration": lambda v: isinstance(v, int) and not isinstance(v, bool),
-    "Boolean": lambda v: isinstance(v, bool),
-    "String": lambda v: isinstance(v, str),
-}
 
 
 #: The section of an instance's mapping that gives a variable of each causality its value.
@@ -57,8 +52,8 @@ class ResolvedInstance:
         """The instance's name in the scenario."""
         return self.spec.name
 
-    def outputs(self, types: tuple = ("Real",)) -> list:
-        """Names of the outputs of these FMI types."""
+    def outputs(self, types: tuple = tuple(KIND_OF)) -> list:
+        """Names of the outputs of these FMI types (all by default)."""
         return [v.name for v in self.md.modelVariables if v.causality == "output" and v.type in types]
 
 
@@ -130,7 +125,8 @@ def setting_problem(v: ModelVariable, section: str | None, value: object = None,
     section : str or None
         ``parameters``, ``start`` or None.
     value : optional
-        Checked against the variable's type when ``check_value``.
+        Checked against the variable's type and declared range when
+        ``check_value`` (:func:`value_problem`).
     """
     article = f"a{'n' if v.causality[0] in 'aeiou' else ''} {v.causality}"
     if v.causality not in SECTION_OF:
@@ -139,9 +135,25 @@ def setting_problem(v: ModelVariable, section: str | None, value: object = None,
         return f"is {article}; set it under '{SECTION_OF[v.causality]}'"
     if v.variability == "constant":
         return "is a constant"
-    if check_value and not _TYPE_CHECK[v.type](value):
-        return f"is {v.type}, got {value!r}"
+    if check_value:
+        return value_problem(v, value)
     return None
+
+
+def value_problem(v: ModelVariable, value: object) -> str | None:
+    """What is wrong with ``value`` for variable ``v``, or None: its type
+    (:func:`gimbal_cosim.master.values.to_value`; an Enumeration by item name
+    or value) and its declared range (its own min/max, else its type's)."""
+    try:
+        x = to_value(v, value)
+    except ValueError as exc:
+        return str(exc)
+    return range_problem(v, x)
+
+
+def unit_of(v: ModelVariable) -> str | None:
+    """The variable's unit: its own, else its declared type's (``<SimpleType><Real unit=...>``)."""
+    return declared(v, "unit")
 
 
 def resolve(scenario: Scenario, problems: Problems | None = None) -> System:
@@ -217,6 +229,27 @@ class _Names:
         return v
 
 
+def connection_problem(a: ModelVariable, b: ModelVariable) -> str | None:
+    """What forbids connecting output ``a`` to input ``b``, or None.
+
+    The FMI 2.0 and SSP 1.0 rules: both of the same type (no conversions,
+    not even Integer to Real); two Enumerations with the same items (names
+    and values: each FMU declares its own type, so the type names may
+    differ); two Reals, when both declare a unit (their own or their
+    type's), of the same unit.
+    """
+    if a.type != b.type:
+        return f"type mismatch: {a.type} -> {b.type}"
+    if a.type == "Enumeration" and items(a) != items(b):
+        def show(v):
+            return f"{v.declaredType.name if v.declaredType else '?'} {sorted(items(v).items(), key=lambda i: i[1])}"
+        return f"the Enumerations have different items: {show(a)} -> {show(b)}"
+    ua, ub = unit_of(a), unit_of(b)
+    if ua and ub and ua != ub:
+        return f"unit mismatch: {ua} -> {ub}"
+    return None
+
+
 def _check_connections(scenario, names: _Names, problems: Problems) -> None:
     """Each connection runs from an output to an input of the same type and unit; no input is driven twice."""
     driven = {}
@@ -230,12 +263,9 @@ def _check_connections(scenario, names: _Names, problems: Problems) -> None:
             problems.add(c.where, fld, f"target {c.dst[0]}.{c.dst[1]} is a{'n' if b.causality[0] in 'aeiou' else ''} "
                          f"{b.causality}, not an input")
         if a is not None and b is not None:
-            if a.type != b.type:
-                problems.add(c.where, fld, f"type mismatch: {a.type} -> {b.type}")
-            elif a.type != "Real":
-                problems.add(c.where, fld, f"only Real connections are supported, this one is {a.type}")
-            if a.unit and b.unit and a.unit != b.unit:
-                problems.add(c.where, fld, f"unit mismatch: {a.unit} -> {b.unit}")
+            why = connection_problem(a, b)
+            if why is not None:
+                problems.add(c.where, fld, why)
         if c.dst in driven:
             first, (f, line) = driven[c.dst][0], driven[c.dst][1][:2]
             problems.add(c.where, fld, f"input {c.dst[0]}.{c.dst[1]} is already driven by {first} "
@@ -245,7 +275,8 @@ def _check_connections(scenario, names: _Names, problems: Problems) -> None:
 
 
 def _check_events(scenario, names: _Names, problems: Problems) -> None:
-    """Events manipulate Real inputs and outputs, with numbers."""
+    """Events manipulate inputs and outputs, each with a value of the variable's type
+    and declared range (and an action for that type: no bias on a Boolean)."""
     for i, e in enumerate(scenario.events):
         fld = f"events[{i}]"
         if not isinstance(e.instance, str) or not isinstance(e.variable, str):
@@ -256,14 +287,26 @@ def _check_events(scenario, names: _Names, problems: Problems) -> None:
         if v.causality not in ("input", "output"):
             problems.add(e.where, f"{fld}.variable", f"{e.instance}.{e.variable} is a {v.causality}; "
                          "events manipulate inputs and outputs")
-        elif v.type != "Real":
-            problems.add(e.where, f"{fld}.variable", f"only Real variables can be manipulated, this is {v.type}")
-        elif e.action in ACTIONS and ACTIONS[e.action].takes_value and not _TYPE_CHECK["Real"](e.value):
-            problems.add(e.value_where or e.where, f"{fld}.value", f"must be a number, got {e.value!r}")
+        elif e.action in ACTIONS and v.type not in ACTIONS[e.action].types:
+            problems.add(e.where, f"{fld}.action", f"{e.action} applies to {' and '.join(sorted(ACTIONS[e.action].types))} "
+                         f"variables; {e.instance}.{e.variable} is {v.type}")
+        elif e.action in ACTIONS and ACTIONS[e.action].takes_value:
+            why = value_problem(v, e.value) if e.action == "override" else _bias_problem(v, e.value)
+            if why is not None:
+                problems.add(e.value_where or e.where, f"{fld}.value", f"{e.instance}.{e.variable} {why}")
+
+
+def _bias_problem(v, value):
+    """A bias adds to the value: a number (an integer for an Integer), any size."""
+    try:
+        x = to_value(v, value)
+    except ValueError as exc:
+        return str(exc)
+    return None if math.isfinite(x) else f"must be finite, got {value!r}"
 
 
 def _recorded(scenario, names: _Names, problems: Problems) -> list:
-    """``[(instance, variable)]`` recorded: ``record.signals``, or every Real output of every instance."""
+    """``[(instance, variable)]`` recorded: ``record.signals``, or every output of every instance."""
     if scenario.record_signals is None:
         return [(n, var) for n, inst in names.instances.items() for var in inst.outputs()]
     recorded = []
@@ -273,8 +316,9 @@ def _recorded(scenario, names: _Names, problems: Problems) -> list:
         v = names.variable(inst_name, var, where, f"record.signals ({s})")
         if v is None:
             continue
-        if v.type != "Real" or v.causality not in ("input", "output"):
-            problems.add(where, f"record.signals ({s})", "only Real inputs and outputs can be recorded")
+        if v.causality not in ("input", "output"):
+            problems.add(where, f"record.signals ({s})", f"{s} is a{'n' if v.causality[0] in 'aeiou' else ''} "
+                         f"{v.causality}; inputs and outputs can be recorded")
         else:
             recorded.append((inst_name, var))
     return recorded
@@ -297,6 +341,9 @@ def _check_signals_recorded(scenario, names: _Names, rec_set: set, problems: Pro
         v = names.variable(*p, where, fld)
         if v is not None and p not in rec_set:
             problems.add(where, fld, f"{sig} is not recorded (add it to record.signals)")
+        elif v is not None and v.type == "String":
+            problems.add(where, fld, f"{sig} is a String; only numbers (Real, Integer, Enumeration, "
+                         "Boolean as 0/1) can be computed with or plotted")
 
     for dv in scenario.derived:
         for k, val in dv.args.items():
@@ -320,4 +367,4 @@ def _check_signals_recorded(scenario, names: _Names, rec_set: set, problems: Pro
 
 
 __all__ = ["System", "ResolvedInstance", "resolve", "model_description", "model_variables", "setting_section",
-           "setting_problem", "SECTION_OF", "file_sha256"]
+           "setting_problem", "value_problem", "connection_problem", "unit_of", "SECTION_OF", "file_sha256"]

@@ -58,5 +58,14 @@ class Algorithm(ABC):
         """The macro step from ``tick`` to ``tick + 1``: step the due instances and
         make visible to the observers what belongs to ``tick + 1``."""
 
+    def save_state(self) -> object:
+        """The algorithm's own state between macro steps (for
+        :meth:`Execution.save_state <gimbal_cosim.master.execution.Execution.save_state>`);
+        none by default."""
+        return None
+
+    def restore_state(self, state: object) -> None:
+        """Return to a state :meth:`save_state` gave."""
+
 
 __all__ = ["Algorithm"]

@@ -208,6 +208,14 @@ class FixedStepAlgorithm(Algorithm):
                 if p.recorded_at == t1:
                     p.instance.publish(False, True)
 
+    def save_state(self) -> list[tuple[int, int]]:
+        """When the slower instances' pending outputs are published: ``(coupled_at, recorded_at)`` each."""
+        return [(p.coupled_at, p.recorded_at) for p in self._slow]
+
+    def restore_state(self, state: list[tuple[int, int]]) -> None:
+        for p, (coupled_at, recorded_at) in zip(self._slow, state):
+            p.coupled_at, p.recorded_at = coupled_at, recorded_at
+
     @abstractmethod
     def step(self, tick: int, due: Sequence[Instance]) -> None:
         """Give the due instances their inputs and step them from ``tick``

@@ -326,3 +326,123 @@ def test_state_needs_every_fmu_to_save_it(tmp_path, mt_dir):
             ex.save_state()
     finally:
         ex.finish(RunResult())
+
+
+# ------------------------------------------------------------- declared types
+def declared_gain(src: Path, dest: Path, unit: str) -> Path:
+    """MtGain with its variables' attributes on type definitions, the Reference FMUs'
+    style: ``k`` of type ``Gain`` (min 0, max 10), ``u`` and ``y`` of type
+    ``Signal`` (``unit``, min -100, max 100), nothing on the variables themselves."""
+    with zipfile.ZipFile(src) as z:
+        files = {n: z.read(n) for n in z.namelist()}
+    xml = files["modelDescription.xml"].decode()
+    types = (f'<UnitDefinitions><Unit name="{unit}"/><Unit name="1"/></UnitDefinitions>\n'
+             '\t<TypeDefinitions>\n'
+             '\t\t<SimpleType name="Gain"><Real unit="1" min="0" max="10"/></SimpleType>\n'
+             f'\t\t<SimpleType name="Signal"><Real unit="{unit}" min="-100" max="100"/></SimpleType>\n'
+             '\t</TypeDefinitions>\n\t<LogCategories>')
+    xml = xml.replace("<LogCategories>", types, 1)
+    for var, typ in (("k", "Gain"), ("u", "Signal"), ("y", "Signal")):
+        head = f'<ScalarVariable name="{var}" '
+        i = xml.index(head)
+        j = xml.index("<Real ", i)
+        xml = xml[:j] + f'<Real declaredType="{typ}" ' + xml[j + len("<Real "):]
+    files["modelDescription.xml"] = xml.encode()
+    with zipfile.ZipFile(dest, "w") as z:
+        for n, data in files.items():
+            z.writestr(n, data)
+    return dest
+
+
+@pytest.fixture(scope="module")
+def declared_fmus(mt_dir, tmp_path_factory):
+    d = tmp_path_factory.mktemp("declared")
+    return {u: declared_gain(mt_dir / "MtGain.fmu", d / f"Gain_{u.replace('/', '_')}.fmu", u)
+            for u in ("m/s", "rad")}
+
+
+def test_declared_types_give_units_and_ranges(tmp_path, declared_fmus):
+    """Units and ranges declared on type definitions only: a m/s output into a rad
+    input, a gain outside [0, 10], a start value and an event value outside
+    [-100, 100] are each refused at their line; m/s into m/s runs."""
+    from gimbal_cosim.master.values import declared
+    from gimbal_cosim.scenario.system import model_description
+    md = model_description(declared_fmus["m/s"])
+    v = {x.name: x for x in md.modelVariables}
+    assert (v["y"].unit, declared(v["y"], "unit"), declared(v["k"], "max")) == (None, "m/s", "10")
+    path = tmp_path / "units.yaml"
+    path.write_text(textwrap.dedent(f"""
+        stop_time: 0.01
+        instances:
+          a: {{fmu: {declared_fmus['m/s']}, step: 0.001, parameters: {{k: 12.5}}}}
+          b: {{fmu: {declared_fmus['rad']}, step: 0.001, start: {{u: -150.0}}}}
+          c: {{fmu: {declared_fmus['m/s']}, step: 0.001}}
+        connections:
+          - a.y -> b.u
+          - a.y -> c.u
+        events:
+          - {{time: 0.002, instance: c, variable: u, action: override, value: 101}}
+          - {{time: 0.003, instance: c, variable: y, action: bias, value: 1000}}
+    """).lstrip("\n"))
+    with pytest.raises(ScenarioError) as err:
+        load(path)
+    problems = str(err.value).splitlines()[1:]
+    assert len(problems) == 4, problems
+    text = "\n".join(problems)
+    assert "units.yaml:3: instances.a.parameters.k: 12.5 is outside its declared range [0.0, 10.0] 1" in text
+    assert "units.yaml:4: instances.b.start.u: -150.0 is outside its declared range [-100.0, 100.0] rad" in text
+    assert "units.yaml:7: connections[0] (a.y -> b.u): unit mismatch: m/s -> rad" in text
+    assert "units.yaml:10: events[0].value: c.u 101.0 is outside its declared range [-100.0, 100.0] m/s" in text
+    # a bias adds to a value that may lie anywhere: only its type is checked (line 11 is fine)
+    good = tmp_path / "good.yaml"
+    good.write_text(textwrap.dedent(f"""
+        stop_time: 0.003
+        instances:
+          a: {{fmu: {declared_fmus['m/s']}, step: 0.001, parameters: {{k: 2.0}}, start: {{u: 1.5}}}}
+          c: {{fmu: {declared_fmus['m/s']}, step: 0.001, parameters: {{k: 10}}}}
+        connections:
+          - a.y -> c.u
+        record: {{signals: [c.y]}}
+    """).lstrip("\n"))
+    out = run_scenario(good, tmp_path / "out", plots=False)
+    assert out.result.ok, out.result.message
+    # y = k u: a.y = 2 * 1.5 = 3 from initialisation on, c.y = 10 * 3 = 30
+    assert out.data[:, 1].tolist() == [30.0] * 4
+
+
+@needs_reference_fmus
+def test_metrics_and_output_events_on_integers_and_booleans(tmp_path):
+    """Metrics take Integers and Booleans as numbers; events override outputs of every type.
+
+    Stair's counter is 1 + floor(t): it first reaches 3 at t = 2 s and peaks
+    at 4 (t = 3 s). Feedthrough's Boolean output is overridden to true at
+    1.0 s and reset at 2.0 s: recorded true from the row after 1.0 s (1.25 s)
+    to the row of 2.0 s, so it first reaches 1 at 1.25 s and drops once; its
+    Int32 output overridden to 42 from 1.0 s on shows 42 from 1.25 s; its
+    String output (its input's start value, "Set me!") reads "overridden" from 1.25 s."""
+    path = tmp_path / "metrics.yaml"
+    path.write_text(textwrap.dedent(f"""
+        stop_time: 3.0
+        instances:
+          stair: {{fmu: {REF}/Stair.fmu, step: 0.25}}
+          ft: {{fmu: {REF}/Feedthrough.fmu, step: 0.25}}
+        events:
+          - {{time: 1.0, instance: ft, variable: Boolean_output, action: override, value: true}}
+          - {{time: 2.0, instance: ft, variable: Boolean_output, action: reset}}
+          - {{time: 1.0, instance: ft, variable: Int32_output, action: override, value: 42}}
+          - {{time: 1.0, instance: ft, variable: String_output, action: override, value: overridden}}
+        record: {{interval: 0.25, signals: [stair.counter, ft.Boolean_output, ft.Int32_output, ft.String_output]}}
+        expect:
+          metrics:
+            - {{metric: first_time, signal: stair.counter, level: 3, min: 2.0, max: 2.0}}
+            - {{metric: peak, signal: stair.counter, min: 4, max: 4}}
+            - {{metric: first_time, signal: ft.Boolean_output, level: 1, min: 1.25, max: 1.25}}
+            - {{metric: drops, signal: ft.Boolean_output, level: 1, min: 1, max: 1}}
+    """).lstrip("\n"))
+    out = run_scenario(path, tmp_path / "out", plots=False)
+    assert out.result.ok, out.result.message
+    assert [c.passed for c in out.checks] == [True] * 4, [(c.label, c.value) for c in out.checks]
+    rows = csv_rows(tmp_path / "out" / "results.csv")[1]
+    assert [r[2] for r in rows] == ["0"] * 5 + ["1"] * 4 + ["0"] * 4
+    assert [r[3] for r in rows] == ["0"] * 5 + ["42"] * 8
+    assert [r[4] for r in rows] == ["Set me!"] * 5 + ["overridden"] * 8   # its start value, then the override

@@ -285,10 +285,11 @@ def test_type_problems_are_reported_together_with_file_and_line(tmp_path):
 
 # ------------------------------------------------------------- state
 @needs_reference_fmus
-def test_saved_state_restores_every_type(tmp_path):
+@pytest.mark.parametrize("separate", [(), ("src", "dst")], ids=["in-process", "workers"])
+def test_saved_state_restores_every_type(tmp_path, separate):
     """Save the execution at tick 5, run to 12, restore, run to 12 again: the second
     pass records the same rows (every type), events after tick 5 replayed."""
-    system = load(chain_scenario(tmp_path, "gauss-seidel"))
+    system = load(chain_scenario(tmp_path, "gauss-seidel", separate))
     ex = Execution(system)
     rec = Recorder(system.recorded, 1)
     ex.add_observer(rec)

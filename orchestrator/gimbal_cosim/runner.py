@@ -255,7 +255,7 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
         write_json(out / "run.json", run_info(system, execution, result))
         if plots and len(data):
             plot_results(out, names, data, system.scenario.plots, _units(system),
-                         f"{system.scenario.path.name}: {system.scenario.description}"[:120])
+                         f"{system.scenario.path.name}: {system.scenario.description}"[:120], outcome.types)
         outcome.out_dir = out
     return outcome
 

@@ -2,8 +2,12 @@
 from pathlib import Path
 
 
-def plot_results(out_dir, names, data, plots, units, title):
+def plot_results(out_dir, names, data, plots, units, title, types=None):
     """PNG plots: one per scenario ``plots`` entry, or one per instance.
+
+    ``types`` gives a column's FMI type: Integers, Enumerations and Booleans
+    are drawn as steps (held values), Strings are left out of the default
+    figures (the scenario check refuses them in ``plots``).
 
     Returns the written file names.
     """
@@ -12,8 +16,12 @@ def plot_results(out_dir, names, data, plots, units, title):
     import matplotlib.pyplot as plt
 
     col = {n: i for i, n in enumerate(names)}
+    types = types or {}
     t = data[:, 0]
     written = []
+
+    def style(s):
+        return {} if types.get(s, "Real") == "Real" else {"drawstyle": "steps-post"}
     if plots:
         for p in plots:
             fig, ax = plt.subplots(figsize=(9, 4.5))
@@ -23,7 +31,7 @@ def plot_results(out_dir, names, data, plots, units, title):
                 unit = units.get(s)
                 label = f"{s} [{unit}]" if unit else s
                 if xsig is None:
-                    ax.plot(t[keep], data[keep, col[s]], label=label)
+                    ax.plot(t[keep], data[keep, col[s]], label=label, **style(s))
                 else:
                     ax.plot(data[keep, col[xsig]], data[keep, col[s]], label=f"{label} vs {xsig}")
             if p.x:
@@ -45,13 +53,15 @@ def plot_results(out_dir, names, data, plots, units, title):
     # Default: a figure per instance, a panel per unit.
     by_inst = {}
     for n in names[1:]:
+        if types.get(n) == "String":
+            continue
         by_inst.setdefault(n.split(".")[0], {}).setdefault(units.get(n) or "-", []).append(n)
     for inst, groups in by_inst.items():
         fig, axes = plt.subplots(len(groups), 1, figsize=(9, 2.3 * len(groups) + 0.8), sharex=True,
                                  squeeze=False)
         for ax, (unit, sigs) in zip(axes[:, 0], groups.items()):
             for s in sigs:
-                ax.plot(t, data[:, col[s]], label=s.split(".", 1)[1])
+                ax.plot(t, data[:, col[s]], label=s.split(".", 1)[1], **style(s))
             ax.set_ylabel(unit)
             ax.grid(True)
             ax.legend(loc="upper right", fontsize=7, ncol=2)

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from gimbal_common.errors import GimbalCosimError
+
 from .master.execution import Execution
 from .master.parts import RunResult
 from .master.manipulators import EventPlayer
@@ -22,7 +24,8 @@ from .master.observers import ProgressBar, Recorder
 from .results import derived as derived_mod
 from .results import metrics as metrics_mod
 from .results import tube
-from .results.files import read_results_csv, results_array, results_text, run_info, write_json, write_results_csv
+from .results.files import (PARTIAL_CSV, RowStream, prepare_out_dir, read_results_csv, results_array,
+                            results_text, run_info, write_json, write_results_csv)
 from .results.plots import plot_results
 from .scenario.loader import load_scenario
 from .scenario.overrides import Overrides
@@ -109,9 +112,12 @@ def load(path: str | Path, fmu_dir: str | Path | None = None, overrides: Overrid
     return resolve(scenario, problems=problems)
 
 
-def run_system(system: System, quiet: bool = True,
-               separate_processes: bool = True) -> tuple[RunResult, Recorder, Execution]:
+def run_system(system: System, quiet: bool = True, separate_processes: bool = True,
+               stream_rows_to: Path | None = None) -> tuple[RunResult, Recorder, Execution]:
     """Execute a resolved system; returns ``(result, recorder, execution)``.
+
+    ``stream_rows_to``: a CSV file the recorded rows are appended to as the
+    run goes (:class:`gimbal_cosim.results.files.RowStream`).
 
     A ``${out}`` placeholder not yet substituted (no output directory) becomes "".
     ``separate_processes=False`` runs every instance in this process
@@ -123,6 +129,8 @@ def run_system(system: System, quiet: bool = True,
     every = round(sc.record_interval / execution.base_step)
     recorder = Recorder(system.recorded, every)
     execution.add_observer(recorder)
+    if stream_rows_to is not None:
+        execution.add_observer(RowStream(recorder, stream_rows_to))
     if not quiet:
         execution.add_observer(ProgressBar())
     if sc.events:
@@ -191,7 +199,7 @@ def evaluate(system: System, names: list[str], data: np.ndarray) -> list[Check]:
         unit = info[m.metric][0].replace("[y]", units.get(m.signal) or "1")
         try:
             value = float(metrics_mod.compute(m.metric, t, y, **kwargs))
-        except metrics_mod.MetricError as exc:
+        except (metrics_mod.MetricError, ValueError, ArithmeticError) as exc:
             checks.append(Check(m.label, float("nan"), unit, m.min, m.max, False, f"{m.where[0]}:{m.where[1]}: {exc}"))
             continue
         ok = (m.min is None or value >= m.min) and (m.max is None or value <= m.max) and np.isfinite(value)
@@ -203,15 +211,29 @@ def evaluate(system: System, names: list[str], data: np.ndarray) -> list[Check]:
                 checks.append(Check(f"reference {s}", float("nan"), "", None, None, False,
                                     f"reference file {ref.file} missing (gimbal-cosim check --update-reference)"))
         else:
-            rnames, rdata = read_results_csv(ref.file)
+            try:
+                rnames, rdata = read_results_csv(ref.file)
+                if not rnames or rnames[0] != "time" or len(rdata) == 0:
+                    raise ValueError("no time column and rows (expected a results.csv: a quoted header, "
+                                     "time first, one row per sample)")
+            except (OSError, ValueError) as exc:   # UnicodeDecodeError is a ValueError
+                for s in ref.signals:
+                    checks.append(Check(f"reference {s}", float("nan"), "", None, None, False,
+                                        f"reference file {ref.file} cannot be read: {exc}"))
+                return checks
             rcol = {n: i for i, n in enumerate(rnames)}
             for s in ref.signals:
                 if s not in rcol:
                     checks.append(Check(f"reference {s}", float("nan"), "", None, None, False,
                                         f"{ref.file.name} has no column {s!r} (--update-reference)"))
                     continue
-                res = tube.compare(t, data[:, col[s]], rdata[:, 0], rdata[:, rcol[s]],
-                                   time_tol=ref.time_tol, value_tol=ref.value_tol, rel_tol=ref.rel_tol)
+                try:
+                    res = tube.compare(t, data[:, col[s]], rdata[:, 0], rdata[:, rcol[s]],
+                                       time_tol=ref.time_tol, value_tol=ref.value_tol, rel_tol=ref.rel_tol)
+                except (tube.TubeError, ValueError) as exc:
+                    checks.append(Check(f"tube {s}", float("nan"), units.get(s) or "", None, 0.0, False,
+                                        f"reference file {ref.file}: {exc}"))
+                    continue
                 detail = "" if res.passed else (f"{res.n_violations} samples outside, first at "
                                                 f"t = {res.first_violation_time:.6g} s")
                 checks.append(Check(f"tube {s}", res.max_excess, units.get(s) or "", None, 0.0,
@@ -240,22 +262,42 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
         Also when the run failed: ``outcome.result.status`` says so and the
         data recorded until then are in ``outcome.data`` and the files.
     """
+    out = prepare_out_dir(out_dir) if out_dir is not None else None   # before anything is loaded
     system = load(path, fmu_dir=fmu_dir, overrides=overrides)
-    out = Path(out_dir) if out_dir is not None else None
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
     substitute_out_dir(system, out)
-    result, recorder, execution = run_system(system, quiet=quiet, separate_processes=separate_processes)
-    names, data = with_derived(system, *results_array(recorder, execution))
-    checks = evaluate(system, names, data) if result.ok else []
-    outcome = Outcome(system, result, names, data, checks, text=results_text(recorder), types=column_types(system))
+    stream = None
     if out is not None:
-        write_results_csv(out / "results.csv", names, data, outcome.types, outcome.text)
-        write_json(out / "metrics.json", metrics_json(checks))
+        write_json(out / "run.json", {"scenario": str(system.scenario.path), "status": "running",
+                                      "message": f"not finished: a run that ends without writing its results "
+                                                 f"leaves this; {PARTIAL_CSV} holds the rows recorded so far"})
+        stream = out / PARTIAL_CSV
+    result, recorder, execution = run_system(system, quiet, separate_processes, stream_rows_to=stream)
+    types = column_types(system)
+    text = results_text(recorder)
+    names, data = results_array(recorder, execution)
+    derive_error = None
+    try:
+        names, data = with_derived(system, names, data)
+    except (GimbalCosimError, ValueError, ArithmeticError) as exc:
+        derive_error = f"derived signals could not be computed: {exc}"
+    if out is not None:   # what the run computed goes to disk before anything judges it
+        write_results_csv(out / "results.csv", names, data, types, text)
         write_json(out / "run.json", run_info(system, execution, result))
+        stream.unlink(missing_ok=True)   # results.csv holds all it held
+    checks = []
+    if derive_error is not None:
+        checks.append(Check("derived signals", float("nan"), "", None, None, False, derive_error))
+    elif result.ok:
+        checks = evaluate(system, names, data)
+    outcome = Outcome(system, result, names, data, checks, text=text, types=types)
+    if out is not None:
+        write_json(out / "metrics.json", metrics_json(checks))
         if plots and len(data):
-            plot_results(out, names, data, system.scenario.plots, _units(system),
-                         f"{system.scenario.path.name}: {system.scenario.description}"[:120], outcome.types)
+            try:
+                plot_results(out, names, data, system.scenario.plots, _units(system),
+                             f"{system.scenario.path.name}: {system.scenario.description}"[:120], types)
+            except Exception as exc:  # a plot must not cost the run's files
+                log.error("plots of %s could not be drawn: %s", system.scenario.path.name, exc)
         outcome.out_dir = out
     return outcome
 

@@ -8,6 +8,14 @@ reads back to the same double, an Integer and an Enumeration as integers (an
 Enumeration's item value), a Boolean as 0 or 1, a String double-quoted
 (a ``"`` in it doubled, as RFC 4180 has it).
 
+Nothing a run computed is lost: :func:`prepare_out_dir` checks the output
+location before anything is loaded; :class:`RowStream` appends the
+recorder's rows to ``results.partial.csv`` as the run goes (flushed at
+least every :data:`FLUSH_SECONDS` of wall time, so a crash of the process
+keeps them); the final files are written whole or not at all
+(:func:`atomic_write`: a temporary file renamed into place), and the JSON
+files are strict (:func:`strict_json`: no NaN or Infinity).
+
 In memory a run's results are ``(names, data)``: ``data`` is a float array
 (Integers, Enumerations and Booleans as numbers, exact up to 2**53) in which
 a String column holds NaN; the strings themselves are in a separate
@@ -15,12 +23,80 @@ a String column holds NaN; the strings themselves are in a separate
 """
 import csv
 import json
+import math
+import os
 import platform
 import sys
+import tempfile
+import time
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+
+from gimbal_common.errors import GimbalCosimError
+
+from ..master.observers import Observer
+
+#: The longest wall time rows wait in memory before :class:`RowStream` writes them, s.
+FLUSH_SECONDS = 0.2
+#: The file :class:`RowStream` streams the rows into, in the output directory.
+PARTIAL_CSV = "results.partial.csv"
+
+
+class OutputError(GimbalCosimError, OSError):
+    """An output location that cannot be written (a file, no permission, no space)."""
+
+
+def prepare_out_dir(path: str | Path) -> Path:
+    """Make the output directory ``path`` (and its parents) and check it can be written.
+
+    Raises
+    ------
+    OutputError
+        Naming the path and why: it is a file, it cannot be made, it is not writable.
+    """
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"output directory {out}: is a file, not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=out)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(f"output directory {out}: cannot be written ({exc.strerror or exc})") from None
+    return out
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: The permissions of a written file: what ``open`` would give it (mkstemp's are 0600).
+_FILE_MODE = 0o666 & ~_umask()
+
+
+def atomic_write(path: str | Path, write) -> None:
+    """Write a file whole or not at all: ``write(f)`` into a temporary file beside it, then renamed.
+
+    A reader never sees half a file; a failure leaves the old file (or none).
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        os.fchmod(fd, _FILE_MODE)
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def _string_columns(recorder):
@@ -74,13 +150,77 @@ def write_results_csv(path, names, data, types=None, text=None):
     types, text = types or {}, text or {}
     fmt = [_formatter(types.get(n, "Real")) for n in names]
     strings = {j: text[n] for j, n in enumerate(names) if types.get(n) == "String"}
-    with open(path, "w", newline="") as f:
-        f.write(",".join(f'"{n}"' for n in names) + "\n")
+
+    def write(f):
+        f.write(_header(names))
         for i, row in enumerate(data):
             cells = [fmt[j](x) for j, x in enumerate(row)] if not strings else [
-                '"' + strings[j][i].replace('"', '""') + '"' if j in strings else fmt[j](x)
-                for j, x in enumerate(row)]
+                _quoted(strings[j][i]) if j in strings else fmt[j](x) for j, x in enumerate(row)]
             f.write(",".join(cells) + "\n")
+    atomic_write(path, write)
+
+
+def _header(names):
+    return ",".join(f'"{n}"' for n in names) + "\n"
+
+
+def _quoted(text):
+    return '"' + text.replace('"', '""') + '"'
+
+
+class RowStream(Observer):
+    """Appends a recorder's rows to a CSV file as the run goes (results.csv's format,
+    without the derived signals), so that they survive a crash of this process.
+
+    Rows wait in memory at most :data:`FLUSH_SECONDS` of wall time; the file
+    is flushed after every write.
+
+    Parameters
+    ----------
+    recorder : gimbal_cosim.master.observers.Recorder
+        Its rows are streamed; it must be added to the execution before this.
+    path : path-like
+    """
+
+    def __init__(self, recorder, path):
+        self.recorder = recorder
+        self.path = Path(path)
+        self._f = None
+        self._done = 0
+        self._last = 0.0
+
+    def started(self, execution) -> None:
+        rec = self.recorder
+        self._time_of = execution.time_of
+        self._fmt = [_formatter(t) for t in rec.types]
+        self._strings = {j for j, t in enumerate(rec.types) if t == "String"}
+        self._f = open(self.path, "w", newline="", encoding="utf-8")
+        self._f.write(_header(["time"] + rec.names))
+        self._write()
+
+    def _cells(self, row):
+        tick, values = row[0], row[1:]
+        cells = [repr(float(self._time_of(tick)))]
+        for j, x in enumerate(values):
+            cells.append(_quoted((x or b"").decode("utf-8", "replace")) if j in self._strings else self._fmt[j](x))
+        return ",".join(cells) + "\n"
+
+    def _write(self):
+        rows = self.recorder.rows
+        if len(rows) > self._done:
+            self._f.write("".join(self._cells(r) for r in rows[self._done:]))
+            self._f.flush()
+            self._done = len(rows)
+        self._last = time.perf_counter()
+
+    def stepped(self, execution, tick: int) -> None:
+        if len(self.recorder.rows) > self._done and time.perf_counter() - self._last > FLUSH_SECONDS:
+            self._write()
+
+    def finished(self, execution, result) -> None:
+        if self._f is not None:
+            self._write()
+            self._f.close()
 
 
 def read_results_csv(path, with_text=False):
@@ -89,10 +229,15 @@ def read_results_csv(path, with_text=False):
     A cell that is not a number (a String column) is NaN in ``data``;
     ``with_text=True`` also returns ``{column: [str, ...]}`` of those columns.
     """
-    with open(path, newline="") as f:
+    with open(path, newline="", encoding="utf-8") as f:
         rows = [r for r in csv.reader(f)]
+    if not rows:
+        raise ValueError(f"{Path(path).name} is empty")
     names = [h.strip().strip('"') for h in rows[0]]
     body = [r for r in rows[1:] if r]
+    for i, r in enumerate(rows[1:]):
+        if r and len(r) != len(names):
+            raise ValueError(f"{Path(path).name}:{i + 2}: {len(r)} cells, the header has {len(names)}")
     data = np.empty((len(body), len(names)))
     text = {}
     for i, r in enumerate(body):
@@ -169,10 +314,38 @@ def run_info(system, execution, result):
     }
 
 
+def strict_json(obj):
+    """``obj`` with every NaN or infinite number replaced by None, and the reason beside it.
+
+    In a mapping, ``{"value": inf}`` becomes ``{"value": null, "value_was": "Infinity"}``;
+    in a list, the item becomes null. Strict JSON parsers reject NaN and Infinity.
+    """
+    if isinstance(obj, dict):
+        out = {}
+        for k, v in obj.items():
+            if _non_finite(v):
+                out[k] = None
+                out[f"{k}_was"] = _spelled(v)
+            else:
+                out[k] = strict_json(v)
+        return out
+    if isinstance(obj, (list, tuple)):
+        return [None if _non_finite(v) else strict_json(v) for v in obj]
+    return obj
+
+
+def _non_finite(v):
+    return isinstance(v, (float, np.floating)) and not math.isfinite(v)
+
+
+def _spelled(v):
+    return "NaN" if math.isnan(v) else "Infinity" if v > 0 else "-Infinity"
+
+
 def write_json(path, obj):
-    with open(path, "w") as f:
-        json.dump(obj, f, indent=2, default=_json_default)
-        f.write("\n")
+    """Write strict JSON (:func:`strict_json`), whole or not at all."""
+    text = json.dumps(strict_json(obj), indent=2, default=_json_default, allow_nan=False) + "\n"
+    atomic_write(path, lambda f: f.write(text))
 
 
 def _json_default(o):

@@ -129,10 +129,13 @@ def test_ssd_round_trip(scenario, fmu_dir, tmp_path):
                 assert hashlib.sha256(z.read(comp.source)).hexdigest() == inst.sha256
                 want = {k: v for k, (v, _w) in spec.parameters.items()} | {k: v for k, (v, _w) in spec.start.items()}
                 assert comp.parameters == want
+                # connectors: what the scenario connects or records, and what it binds
+                read = {c.src for c in sc.connections} | set(s.recorded)
                 for var in inst.md.modelVariables:
-                    if var.causality == "output":
-                        assert comp.connectors[var.name][:2] == ("output", var.type)
-                        assert comp.connectors[var.name][2] == var.unit
+                    if var.causality == "output" and (name, var.name) in read:
+                        assert comp.connectors[var.name] == ("output", var.type, var.unit)
+                    elif var.causality == "output":
+                        assert var.name not in comp.connectors
         for (a, b) in connections:
             assert d.components[a[0]].connectors[a[1]][0] == "output"
             assert d.components[b[0]].connectors[b[1]][0] == "input"

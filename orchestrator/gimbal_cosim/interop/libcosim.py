@@ -60,7 +60,6 @@ its ``fixed_step_algorithm.cpp`` and measured with our FMUs):
   event tick with integer step counts. One difference: an event at tick 0
   is applied before libcosim's initialisation (ours: after it).
 """
-import ctypes
 import tempfile
 import time
 from pathlib import Path
@@ -69,24 +68,11 @@ import numpy as np
 
 from ..master.clock import Clock
 from ..master.manipulators import ACTIONS
-from ..scenario.loader import parse_signal
 from ..timebase import seconds
-from .osp import LibcosimError, import_libcosimpy, write_osp_config
-
-
-def _real_samples_function(libcosimpy):
-    """``cosim_observer_slave_get_real_samples`` called directly.
-
-    libcosimpy's ``time_series_real_samples`` trims its result by counting
-    step numbers equal to 0, which drops a sample whenever the series
-    starts at step 0 (the sample after initialisation).
-    """
-    from libcosimpy._internal import libcosimc
-    f = libcosimc().cosim_observer_slave_get_real_samples
-    f.restype = ctypes.c_int64
-    f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_uint32, ctypes.c_int64, ctypes.c_size_t,
-                  ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int64)]
-    return f
+from .libcosim_observers import Observation, record_plan
+from .osp import (LIBCOSIM_ACTIONS, LibcosimError, import_libcosimpy, libcosim_problems, write_osp_config)
+from .ssp import NSMAP
+from .types import typed_value
 
 
 class LibcosimRun:
@@ -120,8 +106,8 @@ class LibcosimRun:
 
 
 def _event_plan(system, index, vr):
-    """Events as ``(tick, slave, vr, "override" or "reset", value)``: what libcosim's override
-    manipulator can do with the actions of :data:`gimbal_cosim.master.manipulators.ACTIONS`.
+    """Events as ``(tick, slave, vr, type, "override" or "reset", value)``: what libcosim's
+    override manipulator can do with the actions of :data:`gimbal_cosim.master.manipulators.ACTIONS`.
 
     An action whose result depends on the unmanipulated value (bias) is
     played as an override with its result where that value is a constant:
@@ -131,19 +117,23 @@ def _event_plan(system, index, vr):
     connected = {c.dst for c in system.scenario.connections}
     for e in sorted(system.scenario.events, key=lambda e: e.tick):
         action = ACTIONS[e.action]
-        target = (e.tick, index[e.instance], vr(e.instance, e.variable))
+        var = system.instances[e.instance].variables[e.variable]
+        if action.name not in LIBCOSIM_ACTIONS[var.type]:
+            raise LibcosimError(f"event at t = {e.time} s: libcosim cannot {action.name} a {var.type} "
+                                f"({e.instance}.{e.variable})")
+        target = (e.tick, index[e.instance], vr(e.instance, e.variable), var.type)
         if action.modify is None:
             plan.append(target + ("reset", None))
             continue
-        value = float(e.value)
+        value = typed_value(var, e.value)
         if action.uses_original:
-            var = system.instances[e.instance].variables[e.variable]
             if var.causality != "input" or (e.instance, e.variable) in connected:
                 raise LibcosimError(f"event at t = {e.time} s: a {e.action} on {e.instance}.{e.variable} (a "
                                     "connected input or an output) cannot be played with libcosim's override "
                                     "manipulator")
             start = system.instances[e.instance].spec.start.get(e.variable, (None,))[0]
-            value = action.modify(float(start if start is not None else (var.start or 0.0)), value)
+            original = typed_value(var, start if start is not None else (var.start or 0))
+            value = typed_value(var, action.modify(original, value))
         plan.append(target + ("override", value))
     return plan
 
@@ -168,19 +158,11 @@ def _references(execution):
     return index, vr
 
 
-def _observe(execution, system, record, index, vr, clock):
-    """A time-series observer of the ``record`` signals, added to ``execution``: ``(observer, plan)``."""
-    from libcosimpy.CosimEnums import CosimVariableType
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy._internal import get_last_error_message
-
-    plan = _record_plan(system, record, index, vr)
-    observer = CosimObserver.create_time_series(buffer_size=clock.stop_tick + 1)
-    execution.add_observer(observer)
-    for sig, idx, ref, _input in plan:
-        if not observer.start_time_series(idx, ref, CosimVariableType.REAL):
-            raise LibcosimError(f"cannot observe {sig}: {get_last_error_message()}")
-    return observer, plan
+def _observe(execution, system, record, index, vr, clock, log_dir):
+    """The observers of the ``record`` signals, added to ``execution`` (:class:`.Observation`)."""
+    observation = Observation(record_plan(system, record, index, vr), clock.stop_tick, log_dir)
+    observation.attach(execution)
+    return observation
 
 
 def _step(execution, n):
@@ -217,9 +199,9 @@ def _play(execution, plan, clock, info):
 
     def apply(tick):
         while plan and plan[0][0] <= tick:
-            at, idx, ref, action, value = plan.pop(0)
-            ok = (manipulator.reset_variables(idx, CosimVariableType.REAL, [ref]) if action == "reset"
-                  else manipulator.slave_real_values(idx, [ref], [value]))
+            at, idx, ref, var_type, action, value = plan.pop(0)
+            ok = (manipulator.reset_variables(idx, CosimVariableType[var_type.upper()], [ref]) if action == "reset"
+                  else getattr(manipulator, f"slave_{var_type.lower()}_values")(idx, [ref], [value]))
             if not ok:
                 raise LibcosimError(f"event at tick {at}: {get_last_error_message()}")
 
@@ -248,9 +230,11 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
     ----------
     system : gimbal_cosim.scenario.system.System
     record : list of str
-        ``"instance.variable"`` signals (Real) to return.
+        ``"instance.variable"`` signals (inputs or outputs, Real, Integer,
+        Boolean or String) to return.
     config_dir : Path, optional
-        Keep the OspSystemStructure.xml there (default: a temporary folder).
+        Keep the OspSystemStructure.xml (and the file observers' files) there
+        (default: a temporary folder).
     log_level : str
         libcosim's console log level (TRACE ... FATAL).
     info : LibcosimRun, optional
@@ -264,19 +248,23 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
         ``{"instance.variable": numpy.ndarray}`` on that grid: after
         initialisation, then after every base step; a slower instance's
         values filled in between its steps as our Recorder does
-        (time-series observer, see the module docstring).
+        (:mod:`.libcosim_observers`). float64 for a Real, int64 for an
+        Integer, bool for a Boolean, str objects for a String.
 
     Raises
     ------
     LibcosimUnavailable
         libcosimpy is not installed.
     LibcosimError
+        The system uses what libcosim cannot handle (an Enumeration
+        variable, :func:`gimbal_cosim.interop.osp.libcosim_problems`),
         libcosim refused the configuration or a step failed.
     """
-    libcosimpy = import_libcosimpy()
+    import_libcosimpy()
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
+    _refuse(libcosim_problems(system, record), system)
     log_output_level(getattr(CosimLogLevel, log_level.upper()))
     clock = _clock(system)
     info = LibcosimRun() if info is None else info
@@ -292,61 +280,52 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
             raise LibcosimError(f"libcosim refused {cfg}: {exc}") from None
         info.setup_s = time.perf_counter() - t0
         index, vr = _references(execution)
-        observer, signals = _observe(execution, system, record, index, vr, clock)
+        observation = _observe(execution, system, record, index, vr, clock, folder / "observers")
         manipulator = _play(execution, _event_plan(system, index, vr), clock, info)
         _check_stopped(execution, clock)
-        out = _time_series(libcosimpy, observer, signals, clock.stop_tick)
-        del execution, observer, manipulator
+        del execution, manipulator  # the file observers' files are closed with the execution
+        out = observation.signals()
     return _times(clock), out
 
 
-def _record_plan(system, record, index, vr):
-    """``[(signal, slave index, value reference, is_input)]``; all problems at once."""
-    plan, problems = [], []
-    for sig in record:
-        p = parse_signal(sig)
-        if p is None or p[0] not in index:
-            problems.append(f"{sig!r}: not 'instance.variable' of this system")
-            continue
-        var = system.instances[p[0]].variables.get(p[1]) if p[0] in system.instances else None
-        if var is None or var.type != "Real":
-            problems.append(f"{sig!r}: {p[0]} has no Real variable {p[1]!r}")
-            continue
-        plan.append((sig, index[p[0]], vr(*p), var.causality == "input"))
+def _refuse(problems, system, tool="libcosim"):
     if problems:
-        raise LibcosimError("cannot record: " + "; ".join(problems))
-    return plan
+        raise LibcosimError(f"{tool} cannot run {system.scenario.path.name}:\n  " + "\n  ".join(problems))
 
 
-def _time_series(libcosimpy, observer, plan, stop_tick):
-    """Samples of a time-series observer on the base-step grid, a slower instance's values
-    filled in between its steps as our Recorder does (:func:`run_libcosim`, :func:`run_libcosim_ssp`)."""
-    from libcosimpy._internal import get_last_error_message
+def _ssd_text(ssp_path):
+    """The SSD of an ``.ssp`` archive, an SSP directory or an ``.ssd`` file, as bytes."""
+    import zipfile
 
-    get = _real_samples_function(libcosimpy)
-    n_max = stop_tick + 1
-    values = (ctypes.c_double * n_max)()
-    steps = (ctypes.c_int64 * n_max)()
-    times = (ctypes.c_int64 * n_max)()
-    ticks = np.arange(stop_tick + 1)
-    out = {}
-    for name, idx, ref, is_input in plan:
-        got = get(observer.ptr(), idx, ref, 0, n_max, values, steps, times)
-        if got < 0:
-            raise LibcosimError(f"cannot read the samples of {name}: {get_last_error_message()}")
-        st = np.frombuffer(steps, dtype=np.int64, count=got).copy()
-        va = np.frombuffer(values, dtype=np.float64, count=got).copy()
-        if got == 0 or st[0] != 0:
-            raise LibcosimError(f"{name}: no sample after initialisation (step 0)")
-        # a slow instance has samples only at its own step ends (step numbers
-        # count base steps): an output holds its value until the next sample,
-        # an input sample stands for the step it ends
-        if is_input:
-            pos = np.minimum(np.searchsorted(st, ticks, side="left"), got - 1)
-        else:
-            pos = np.searchsorted(st, ticks, side="right") - 1
-        out[name] = va[pos]
-    return out
+    path = Path(ssp_path)
+    if path.is_dir():
+        return (path / "SystemStructure.ssd").read_bytes()
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as z:
+            return z.read("SystemStructure.ssd")
+    return path.read_bytes()
+
+
+def ssd_problems(ssp_path):
+    """What in an SSD libcosim 0.11.2 cannot read, as messages naming each connector.
+
+    Its SSP parser meets an ``ssc:Enumeration`` (or ``ssc:Binary``) connector
+    with an internal error that aborts the process (``COSIM_PANIC_M("Don't
+    know how to handle Enumeration type!")`` in ``ssp_parser.cpp``), so such
+    an SSD must not be handed to it.
+    """
+    from lxml import etree
+
+    problems = []
+    root = etree.fromstring(_ssd_text(ssp_path))
+    for comp in root.iterfind(".//ssd:Component", NSMAP):
+        for k in comp.findall("ssd:Connectors/ssd:Connector", NSMAP):
+            kind = k[0].tag.split("}")[1] if len(k) else None
+            if kind in ("Enumeration", "Binary"):
+                problems.append(f"SystemStructure.ssd:{k.sourceline}: connector {comp.get('name')}.{k.get('name')} "
+                                f"is an ssc:{kind}; libcosim 0.11.2's SSP parser aborts the process on one "
+                                f"('Don't know how to handle {kind} type!')")
+    return problems
 
 
 def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WARNING"):
@@ -359,6 +338,12 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
     scenario file (:func:`write_libcosim_scenario`) played by libcosim's
     scenario manager, so both exported files are what is tested.
 
+    Before libcosim sees the SSP, what it cannot handle is refused: an
+    ``ssc:Enumeration`` connector (:func:`ssd_problems`: libcosim would
+    abort the process) and every use of an Enumeration variable in
+    ``system`` (libcosim ignores them; it would drop a binding of one with a
+    warning and run on without it).
+
     Parameters
     ----------
     system : gimbal_cosim.scenario.system.System
@@ -366,7 +351,7 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
     ssp_path : str or Path
         The ``.ssp`` archive, an SSP directory or a ``.ssd`` file.
     record : list of str
-        ``"instance.variable"`` Real signals to return.
+        ``"instance.variable"`` signals to return (Real, Integer, Boolean, String).
     scenario_file : str or Path, optional
         A libcosim scenario file to play.
     log_level : str
@@ -376,32 +361,40 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
     -------
     t, signals
         As :func:`run_libcosim`.
+
+    Raises
+    ------
+    LibcosimError
+        Naming everything libcosim cannot handle, before it runs; or what
+        libcosim refused.
     """
-    libcosimpy = import_libcosimpy()
+    import_libcosimpy()
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy._internal import get_last_error_message
 
+    _refuse(ssd_problems(ssp_path) + libcosim_problems(system, record), system)
     log_output_level(getattr(CosimLogLevel, log_level.upper()))
     clock = _clock(system)
-    try:
-        execution = CosimExecution.from_ssp_file(str(ssp_path))
-    except AssertionError:
-        raise LibcosimError(f"libcosim refused {ssp_path}: {get_last_error_message()}") from None
-    index, vr = _references(execution)
-    observer, plan = _observe(execution, system, record, index, vr, clock)
-    manager = None
-    if scenario_file is not None:
-        manager = CosimManipulator.create_scenario_manager()
-        execution.add_manipulator(manager)
-        if not execution.load_scenario(manager, str(scenario_file)):
-            raise LibcosimError(f"libcosim refused the scenario {scenario_file}: {get_last_error_message()}")
-    _step(execution, clock.stop_tick)
-    _check_stopped(execution, clock, " (does the SSP's base step match the scenario's?)")
-    out = _time_series(libcosimpy, observer, plan, clock.stop_tick)
-    del execution, observer, manager
+    with tempfile.TemporaryDirectory(prefix="gimbal_ssp_") as tmp:
+        try:
+            execution = CosimExecution.from_ssp_file(str(ssp_path))
+        except AssertionError:
+            raise LibcosimError(f"libcosim refused {ssp_path}: {get_last_error_message()}") from None
+        index, vr = _references(execution)
+        observation = _observe(execution, system, record, index, vr, clock, Path(tmp))
+        manager = None
+        if scenario_file is not None:
+            manager = CosimManipulator.create_scenario_manager()
+            execution.add_manipulator(manager)
+            if not execution.load_scenario(manager, str(scenario_file)):
+                raise LibcosimError(f"libcosim refused the scenario {scenario_file}: {get_last_error_message()}")
+        _step(execution, clock.stop_tick)
+        _check_stopped(execution, clock, " (does the SSP's base step match the scenario's?)")
+        del execution, manager  # the file observers' files are closed with the execution
+        out = observation.signals()
     return _times(clock), out
 
 
-__all__ = ["run_libcosim", "run_libcosim_ssp", "LibcosimRun"]
+__all__ = ["run_libcosim", "run_libcosim_ssp", "LibcosimRun", "ssd_problems"]

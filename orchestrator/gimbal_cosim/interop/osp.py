@@ -5,6 +5,15 @@
 schema that libcosim itself embeds; :func:`write_libcosim_scenario` writes the
 scenario's events as a libcosim scenario file. :mod:`.libcosim` runs them;
 how libcosim's algorithm compares with ours is in its docstring.
+
+Types (libcosim 0.11.2, read in its source and measured, docs/INTEROP.md):
+Real, Integer, Boolean and String variables are connected, given initial
+values, manipulated and observed. FMI 2.0 Enumeration variables are not:
+libcosim leaves them out of the model description it reads (it logs "FMI
+2.0 Enumeration variable type not supported, variable with name ... will be
+ignored"), so it knows no such variable. :func:`libcosim_problems` names
+every use a scenario makes of one, and the files are not written then; an
+Enumeration variable the scenario does not use is no obstacle.
 """
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -17,13 +26,18 @@ from ..master.algorithms import COUPLINGS
 from ..master.manipulators import ACTIONS
 from ..master.clock import Clock
 from ..timebase import NS_PER_SECOND
+from .types import ValueTypeError, typed_value, xml_value
 
 OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
-#: FMI 2.0 variable type -> OSP InitialValue element (OSP has no Enumeration:
-#: an enumeration value is an integer in FMI 2.0's C API).
-_INITIAL_TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer",
-                  "Boolean": "Boolean", "String": "String"}
+#: What libcosim 0.11.2 does not do with FMI 2.0 Enumeration variables (it ignores them).
+LIBCOSIM_ENUMERATIONS = ("libcosim 0.11.2 ignores FMI 2.0 Enumeration variables ('FMI 2.0 Enumeration "
+                         "variable type not supported'; an Enumeration is an Integer only in FMI 2.0's C API)")
+
+#: The actions of libcosim's scenario files on each type (its scenario_parser.cpp; our
+#: :data:`gimbal_cosim.master.manipulators.ACTIONS` names them the same).
+LIBCOSIM_ACTIONS = {"Real": ("override", "bias", "reset"), "Integer": ("override", "bias", "reset"),
+                    "Boolean": ("override", "reset"), "String": ("override", "reset")}
 
 
 class LibcosimError(GimbalCosimError, RuntimeError):
@@ -49,19 +63,60 @@ def _seconds(ns):
     return libcosim_seconds(ns)
 
 
-def _value_text(var_type, value):
-    if var_type == "Real":
-        return repr(float(value))
-    if var_type in ("Integer", "Enumeration"):
-        return str(int(value))
-    if var_type == "Boolean":
-        return "true" if value else "false"
-    return str(value)
+def libcosim_problems(system, record=()):
+    """Every use ``system`` makes of a variable libcosim cannot handle, as messages.
+
+    Uses are bindings (``parameters``, ``start``), connections, events and
+    the ``record`` signals asked of a libcosim run; each message names the
+    variable, where the scenario uses it and why libcosim cannot. Empty
+    when libcosim can run the system.
+    """
+    from ..scenario.fields import parse_signal
+
+    sc = system.scenario
+    problems = []
+
+    def enum(inst, var):
+        v = system.instances[inst].variables.get(var) if inst in system.instances else None
+        return v is not None and v.type == "Enumeration"
+
+    for name, inst in system.instances.items():
+        for section, values in (("parameters", inst.spec.parameters), ("start", inst.spec.start)):
+            for var in values:
+                if enum(name, var):
+                    problems.append(f"instances.{name}.{section}.{var}: {name}.{var} is an Enumeration; "
+                                    f"{LIBCOSIM_ENUMERATIONS}")
+    for c in sc.connections:
+        for end in (c.src, c.dst):
+            if enum(*end):
+                problems.append(f"connection {c}: {end[0]}.{end[1]} is an Enumeration; {LIBCOSIM_ENUMERATIONS}")
+                break
+    for i, e in enumerate(sc.events):
+        if enum(e.instance, e.variable):
+            problems.append(f"events[{i}] (t = {e.time} s): {e.instance}.{e.variable} is an Enumeration; "
+                            f"{LIBCOSIM_ENUMERATIONS}")
+    for sig in record:
+        p = parse_signal(sig)
+        if p is not None and enum(*p):
+            problems.append(f"recording {sig}: it is an Enumeration; {LIBCOSIM_ENUMERATIONS}")
+    return problems
+
+
+def _raise_if(problems, what):
+    if problems:
+        raise LibcosimError(f"{what}:\n  " + "\n  ".join(problems))
 
 
 def osp_config_xml(system):
-    """The ``OspSystemStructure.xml`` text of a resolved system (see :func:`write_osp_config`)."""
+    """The ``OspSystemStructure.xml`` text of a resolved system (see :func:`write_osp_config`).
+
+    Raises
+    ------
+    LibcosimError
+        Naming every use of a variable libcosim cannot handle (:func:`libcosim_problems`).
+    """
     sc = system.scenario
+    problems = libcosim_problems(system)
     ET.register_namespace("", OSP_NAMESPACE)
     q = f"{{{OSP_NAMESPACE}}}"
     root = ET.Element(f"{q}OspSystemStructure", version="0.1")
@@ -79,15 +134,23 @@ def osp_config_xml(system):
         if values:
             ivs = ET.SubElement(sim, f"{q}InitialValues")
             for var, value in values.items():
-                vtype = inst.variables[var].type
+                v = inst.variables[var]
+                if v.type == "Enumeration":
+                    continue  # in the problems
+                try:
+                    value = typed_value(v, value)
+                except ValueTypeError as exc:
+                    problems.append(f"instances.{name}: {exc}")
+                    continue
                 iv = ET.SubElement(ivs, f"{q}InitialValue", variable=var)
-                ET.SubElement(iv, f"{q}{_INITIAL_TYPES[vtype]}", value=_value_text(vtype, value))
+                ET.SubElement(iv, f"{q}{v.type}", value=xml_value(v.type, value))
     if sc.connections:
         conns = ET.SubElement(root, f"{q}Connections")
         for c in sc.connections:
             vc = ET.SubElement(conns, f"{q}VariableConnection")
             ET.SubElement(vc, f"{q}Variable", simulator=c.src[0], name=c.src[1])
             ET.SubElement(vc, f"{q}Variable", simulator=c.dst[0], name=c.dst[1])
+    _raise_if(problems, f"{sc.path.name} cannot be written as an OspSystemStructure.xml")
     ET.indent(root)
     return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
@@ -146,7 +209,8 @@ def write_osp_config(system, path):
     Simulators: one per instance, ``source`` the FMU's absolute ``file:``
     URI, ``stepSize`` the instance's step in seconds; initial values for the
     scenario's ``parameters`` and ``start`` values, typed from the model
-    description (Real / Integer / Boolean / String); a variable connection
+    description (Real / Integer / Boolean / String: the OSP schema's
+    elements; libcosim ignores Enumeration variables); a variable connection
     for every scenario connection (source first); base step = the system's
     base step; start and end time = the scenario's; algorithm ``fixedStep``.
     Validated against libcosim's schema when available.
@@ -161,11 +225,18 @@ def write_osp_config(system, path):
     -------
     Path
         The file written.
+
+    Raises
+    ------
+    LibcosimError
+        The system uses what libcosim cannot handle (:func:`libcosim_problems`);
+        nothing is written then.
     """
     path = Path(path)
     if path.is_dir():
         path = path / "OspSystemStructure.xml"
-    path.write_text(osp_config_xml(system), encoding="utf-8")
+    text = osp_config_xml(system)
+    path.write_text(text, encoding="utf-8")
     validate_osp_config(path)
     return path
 
@@ -207,7 +278,10 @@ def libcosim_scenario(system):
     libcosim's scenario format (read by its scenario manager; JSON or
     YAML): ``events`` with ``time`` (s, relative to when the scenario is
     loaded: the start time here), ``model`` (our instance), ``variable``,
-    ``action`` (``override``, ``bias``, ``reset``) and ``value``; and
+    ``action`` (``override``, ``bias``, ``reset``) and ``value``, of the
+    variable's type (a number, an integer, ``true`` / ``false``, a string:
+    libcosim reads it as the type of the variable, which it looks up; a
+    String or Boolean takes no ``bias``, :data:`LIBCOSIM_ACTIONS`); and
     ``end``, the scenario's end (s, relative). ``end`` is always written:
     without it libcosim ends the scenario -- and removes every override and
     bias it made -- at the first step after its last event.
@@ -222,26 +296,37 @@ def libcosim_scenario(system):
     Raises
     ------
     LibcosimError
-        Naming every pair of events that libcosim could play in either order.
+        Naming every pair of events that libcosim could play in either order,
+        and every event libcosim cannot play (an Enumeration, a ``bias`` on a
+        String or Boolean).
     """
     sc = system.scenario
     base = system.base_ns
     stop_tick = Clock.of(sc.start_time, sc.stop_time, base).stop_tick
     problems, seen, events = [], {}, []
-    for e in sorted(sc.events, key=lambda e: e.tick):
+    for i, e in sorted(enumerate(sc.events), key=lambda ie: ie[1].tick):
+        var = system.instances[e.instance].variables[e.variable]
+        if var.type == "Enumeration":
+            problems.append(f"events[{i}] (t = {e.time} s): {e.instance}.{e.variable} is an Enumeration; "
+                            f"{LIBCOSIM_ENUMERATIONS}")
+            continue
+        action = ACTIONS[e.action].name
+        if action not in LIBCOSIM_ACTIONS[var.type]:
+            problems.append(f"events[{i}] (t = {e.time} s): a {action} on {e.instance}.{e.variable}, a "
+                            f"{var.type}: libcosim's scenario files {'/'.join(LIBCOSIM_ACTIONS[var.type])} "
+                            f"a {var.type}")
+            continue
         key = (e.tick, e.instance, e.variable)
         if key in seen:
             problems.append(f"events at t = {e.time} s on {e.instance}.{e.variable} ({seen[key]} and "
                             f"{e.action}): libcosim plays events due at one step in no defined order")
         seen[key] = e.action
         event = {"time": float(libcosim_seconds(e.tick * base)), "model": e.instance,
-                 "variable": e.variable, "action": ACTIONS[e.action].name}
+                 "variable": e.variable, "action": action}
         if ACTIONS[e.action].takes_value:
-            event["value"] = float(e.value)
+            event["value"] = typed_value(var, e.value)
         events.append(event)
-    if problems:
-        raise LibcosimError("the scenario's events cannot be written as a libcosim scenario:\n  "
-                            + "\n  ".join(problems))
+    _raise_if(problems, "the scenario's events cannot be written as a libcosim scenario")
     return {"description": sc.description or sc.path.stem, "events": events,
             "end": float(libcosim_seconds(stop_tick * base))}
 
@@ -271,5 +356,6 @@ def write_libcosim_scenario(system, path):
 
 
 __all__ = ["coupling_note", "write_osp_config", "osp_config_xml", "osp_schema", "validate_osp_config",
-           "LibcosimError", "LibcosimUnavailable", "import_libcosimpy", "OSP_NAMESPACE", "libcosim_seconds", "libcosim_scenario",
-           "write_libcosim_scenario"]
+           "LibcosimError", "LibcosimUnavailable", "import_libcosimpy", "OSP_NAMESPACE", "libcosim_seconds",
+           "libcosim_scenario", "write_libcosim_scenario", "libcosim_problems", "LIBCOSIM_ENUMERATIONS",
+           "LIBCOSIM_ACTIONS"]

@@ -16,11 +16,20 @@ sizes, and fmpy.ssp reads none (``simulate_ssp`` takes one ``step_size``
 argument): :func:`gimbal_cosim.interop.fmpy_ssp.run_fmpy_ssp` passes it the
 base step from these annotations.
 
-Connectors: every output, every connected input and every bound parameter.
-Unconnected inputs are left out on purpose: fmpy.ssp sets every declared
-input connector before every step, to 0.0 when nothing is connected to it,
-which would override a start value (libcosim and SSP do not need a
-connector to bind a value).
+Connectors: the variables the scenario uses -- every connected input and
+output, every recorded output and every bound parameter -- each typed as
+SSP 1.0 types connectors (``ssc:Real unit=...``, ``ssc:Integer``,
+``ssc:Boolean``, ``ssc:String``, ``ssc:Enumeration name=...`` naming an
+``ssc:Enumeration`` of the SSD's ``ssd:Enumerations``, which lists its
+items with their values). Parameter bindings carry every type; an
+Enumeration value is bound as ``ssv:Integer``, the integer FMI 2.0 passes
+(:mod:`.types`). What is left out is left out on purpose: fmpy.ssp sets
+every declared input connector before every step, to 0.0 when nothing is
+connected to it, which would override a start value (libcosim and SSP do
+not need a connector to bind a value); and an output nothing reads needs no
+connector, while declaring one is what makes a tool refuse the whole SSD
+(libcosim 0.11 aborts on any ``ssc:Enumeration`` connector, fmpy.ssp 0.3
+cannot read any ``ssc:String`` one; docs/INTEROP.md).
 
 The SSD is validated against the SSP 1.0 schema files that fmpy ships
 (``fmpy/ssp/schema``, XML Schema 1.0 with lxml); the SSD schema accepts an
@@ -31,7 +40,6 @@ part of SSP: libcosim and fmpy.ssp both run Jacobi, the couplings of
 :data:`gimbal_cosim.master.algorithms.COUPLINGS` marked ``same_as_libcosim``
 (:func:`gimbal_cosim.interop.osp.coupling_note`, docs/INTEROP.md).
 """
-import math
 import shutil
 import zipfile
 from dataclasses import dataclass, field
@@ -39,6 +47,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
+
+from .types import ValueTypeError, enumeration_items, typed_value, xml_value
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -71,12 +81,7 @@ def schema_dir():
 # ------------------------------------------------------------------ writing
 def _double(x):
     """xs:double text: ``repr`` for finite values, INF / -INF / NaN otherwise."""
-    x = float(x)
-    if math.isnan(x):
-        return "NaN"
-    if math.isinf(x):
-        return "INF" if x > 0 else "-INF"
-    return repr(x)
+    return xml_value("Real", x)
 
 
 def _q(prefix, name):
@@ -103,31 +108,49 @@ def _sources(system):
     return sources
 
 
+#: FMI 2.0 type -> the ``ssv:`` element of its binding (an Enumeration binds its integer).
+_SSV_TYPES = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean", "String": "String",
+              "Enumeration": "Integer"}
+
+
 def _parameter_set(etree, name, values, variables, problems, where):
     """An ``ssv:ParameterSet`` element for ``{variable: value}``."""
     ps = etree.Element(_q("ssv", "ParameterSet"), nsmap={"ssv": SSV}, version="1.0", name=name)
     params = etree.SubElement(ps, _q("ssv", "Parameters"))
     for var_name, value in values.items():
         var = variables[var_name]
+        try:
+            value = typed_value(var, value)
+        except ValueTypeError as exc:
+            problems.append(f"{where}.{var_name}: {exc}")
+            continue
+        if var.type in ("Integer", "Enumeration") and not _INT32[0] <= value <= _INT32[1]:
+            problems.append(f"{where}.{var_name}: {value} does not fit SSP's 32-bit Integer")
+            continue
         p = etree.SubElement(params, _q("ssv", "Parameter"), name=var_name)
-        if var.type == "Real":
-            etree.SubElement(p, _q("ssv", "Real"), value=_double(value))
-        elif var.type == "Integer":
-            if not _INT32[0] <= int(value) <= _INT32[1]:
-                problems.append(f"{where}.{var_name}: {value} does not fit SSP's 32-bit Integer")
-            etree.SubElement(p, _q("ssv", "Integer"), value=str(int(value)))
-        elif var.type == "Boolean":
-            etree.SubElement(p, _q("ssv", "Boolean"), value="true" if value else "false")
-        elif var.type == "String":
-            etree.SubElement(p, _q("ssv", "String"), value=str(value))
-        else:
-            problems.append(f"{where}.{var_name}: {var.type} parameters are not exported "
-                            "(libcosim cannot read them)")
+        etree.SubElement(p, _q("ssv", _SSV_TYPES[var.type]), value=xml_value(var.type, value))
     return ps
 
 
-def _connectors(etree, comp, name, inst, declared, units, problems):
-    """``ssd:Connectors`` of a component; the units used go into ``units``."""
+def _enumeration(enumerations, var):
+    """The SSD's name for ``var``'s enumeration type, registered in ``enumerations``.
+
+    ``{name: ((item, value), ...)}``; a type of the same name but other items
+    (two FMUs' ``Option``\\ s) gets a suffix, as two FMU files of one name do.
+    """
+    items = tuple(enumeration_items(var).items())
+    base = var.declaredType.name
+    name, n = base, 1
+    while enumerations.get(name, items) != items:
+        n += 1
+        name = f"{base}_{n}"
+    enumerations[name] = items
+    return name
+
+
+def _connectors(etree, comp, inst, declared, units, enumerations, problems):
+    """``ssd:Connectors`` of a component; the units and enumerations used go into ``units``
+    and ``enumerations``."""
     conns = etree.SubElement(comp, _q("ssd", "Connectors"))
     for v in declared:
         c = etree.SubElement(conns, _q("ssd", "Connector"), name=v.name, kind=_KINDS[v.causality])
@@ -143,14 +166,20 @@ def _connectors(etree, comp, name, inst, declared, units, problems):
                 if first[0] != base:
                     problems.append(f"unit {unit!r} means different things in {Path(first[1]).name} "
                                     f"and {Path(inst.spec.fmu).name}")
-        elif v.type in ("Integer", "Boolean", "String"):
+        elif v.type == "Enumeration":
+            etree.SubElement(c, _q("ssc", "Enumeration"), name=_enumeration(enumerations, v))
+        else:  # Integer, Boolean, String
             etree.SubElement(c, _q("ssc", v.type))
-        else:
-            problems.append(f"instances.{name}: {v.type} variable {v.name} cannot be a connector "
-                            "(libcosim reads no Enumeration connectors)")
 
 
-def _component(etree, elements, name, inst, source, connected_in, separate_ssv, units, ssv_files, problems):
+def _used(system):
+    """``(connected inputs, outputs that are connected or recorded)``, as ``{(instance, variable)}``."""
+    sc = system.scenario
+    return {c.dst for c in sc.connections}, {c.src for c in sc.connections} | set(system.recorded)
+
+
+def _component(etree, elements, name, inst, source, used, separate_ssv, units, enumerations, ssv_files,
+               problems):
     """One ``ssd:Component``: connectors, parameter binding, step size hint."""
     from .osp import libcosim_seconds
 
@@ -159,12 +188,13 @@ def _component(etree, elements, name, inst, source, connected_in, separate_ssv, 
                             type="application/x-fmu-sharedlibrary")
     values = {k: v for k, (v, _w) in spec.parameters.items()}
     values.update({k: v for k, (v, _w) in spec.start.items()})
+    connected_in, read_out = used
     declared = [v for v in inst.md.modelVariables
-                if v.causality == "output"
+                if (v.causality == "output" and (name, v.name) in read_out)
                 or (v.causality == "input" and (name, v.name) in connected_in)
                 or (v.causality == "parameter" and v.name in values)]
     if declared:
-        _connectors(etree, comp, name, inst, declared, units, problems)
+        _connectors(etree, comp, inst, declared, units, enumerations, problems)
     if values:
         bindings = etree.SubElement(comp, _q("ssd", "ParameterBindings"))
         ps = _parameter_set(etree, name, values, inst.variables, problems, f"instances.{name}")
@@ -208,9 +238,9 @@ def ssd_documents(system, separate_ssv=False):
     from .osp import libcosim_seconds
 
     sc = system.scenario
-    problems, units, ssv_files = [], {}, {}
+    problems, units, enumerations, ssv_files = [], {}, {}, {}
     sources = _sources(system)
-    connected_in = {c.dst for c in sc.connections}
+    used = _used(system)
     root = etree.Element(_q("ssd", "SystemStructureDescription"), nsmap=NSMAP, version="1.0",
                          name=sc.path.stem, generationTool=f"gimbal-cosim {_version()}",
                          generationDateAndTime=datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
@@ -220,13 +250,19 @@ def ssd_documents(system, separate_ssv=False):
         sys_el.set("description", sc.description)
     elements = etree.SubElement(sys_el, _q("ssd", "Elements"))
     for name, inst in system.instances.items():
-        _component(etree, elements, name, inst, sources[Path(inst.spec.fmu).resolve()], connected_in,
-                   separate_ssv, units, ssv_files, problems)
+        _component(etree, elements, name, inst, sources[Path(inst.spec.fmu).resolve()], used,
+                   separate_ssv, units, enumerations, ssv_files, problems)
     if sc.connections:
         cons = etree.SubElement(sys_el, _q("ssd", "Connections"))
         for c in sc.connections:
             etree.SubElement(cons, _q("ssd", "Connection"), startElement=c.src[0], startConnector=c.src[1],
                              endElement=c.dst[0], endConnector=c.dst[1])
+    if enumerations:
+        e_el = etree.SubElement(root, _q("ssd", "Enumerations"))
+        for enum, items in enumerations.items():
+            e = etree.SubElement(e_el, _q("ssc", "Enumeration"), name=enum)
+            for item, value in items:
+                etree.SubElement(e, _q("ssc", "Item"), name=item, value=str(value))
     if units:
         u_el = etree.SubElement(root, _q("ssd", "Units"))
         for unit, ((exps, factor, offset), _fmu) in sorted(units.items()):
@@ -280,7 +316,9 @@ def validate_ssd(ssd, ssv=None):
     Against fmpy's SSP 1.0 schemas: ``SystemStructureDescription.xsd`` for
     the SSD, ``SystemStructureParameterValues.xsd`` for every
     ``ssv:ParameterSet`` (inline ones too: the SSD schema lets any content
-    through there) and every ``.ssv`` file.
+    through there) and every ``.ssv`` file; then, once the schemas pass,
+    the references the standard requires and no schema checks (units,
+    enumerations and connections, :func:`_reference_problems`).
 
     Parameters
     ----------
@@ -308,8 +346,51 @@ def validate_ssd(ssd, ssv=None):
     for path, data in (ssv or {}).items():
         if not ssv_schema.validate(etree.fromstring(data)):
             problems += [f"{path}:{e.line}: {e.message}" for e in ssv_schema.error_log]
+    if not problems:
+        problems += _reference_problems(doc)
     if problems:
         raise SspError(problems, "the SSD does not conform to the SSP 1.0 schema")
+
+
+def _reference_problems(doc):
+    """What SSP 1.0 requires of an SSD's references and the schema cannot check.
+
+    A Real connector's ``unit`` names an ``ssc:Unit`` of ``ssd:Units`` and an
+    Enumeration connector's ``name`` an ``ssc:Enumeration`` of
+    ``ssd:Enumerations`` (SSP 1.0, ``ssc:GTypeChoice``); a connection joins
+    existing connectors of one type (the same enumeration for Enumerations),
+    from an output to an input between components.
+    """
+    ns = NSMAP
+    units = {u.get("name") for u in doc.findall("ssd:Units/ssc:Unit", ns)}
+    enums = {e.get("name") for e in doc.findall("ssd:Enumerations/ssc:Enumeration", ns)}
+    problems, connectors = [], {}
+    for comp in doc.iterfind(".//ssd:Component", ns):
+        for k in comp.findall("ssd:Connectors/ssd:Connector", ns):
+            t = k[0]
+            kind = t.tag.split("}")[1]
+            ref = t.get("name") if kind == "Enumeration" else t.get("unit")
+            where = f"SystemStructure.ssd:{k.sourceline}: connector {comp.get('name')}.{k.get('name')}"
+            if kind == "Real" and ref is not None and ref not in units:
+                problems.append(f"{where}: unit {ref!r} is not defined in ssd:Units")
+            if kind == "Enumeration" and ref not in enums:
+                problems.append(f"{where}: enumeration {ref!r} is not defined in ssd:Enumerations")
+            connectors[(comp.get("name"), k.get("name"))] = (k.get("kind"), kind, ref if kind == "Enumeration" else None)
+    for c in doc.iterfind(".//ssd:Connection", ns):
+        a, b = (c.get("startElement"), c.get("startConnector")), (c.get("endElement"), c.get("endConnector"))
+        where = f"SystemStructure.ssd:{c.sourceline}: connection {a[0]}.{a[1]} -> {b[0]}.{b[1]}"
+        missing = [f"{e}.{n}" for e, n in (a, b) if (e, n) not in connectors]
+        if missing:
+            problems.append(f"{where}: no connector {' or '.join(missing)}")
+            continue
+        (ka, ta, ea), (kb, tb, eb) = connectors[a], connectors[b]
+        if (ta, ea) != (tb, eb):
+            problems.append(f"{where}: joins a {ta}{f' ({ea})' if ea else ''} connector to a "
+                            f"{tb}{f' ({eb})' if eb else ''} one")
+        if (ka, kb) != ("output", "input"):
+            problems.append(f"{where}: runs from a connector of kind {ka} to one of kind {kb}, "
+                            "not from an output to an input")
+    return problems
 
 
 def validate_ssp(path):
@@ -369,7 +450,7 @@ class SspComponent:
     name: str
     source: str
     step: float                       # osp:StepSizeHint, s (None if absent)
-    connectors: dict                  # name -> (kind, type, unit)
+    connectors: dict                  # name -> (kind, type, unit of a Real or name of an Enumeration)
     parameters: dict                  # name -> value (Python type from the ssv type)
 
 
@@ -383,6 +464,7 @@ class SspDescription:
     base_step: float                  # osp:FixedStepAlgorithm baseStepSize, s (None if absent)
     components: dict = field(default_factory=dict)
     connections: list = field(default_factory=list)   # [((element, connector), (element, connector))]
+    enumerations: dict = field(default_factory=dict)  # name -> {item: value}
 
 
 def _ssv_value(el):
@@ -423,8 +505,10 @@ def read_ssp(path):
             connectors = {}
             for k in c.findall("ssd:Connectors/ssd:Connector", ns):
                 t = k[0] if len(k) else None
-                connectors[k.get("name")] = (k.get("kind"), t.tag.split("}")[1] if t is not None else None,
-                                             t.get("unit") if t is not None else None)
+                kind = t.tag.split("}")[1] if t is not None else None
+                connectors[k.get("name")] = (k.get("kind"), kind,
+                                             t.get("name" if kind == "Enumeration" else "unit")
+                                             if t is not None else None)
             params = {}
             for b in c.findall("ssd:ParameterBindings/ssd:ParameterBinding", ns):
                 if b.get("source"):
@@ -437,6 +521,8 @@ def read_ssp(path):
             out.components[c.get("name")] = SspComponent(c.get("name"), c.get("source"),
                                                          float(hint.get("value")) if hint is not None else None,
                                                          connectors, params)
+        for e in root.findall("ssd:Enumerations/ssc:Enumeration", ns):
+            out.enumerations[e.get("name")] = {i.get("name"): int(i.get("value")) for i in e.findall("ssc:Item", ns)}
         for k in system.findall("ssd:Connections/ssd:Connection", ns):
             out.connections.append(((k.get("startElement"), k.get("startConnector")),
                                     (k.get("endElement"), k.get("endConnector"))))

@@ -150,12 +150,14 @@ def test_ssd_round_trip(scenario, fmu_dir, tmp_path):
         assert [(p.name, p.type, p.value) for p in env] == [("preset", "String", "zero")]
 
 
-def test_export_reports_every_problem_and_writes_nothing(fmu_dir, tmp_path):
-    path = tmp_path / "big_seeds.yaml"
-    path.write_text(scenario_text(extra="instances:\n  plant: {parameters: {seed: 1099511627776}}\n"
-                                        "  environment: {parameters: {seed: -1099511627776}}\n"))
+def test_export_reports_every_problem_and_writes_nothing(scenario, fmu_dir, tmp_path):
+    # a scenario file cannot hold these (fmi2Integer's range is checked when it is loaded); a
+    # system built or changed in code can, and the exporter checks what SSP's xs:int can carry
+    s = system(scenario, fmu_dir)
+    s.instances["plant"].spec.parameters["seed"] = (1099511627776, None)
+    s.instances["environment"].spec.parameters["seed"] = (-1099511627776, None)
     with pytest.raises(SspError) as err:
-        export_ssp(load(path, fmu_dir=fmu_dir), tmp_path / "x.ssp")
+        export_ssp(s, tmp_path / "x.ssp")
     assert len(err.value.problems) == 2 and all("32-bit" in p for p in err.value.problems)
     assert list(tmp_path.glob("x.ssp*")) == []
 

@@ -4,6 +4,17 @@ fmpy.ssp (0.3.x) applies neither the SSD's parameter bindings nor its step
 sizes nor its default experiment by itself: :func:`fmpy_parameter_set` turns
 the bindings into the ``parameter_set`` it takes, and :func:`run_fmpy_ssp`
 passes it the base step and the times that :mod:`.ssp` wrote.
+
+Types (fmpy 0.3.32, ``fmpy/ssp/simulation.py``, measured): its
+``get_value`` / ``set_value`` handle Real, Integer, Enumeration (through
+``fmi2Get/SetInteger``) and Boolean variables and raise ``Unsupported type:
+String`` on a String; it calls them for every parameter it sets and, every
+step, for every input and output connector. It sets a Boolean to
+``value != 0.0``: true for the text ``"false"`` that its own SSD reader
+gives, right for a Python bool, which is what :func:`fmpy_parameter_set`
+passes. Before its first step it sets every input connector to 0 (it starts
+all connectors at 0.0), which is no value of an Enumeration whose items
+exclude 0.
 """
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,20 +25,25 @@ from ..timebase import round_ns, seconds
 from .ssp import SspError, read_ssp
 
 
+def _fmpy():
+    import fmpy
+    return f"fmpy.ssp (fmpy {fmpy.__version__})"
+
+
 def fmpy_parameter_set(path):
     """The SSP's parameter bindings as the ``parameter_set`` fmpy.ssp needs.
 
     ``fmpy.ssp.simulate_ssp`` reads the bindings (``read_ssd``) but never
     applies them; it applies only a ``parameter_set`` argument whose names
-    carry the component path (``plant.gyro_arw``). It sets Real, Integer
-    and Enumeration values; it raises on String values and sets every
-    Boolean to true (it compares the text with 0.0), so those are refused
-    here.
+    carry the component path (``plant.gyro_arw``). Real, Integer and
+    Enumeration values (bound as ``ssv:Integer``) are passed as numbers,
+    Booleans as Python bools (which fmpy sets right, unlike the text of its
+    own reader); String values are refused, as fmpy.ssp cannot set them.
 
     Raises
     ------
     SspError
-        Naming every String or Boolean value.
+        Naming every String value and every component name that is a prefix of another.
     """
     from fmpy.ssp.ssd import Parameter, ParameterSet
 
@@ -37,19 +53,42 @@ def fmpy_parameter_set(path):
     for a in names:  # fmpy matches a parameter to a component by the prefix of its name
         for b in names:
             if a != b and b.startswith(a):
-                problems.append(f"component {a!r} is a prefix of {b!r}: fmpy.ssp would apply {b}'s "
+                problems.append(f"component {a!r} is a prefix of {b!r}: {_fmpy()} would apply {b}'s "
                                 f"parameters to {a}")
     for comp in desc.components.values():
         for name, value in comp.parameters.items():
-            if isinstance(value, (str, bool)):
-                problems.append(f"{comp.name}.{name} = {value!r}: fmpy.ssp cannot set "
-                                f"{'String' if isinstance(value, str) else 'Boolean'} values")
+            if isinstance(value, str):
+                problems.append(f"{comp.name}.{name} = {value!r}: {_fmpy()} cannot set String variables "
+                                "(its set_value raises 'Unsupported type: String')")
                 continue
-            kind = "Integer" if isinstance(value, int) else "Real"
+            kind = "Boolean" if isinstance(value, bool) else "Integer" if isinstance(value, int) else "Real"
             out.parameters.append(Parameter(name=f"{comp.name}.{name}", type=kind, value=value))
     if problems:
         raise SspError(problems, f"{Path(path).name} cannot be run by fmpy.ssp")
     return out
+
+
+def connector_problems(desc):
+    """What in an SSD's connectors fmpy.ssp cannot run, as messages naming each connector.
+
+    A String connector (fmpy gets or sets it every step and raises
+    ``Unsupported type: String``); an Enumeration input whose items exclude
+    0 (fmpy gives every input 0 for its first step).
+    """
+    problems = []
+    for comp in desc.components.values():
+        for name, (kind, vtype, ref) in comp.connectors.items():
+            if kind not in ("input", "output"):
+                continue
+            if vtype == "String":
+                problems.append(f"{comp.name}.{name} is a String {kind} connector: {_fmpy()} gets and sets "
+                                "every input and output connector each step and cannot for a String "
+                                "('Unsupported type: String')")
+            elif vtype == "Enumeration" and kind == "input" and 0 not in desc.enumerations.get(ref, {}).values():
+                items = ", ".join(f"{k} = {v}" for k, v in desc.enumerations.get(ref, {}).items())
+                problems.append(f"{comp.name}.{name} is an Enumeration input connector: {_fmpy()} sets every "
+                                f"input to 0 for its first step, which is no item of {ref} ({items})")
+    return problems
 
 
 @dataclass
@@ -66,9 +105,10 @@ class FmpySspRun:
         ``start + (i + 1) h`` from integer nanoseconds.
     signals : dict
         ``{"component.connector": numpy.ndarray}`` for every output and input
-        connector. An input's row holds the value it will be given for the
-        *next* step (fmpy records after copying along the connections), so
-        it belongs to ``t_end`` as the start of that step.
+        connector (float64 for a Real, int64 for an Integer or Enumeration,
+        bool for a Boolean). An input's row holds the value it will be given
+        for the *next* step (fmpy records after copying along the
+        connections), so it belongs to ``t_end`` as the start of that step.
     """
 
     t_start: object
@@ -96,11 +136,17 @@ def run_fmpy_ssp(path, stop_time=None):
     Returns
     -------
     FmpySspRun
+
+    Raises
+    ------
+    SspError
+        Naming everything fmpy.ssp cannot run (step sizes, String bindings and
+        connectors, Enumeration inputs that 0 is no value of), before it runs.
     """
     from fmpy.ssp.simulation import simulate_ssp
 
     desc = read_ssp(path)
-    problems = []
+    problems = connector_problems(desc)
     if desc.base_step is None:
         problems.append("no osp:FixedStepAlgorithm baseStepSize in the default experiment")
     for comp in desc.components.values():
@@ -110,16 +156,21 @@ def run_fmpy_ssp(path, stop_time=None):
     stop = stop_time if stop_time is not None else desc.stop_time
     if stop is None:
         problems.append("no stop time (none in the default experiment)")
+    try:
+        params = fmpy_parameter_set(path)
+    except SspError as exc:
+        problems += exc.problems
     if problems:
         raise SspError(problems, f"{Path(path).name} cannot be run by fmpy.ssp")
-    params = fmpy_parameter_set(path)
     result = simulate_ssp(str(path), start_time=desc.start_time, stop_time=stop,
                           step_size=desc.base_step, parameter_set=params)
     h_ns, t0_ns = round_ns(desc.base_step), round_ns(desc.start_time)
     t_end = np.array([seconds(t0_ns + (i + 1) * h_ns) for i in range(len(result))])
-    names = [f"{c.name}.{k}" for c in desc.components.values()
-             for k, (kind, _t, _u) in c.connectors.items() if kind in ("input", "output")]
-    return FmpySspRun(np.asarray(result["time"]), t_end, {n: np.asarray(result[n], dtype=float) for n in names})
+    dtypes = {"Real": np.float64, "Integer": np.int64, "Enumeration": np.int64, "Boolean": np.bool_}
+    signals = {f"{c.name}.{k}": np.asarray(result[f"{c.name}.{k}"]).astype(dtypes[vtype])
+               for c in desc.components.values()
+               for k, (kind, vtype, _ref) in c.connectors.items() if kind in ("input", "output")}
+    return FmpySspRun(np.asarray(result["time"]), t_end, signals)
 
 
-__all__ = ["fmpy_parameter_set", "run_fmpy_ssp", "FmpySspRun"]
+__all__ = ["fmpy_parameter_set", "run_fmpy_ssp", "connector_problems", "FmpySspRun"]

@@ -68,6 +68,7 @@ import numpy as np
 
 from ..master.clock import Clock
 from ..master.manipulators import ACTIONS
+from ..master.values import start_value
 from ..timebase import seconds
 from .libcosim_observers import Observation, record_plan
 from .osp import (LIBCOSIM_ACTIONS, LibcosimError, import_libcosimpy, libcosim_problems, write_osp_config)
@@ -132,7 +133,7 @@ def _event_plan(system, index, vr):
                                     "connected input or an output) cannot be played with libcosim's override "
                                     "manipulator")
             start = system.instances[e.instance].spec.start.get(e.variable, (None,))[0]
-            original = typed_value(var, start if start is not None else (var.start or 0))
+            original = typed_value(var, start) if start is not None else start_value(var)
             value = typed_value(var, action.modify(original, value))
         plan.append(target + ("override", value))
     return plan

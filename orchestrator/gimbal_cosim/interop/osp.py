@@ -26,7 +26,7 @@ from ..master.algorithms import COUPLINGS
 from ..master.manipulators import ACTIONS
 from ..master.clock import Clock
 from ..timebase import NS_PER_SECOND
-from .types import ValueTypeError, typed_value, xml_value
+from .types import typed_value, xml_value
 
 OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
@@ -139,7 +139,7 @@ def osp_config_xml(system):
                     continue  # in the problems
                 try:
                     value = typed_value(v, value)
-                except ValueTypeError as exc:
+                except ValueError as exc:
                     problems.append(f"instances.{name}: {exc}")
                     continue
                 iv = ET.SubElement(ivs, f"{q}InitialValue", variable=var)

@@ -48,7 +48,8 @@ from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
-from .types import ValueTypeError, enumeration_items, typed_value, xml_value
+from ..master.values import items as enumeration_items
+from .types import typed_value, xml_value
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -121,7 +122,7 @@ def _parameter_set(etree, name, values, variables, problems, where):
         var = variables[var_name]
         try:
             value = typed_value(var, value)
-        except ValueTypeError as exc:
+        except ValueError as exc:
             problems.append(f"{where}.{var_name}: {exc}")
             continue
         if var.type in ("Integer", "Enumeration") and not _INT32[0] <= value <= _INT32[1]:
@@ -135,13 +136,19 @@ def _parameter_set(etree, name, values, variables, problems, where):
 def _enumeration(enumerations, var):
     """The SSD's name for ``var``'s enumeration type, registered in ``enumerations``.
 
-    ``{name: ((item, value), ...)}``; a type of the same name but other items
-    (two FMUs' ``Option``\\ s) gets a suffix, as two FMU files of one name do.
+    ``{name: ((item, value), ...)}``. Types are told apart by their items, as
+    connections are (:func:`gimbal_cosim.scenario.system.connection_problem`):
+    two FMUs' types with the same items are one SSD enumeration, named after
+    the first; a type of a name already taken with other items gets a suffix,
+    as two FMU files of one name do.
     """
-    items = tuple(enumeration_items(var).items())
+    items = tuple(sorted(enumeration_items(var).items(), key=lambda item: item[1]))
+    for name, known in enumerations.items():
+        if known == items:
+            return name
     base = var.declaredType.name
     name, n = base, 1
-    while enumerations.get(name, items) != items:
+    while name in enumerations:
         n += 1
         name = f"{base}_{n}"
     enumerations[name] = items

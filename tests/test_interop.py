@@ -30,6 +30,18 @@ Measured (1 ms steps; docs/INTEROP.md):
   command); our master given 0.0 on every connected input for its first
   step agrees with it to 1e-16 rad.
 
+Every FMI 2.0 type (tests/typed/, the Modelica Reference FMUs; skipped
+without them): the SSD declares typed connectors (``ssc:Enumeration``
+naming an ``ssd:Enumerations`` entry), typed bindings (an Enumeration as
+``ssv:Integer``), typed connections, and reads back so; unused variables
+of any type never stop an export. The OSP config and libcosim's scenario
+file carry every type libcosim has and refuse Enumerations by name.
+fmpy.ssp runs Integer, Boolean and Enumeration bindings (a Boolean bound
+false too, which its own reading of the SSD would set true) and agrees with
+our Jacobi master bit for bit once that master is given fmpy's zero start
+on the connected inputs; what it cannot run (String connectors and
+bindings, an Enumeration input without a 0 item) it is not handed.
+
 libcosimpy is in the test extra; its tests skip cleanly without it.
 """
 import hashlib
@@ -44,15 +56,17 @@ import numpy as np
 import pytest
 
 import crossrun
-from crossrun import ours
+from crossrun import REFERENCE_FMUS, needs_reference_fmus, ours, ours_typed, typed_system
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.results import tube
 from gimbal_cosim.cli import main as cli_main
 from gimbal_cosim.interop.fmpy_ssp import fmpy_parameter_set, run_fmpy_ssp
-from gimbal_cosim.interop.osp import libcosim_scenario, libcosim_seconds, write_libcosim_scenario
+from gimbal_cosim.interop.osp import (LibcosimError, libcosim_scenario, libcosim_seconds, osp_config_xml,
+                                      write_libcosim_scenario, write_osp_config)
 from gimbal_cosim.interop.ssp import (SspError, export_ssp, read_ssp, schema_dir, ssd_documents, validate_ssd,
                                       validate_ssp)
 from gimbal_cosim.runner import load
+from gimbal_cosim.timebase import seconds
 
 STEP = 1_000_000  # ns
 SIGNALS = ["plant.eta", "plant.eps", "controller.torque_cmd_outer", "actuators.tau_outer"]
@@ -259,7 +273,7 @@ def test_libcosim_differs_from_our_gauss_seidel_by_the_coupling_error(libcosim, 
 # ------------------------------------------------------------- fmpy.ssp
 def test_fmpy_ssp_refuses_string_parameters(scenario, fmu_dir, tmp_path):
     path = export_ssp(system(scenario, fmu_dir), tmp_path / "pi.ssp")
-    with pytest.raises(SspError, match="environment.preset = 'zero': fmpy.ssp cannot set String"):
+    with pytest.raises(SspError, match=r"environment.preset = 'zero': fmpy.ssp \(fmpy 0\.3\.\d+\) cannot set String"):
         fmpy_parameter_set(path)
 
 
@@ -304,6 +318,199 @@ def test_fmpy_ssp_starts_every_connector_at_zero(fmu_dir, tmp_path):
     assert max_dev(run.signals["plant.eps"][:n], jac["plant.eps"][1:]) > 0.01  # measured 0.053 rad
     for sig in SIGNALS:
         assert max_dev(run.signals[sig][:n], zero[sig][1:]) < ROUNDING[sig], sig
+
+
+# ------------------------------------------------- every FMI 2.0 type
+#: tests/typed/every_type_enumeration.yaml as the SSD must declare it: connectors of what is
+#: connected (both ends), recorded (outputs) or bound (parameters), each of its FMI type.
+EVERY_TYPE_CONNECTORS = {
+    "stair": {"counter": ("output", "Integer", None)},
+    "decay": {"x": ("output", "Real", None), "k": ("parameter", "Real", None)},
+    "a": {"Float64_fixed_parameter": ("parameter", "Real", None),
+          "Float64_tunable_parameter": ("parameter", "Real", None),
+          "Float64_continuous_input": ("input", "Real", None), "Float64_continuous_output": ("output", "Real", None),
+          "Float64_discrete_output": ("output", "Real", None),
+          "Int32_input": ("input", "Integer", None), "Int32_output": ("output", "Integer", None),
+          "Boolean_output": ("output", "Boolean", None), "String_output": ("output", "String", None),
+          "Enumeration_output": ("output", "Enumeration", "Option")},
+    "b": {"Float64_continuous_input": ("input", "Real", None), "Float64_discrete_input": ("input", "Real", None),
+          "Boolean_input": ("input", "Boolean", None), "String_input": ("input", "String", None),
+          "String_output": ("output", "String", None),
+          "Enumeration_input": ("input", "Enumeration", "Option"),
+          "Enumeration_output": ("output", "Enumeration", "Option")},
+}
+#: Its bindings, typed; a's Enumeration_input given by item name ("Option 2") is bound as its value.
+EVERY_TYPE_BINDINGS = {
+    "decay": {"k": 0.5},
+    "a": {"Float64_fixed_parameter": 1.5, "Float64_tunable_parameter": -2.25, "Float64_discrete_input": 0.125,
+          "Boolean_input": True, "String_input": "FMI is awesome!", "Enumeration_input": 2},
+    "b": {"Int32_input": -7},
+}
+
+
+@needs_reference_fmus
+def test_every_type_exports_and_reads_back(tmp_path):
+    s = typed_system("every_type_enumeration.yaml")
+    connections = {(c.src, c.dst) for c in s.scenario.connections}
+    for separate in (False, True):
+        path = export_ssp(s, tmp_path / f"every_type_{int(separate)}.ssp", separate_ssv=separate)
+        d = read_ssp(path)  # validated first: SSP 1.0 schemas and the references they cannot check
+        assert {n: c.connectors for n, c in d.components.items()} == EVERY_TYPE_CONNECTORS
+        assert {n: c.parameters for n, c in d.components.items() if c.parameters} == EVERY_TYPE_BINDINGS
+        assert all(type(v) is type(EVERY_TYPE_BINDINGS[n][k]) for n, c in d.components.items()
+                   for k, v in c.parameters.items())
+        assert d.enumerations == {"Option": {"Option 1": 1, "Option 2": 2}}
+        assert set(d.connections) == connections and len(connections) == 7
+        # the connections join connectors of one type (the schema cannot say so; _reference_problems does)
+        for (a, b) in d.connections:
+            assert d.components[a[0]].connectors[a[1]][1:] == d.components[b[0]].connectors[b[1]][1:]
+        # fmpy's own reader (which keeps a connector's name and kind, not its type) reads the same
+        from fmpy.ssp.ssd import read_ssd
+        f = read_ssd(str(path))
+        assert {c.name: {k.name: k.kind for k in c.connectors} for c in f.system.elements} == \
+            {n: {k: kind for k, (kind, _t, _r) in c.items()} for n, c in EVERY_TYPE_CONNECTORS.items()}
+        comp_a = next(c for c in f.system.elements if c.name == "a")
+        bound = {p.name: (p.type, p.value) for p in comp_a.parameterBindings[0].parameterValues[0].parameters}
+        assert bound["Enumeration_input"] == ("Integer", "2") and bound["Boolean_input"] == ("Boolean", "true")
+    with zipfile.ZipFile(tmp_path / "every_type_0.ssp") as z:
+        ssd = z.read("SystemStructure.ssd").decode()
+    assert '<ssc:Enumeration name="Option"/>' in ssd and '<ssv:Integer value="2"/>' in ssd
+    assert ssd.count('<ssc:Item name="Option 1" value="1"/>') == 1  # one ssd:Enumerations entry for a and b
+
+
+@needs_reference_fmus
+def test_unused_variables_of_any_type_never_stop_an_export(tmp_path):
+    # Feedthrough alone, nothing connected, recording left to the default (every output)
+    path = tmp_path / "feedthrough.yaml"
+    path.write_text("stop_time: 0.2\ninstances:\n  ft: {fmu: Feedthrough.fmu, step: 0.1}\n")
+    d = read_ssp(export_ssp(load(path, fmu_dir=REFERENCE_FMUS), tmp_path / "ft.ssp"))
+    md_outputs = {v.name: v.type for v in typed_system("every_type.yaml").instances["a"].md.modelVariables
+                  if v.causality == "output"}
+    assert {k: t for k, (_kind, t, _r) in d.components["ft"].connectors.items()} == md_outputs
+    # every_type.yaml leaves Feedthrough's Enumerations unused: no Enumeration in its SSD at all
+    d = read_ssp(export_ssp(typed_system("every_type.yaml"), tmp_path / "et.ssp"))
+    assert d.enumerations == {} and not any(t == "Enumeration" for c in d.components.values()
+                                            for (_k, t, _r) in c.connectors.values())
+    osp_config_xml(typed_system("every_type.yaml"))  # nor in its OspSystemStructure.xml
+
+
+@needs_reference_fmus
+def test_ssd_references_are_checked_as_the_standard_requires():
+    ssd, _ssv, _src = ssd_documents(typed_system("every_type_enumeration.yaml"))
+    validate_ssd(ssd)
+    bad = (ssd.replace(b'<ssc:Enumeration name="Option"/>', b'<ssc:Enumeration name="Mode"/>', 1)
+              .replace(b'startConnector="counter" endElement="a" endConnector="Int32_input"',
+                       b'startConnector="counter" endElement="a" endConnector="Float64_continuous_input"')
+              .replace(b'startElement="a" startConnector="String_output"',
+                       b'startElement="b" startConnector="String_input"'))
+    with pytest.raises(SspError) as err:
+        validate_ssd(bad)
+    problems = err.value.problems
+    assert len(problems) == 4, problems  # the undefined enumeration, which also breaks a's enumeration link
+    assert "enumeration 'Mode' is not defined in ssd:Enumerations" in problems[0]
+    assert any("stair.counter -> a.Float64_continuous_input: joins a Integer connector to a Real one" in p
+               for p in problems)
+    assert any("b.String_input -> b.String_input: runs from a connector of kind input" in p for p in problems)
+
+
+@needs_reference_fmus
+def test_osp_config_and_libcosim_scenario_carry_every_type_libcosim_has(tmp_path):
+    s = typed_system("every_type.yaml")
+    path = write_osp_config(s, tmp_path)  # validated against libcosim's own schema
+    text = path.read_text()
+    for iv in ('<InitialValue variable="k">\n          <Real value="0.5" />',
+               '<InitialValue variable="Boolean_input">\n          <Boolean value="true" />',
+               '<InitialValue variable="String_input">\n          <String value="FMI is awesome!" />',
+               '<InitialValue variable="Int32_input">\n          <Integer value="-7" />'):
+        assert iv in text, iv
+    assert text.count("<VariableConnection>") == 6
+    import json
+    doc = json.loads(write_libcosim_scenario(s, tmp_path).read_text())
+    assert [(e["variable"], e["action"], e.get("value")) for e in doc["events"]] == [
+        ("Boolean_input", "override", False), ("String_input", "override", "second, with a comma"),
+        ("Boolean_input", "reset", None), ("Float64_discrete_input", "override", 4.5),
+        ("Int32_input", "override", 11)]
+    assert type(doc["events"][4]["value"]) is int
+    # what libcosim cannot: every use of an Enumeration, by name
+    e = typed_system("every_type_enumeration.yaml")
+    with pytest.raises(LibcosimError) as err:
+        write_osp_config(e, tmp_path / "enum.xml")
+    assert "instances.a.start.Enumeration_input: a.Enumeration_input is an Enumeration" in str(err.value)
+    assert "connection a.Enumeration_output -> b.Enumeration_input" in str(err.value)
+    assert not (tmp_path / "enum.xml").exists()
+    with pytest.raises(LibcosimError, match=r"events\[0\] \(t = 1.2 s\): a.Enumeration_input is an Enumeration"):
+        libcosim_scenario(e)
+
+
+@needs_reference_fmus
+def test_cli_exports_every_type_and_refuses_libcosim_files_it_cannot_write(tmp_path, capsys):
+    scen = str(crossrun.TYPED / "every_type_enumeration.yaml")
+    out = tmp_path / "enum.ssp"
+    args = ["export-ssp", scen, "-o", str(out), "--fmu-dir", str(REFERENCE_FMUS)]
+    assert cli_main(args + ["--osp-dir", str(tmp_path / "osp")]) == 2
+    err = capsys.readouterr().err
+    assert "a.Enumeration_input is an Enumeration; libcosim 0.11.2 ignores FMI 2.0 Enumeration variables" in err
+    assert not out.exists() and not (tmp_path / "osp").exists()  # nothing written
+    assert cli_main(args) == 0 and out.is_file()  # the SSP alone carries every type
+
+
+def fmpy_zero_first(s):
+    """``s`` with every connected input given 0 for its first step (an override at t = 0 and a reset
+    at t = h): what fmpy.ssp's connectors, all starting at 0.0, give it."""
+    from gimbal_cosim.scenario.specs import EventSpec
+
+    zero = {"Real": 0.0, "Integer": 0, "Boolean": False}
+    h = seconds(s.base_ns)
+    for c in s.scenario.connections:
+        var = s.instances[c.dst[0]].variables[c.dst[1]]
+        for tick, action in ((0, "override"), (1, "reset")):
+            s.scenario.events.append(EventSpec(time=tick * h, tick=tick, instance=c.dst[0], variable=c.dst[1],
+                                               action=action, value=zero[var.type] if tick == 0 else None,
+                                               where=("fmpy_zero_first", 0, 0)))
+    return s
+
+
+@needs_reference_fmus
+def test_fmpy_ssp_runs_integer_boolean_and_enumeration_bindings(tmp_path):
+    s = typed_system("fmpy_bindings.yaml")
+    ssp = export_ssp(s, tmp_path / "fmpy_bindings.ssp")
+    run = run_fmpy_ssp(ssp)
+    # the bindings arrived: the Enumeration by value, the Boolean false as false, the Integer
+    n = 30  # 0.1 ... 3 s
+    assert (run.signals["a.Enumeration_output"][:n] == 2).all() and run.signals["a.Enumeration_output"].dtype == np.int64
+    assert not run.signals["a.Boolean_output"][:n].any() and run.signals["a.Boolean_output"].dtype == np.bool_
+    assert (run.signals["b.Int32_output"][:n] == -7).all()
+    # bit for bit our Jacobi master's, once that is given fmpy's zero start on the connected inputs
+    _t, zero_first = ours_typed(fmpy_zero_first(typed_system("fmpy_bindings.yaml")))
+    for sig, col in run.signals.items():
+        if sig in zero_first:
+            assert np.array_equal(col[:n], zero_first[sig][1:]) and col.dtype == zero_first[sig].dtype, sig
+    assert set(zero_first) <= set(run.signals)
+    # fmpy.ssp left to its own reading of the bindings sets the Boolean bound false to true
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import ParameterSet, read_ssd
+    own = ParameterSet(name="own")
+    for comp in read_ssd(str(ssp)).system.elements:
+        for binding in comp.parameterBindings:
+            for p in binding.parameterValues[0].parameters:
+                p.name = f"{comp.name}.{p.name}"
+                own.parameters.append(p)
+    raw = simulate_ssp(str(ssp), stop_time=0.3, step_size=0.1, parameter_set=own)
+    assert raw["a.Boolean_output"].all()
+
+
+@needs_reference_fmus
+def test_fmpy_ssp_is_not_handed_what_it_cannot_run(tmp_path):
+    with pytest.raises(SspError) as err:
+        run_fmpy_ssp(export_ssp(typed_system("every_type_enumeration.yaml"), tmp_path / "enum.ssp"))
+    problems = err.value.problems
+    assert len(problems) == 5, problems
+    assert all("fmpy.ssp (fmpy 0.3." in p for p in problems)
+    assert [p.split(" ")[0] for p in problems] == ["a.String_output", "b.String_input", "b.String_output",
+                                                  "b.Enumeration_input", "a.String_input"]
+    assert "sets every input to 0 for its first step, which is no item of Option (Option 1 = 1, Option 2 = 2)" \
+        in problems[3]
+    assert "cannot set String variables" in problems[4]
 
 
 # ------------------------------------------- a host without its own Python

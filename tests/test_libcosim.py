@@ -20,19 +20,36 @@ Tolerances, as in bench/bench_master.py:
 * Our master with ``coupling: jacobi`` is libcosim's algorithm: the two must
   agree to rounding (measured 4e-14 rad over 5 s; the rest is how the
   doStep arguments t and h are rounded, see gimbal_cosim/interop/libcosim.py).
+
+Every FMI 2.0 type (tests/typed/every_type.yaml, the Modelica Reference
+FMUs: Stair -> Feedthrough a -> Feedthrough b, Dahlquist -> a; a connection
+of each of Real, Integer, Boolean and String, bindings and events of each):
+libcosim from the exported SSP and its scenario file, and from the
+OspSystemStructure.xml with the override manipulator, records exactly the
+table worked out by hand (crossrun.every_type_table), and so does our
+master with Jacobi coupling: all three bit for bit. libcosim 0.11.2 ignores
+FMI 2.0 Enumeration variables; a scenario that uses one
+(tests/typed/every_type_enumeration.yaml) is refused by name before libcosim
+runs, and the test shows why: handed the SSP, libcosim aborts the process.
+Skipped without the Reference FMUs (../shared/reference-fmus).
 """
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import crossrun
-from crossrun import ours
+from crossrun import needs_reference_fmus, ours, ours_typed, typed_system
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.results import tube
+from gimbal_cosim.timebase import seconds
 
 pytest.importorskip("libcosimpy", reason="libcosimpy is not installed (optional: pip install -e '.[bench]')")
 
-from gimbal_cosim.interop.libcosim import run_libcosim  # noqa: E402
-from gimbal_cosim.interop.osp import write_osp_config  # noqa: E402
+from gimbal_cosim.interop.libcosim import run_libcosim, run_libcosim_ssp  # noqa: E402
+from gimbal_cosim.interop.osp import LibcosimError, write_libcosim_scenario, write_osp_config  # noqa: E402
+from gimbal_cosim.interop.ssp import export_ssp  # noqa: E402
 
 SIGNALS = ["plant.eta", "plant.eps"]
 STEP = 1_000_000  # ns
@@ -91,3 +108,69 @@ def test_libcosim_matches_our_master_within_the_coupling_error(scenario, fmu_dir
                             f"max excess {res.max_excess:.2e}")
         dev = np.abs(jac[sig] - lc[sig]).max()
         assert dev < JACOBI_TOL, f"{sig}: our Jacobi differs from libcosim by {dev:.2e} rad"
+
+
+# --------------------------------------------------------------- every type
+def assert_same(got, want, what):
+    """Every signal of ``want`` in ``got``, bit for bit and of the same numpy type."""
+    for sig, col in want.items():
+        assert got[sig].dtype == col.dtype, f"{what}: {sig} is {got[sig].dtype}, not {col.dtype}"
+        bad = np.flatnonzero(got[sig] != col)
+        assert not len(bad), f"{what}: {sig} differs from row {bad[0]} on: {got[sig][bad[0]]!r} != {col[bad[0]]!r}"
+
+
+def libcosim_every_type(tmp_path, name="every_type.yaml"):
+    s = typed_system(name)
+    ssp = export_ssp(s, tmp_path / "every_type.ssp")
+    scen = write_libcosim_scenario(s, tmp_path / "every_type.json")
+    return s, run_libcosim_ssp(s, ssp, s.scenario.record_signals, scenario_file=scen)
+
+
+@needs_reference_fmus
+def test_libcosim_runs_every_type_as_worked_out_by_hand(tmp_path):
+    table = crossrun.every_type_table()
+    s, (t, lc) = libcosim_every_type(tmp_path)
+    assert set(table) == set(s.scenario.record_signals)
+    assert np.array_equal(t, [seconds(k * 100_000_000) for k in range(31)])  # 0 ... 3 s, 0.1 s steps
+    assert_same(lc, table, "libcosim from the SSP and its scenario file")
+    # the OspSystemStructure.xml with the events played by libcosim's override manipulator
+    _t, osp_run = run_libcosim(typed_system("every_type.yaml"), s.scenario.record_signals)
+    assert_same(osp_run, table, "libcosim from the OspSystemStructure.xml")
+    # what the table holds: every type changes during the run, and each link of the chain is one step
+    assert lc["stair.counter"][[9, 10, 30]].tolist() == [1, 2, 4]
+    assert lc["b.Int32_input"][[25, 26]].tolist() == [-7, 11]
+    assert lc["a.Boolean_input"][[5, 6, 15, 16]].tolist() == [True, False, False, True]
+    assert lc["b.String_output"][12] == "second, with a comma"  # unquoted in libcosim's file, read back whole
+
+
+@needs_reference_fmus
+def test_our_master_matches_libcosim_for_every_type_bit_for_bit(tmp_path):
+    s, (t_lc, lc) = libcosim_every_type(tmp_path)
+    t, jac = ours_typed(typed_system("every_type.yaml"))  # the scenario couples jacobi, as libcosim
+    assert np.array_equal(t, t_lc)
+    assert set(jac) == set(lc)
+    assert_same(jac, lc, "our master against libcosim")
+
+
+@needs_reference_fmus
+def test_libcosim_refuses_enumerations_by_name_before_it_runs(tmp_path):
+    s = typed_system("every_type_enumeration.yaml")
+    ssp = export_ssp(s, tmp_path / "enum.ssp")
+    with pytest.raises(LibcosimError) as err:
+        run_libcosim_ssp(s, ssp, ["a.Int32_output", "a.Enumeration_output"])
+    msg = str(err.value)
+    for what in ("connector a.Enumeration_output is an ssc:Enumeration", "connector b.Enumeration_input",
+                 "instances.a.start.Enumeration_input", "connection a.Enumeration_output -> b.Enumeration_input",
+                 "events[0] (t = 1.2 s): a.Enumeration_input", "recording a.Enumeration_output"):
+        assert what in msg, (what, msg)
+    assert "libcosim 0.11.2 ignores FMI 2.0 Enumeration variables" in msg
+    with pytest.raises(LibcosimError, match="a.Enumeration_input is an Enumeration; libcosim 0.11.2 ignores"):
+        run_libcosim(s, ["a.Int32_output"])
+    # why: handed that SSP, libcosim's SSP parser aborts the whole process
+    child = subprocess.run(
+        [sys.executable, "-c", "import sys; from libcosimpy.CosimExecution import CosimExecution; "
+                               "CosimExecution.from_ssp_file(sys.argv[1])", str(ssp)],
+        capture_output=True, text=True, timeout=120)
+    assert child.returncode != 0 and "Don't know how to handle Enumeration type!" in child.stderr + child.stdout
+    # the same FMUs with their Enumerations unused are no obstacle (test_libcosim_runs_every_type_...);
+    # libcosim logs that it ignores them

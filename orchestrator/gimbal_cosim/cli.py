@@ -119,12 +119,16 @@ def cmd_design(args):
 
 # ------------------------------------------------------------ export-ssp
 def cmd_export_ssp(args):
-    from .interop.osp import coupling_note, write_libcosim_scenario, write_osp_config
+    from .interop.osp import (coupling_note, libcosim_scenario, osp_config_xml, write_libcosim_scenario,
+                              write_osp_config)
     from .interop.ssp import export_ssp
     from .runner import load, substitute_out_dir
 
     system = load(args.scenario, fmu_dir=args.fmu_dir)
     substitute_out_dir(system, None)  # ${out}: no output directory in another tool ("" = none)
+    if args.osp_dir:  # what libcosim cannot carry (an Enumeration) is reported before anything is written
+        osp_config_xml(system)
+        libcosim_scenario(system)
     out = Path(args.output)
     export_ssp(system, out, separate_ssv=args.ssv)
     written = [out]

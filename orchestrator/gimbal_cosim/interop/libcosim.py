@@ -43,16 +43,26 @@ its ``fixed_step_algorithm.cpp`` and measured with our FMUs):
   number of simulators rounds of setReal/getReal with the connections
   transferred, exitInitializationMode, outputs read and transferred -- the
   same initial outputs as ours (deviation 0 at t = 0).
-* **Sampling.** The time-series observer (used here; the last-value
-  observer would need a Python call per base step) stores one sample after
-  initialisation (step 0) and one after each of a simulator's own steps,
-  tagged with the step number and the time at its end: outputs are the
-  values at that time, inputs the values the simulator used over the step
-  that ended there. For same-rate instances that is what our Recorder
+* **Sampling.** The time-series observer (used here for Reals and
+  Integers; the last-value observer would need a Python call per base
+  step, and cannot read the values after initialisation) stores one sample
+  after initialisation (step 0) and one after each of a simulator's own
+  steps, tagged with the step number and the time at its end: outputs are
+  the values at that time, inputs the values the simulator used over the
+  step that ended there. For same-rate instances that is what our Recorder
   records at every base tick. For slower instances :func:`run_libcosim`
   fills the base ticks between two samples from the earlier sample for
   outputs (zero-order hold) and from the later one for inputs (the value in
-  use over the step), which is our Recorder's convention.
+  use over the step), which is our Recorder's convention. libcosim keeps no
+  time series of Booleans and Strings; they are read from its file
+  observer, which samples at the same points (:mod:`.libcosim_observers`).
+* **Types.** Real, Integer, Boolean and String variables are connected,
+  given initial values (from the SSD's bindings or the OSP file),
+  overridden, reset and observed alike, and our Jacobi master agrees with
+  libcosim bit for bit on all four (tests/test_libcosim.py). FMI 2.0
+  Enumeration variables libcosim leaves out of the model description it
+  reads; every use of one is refused before libcosim runs
+  (:func:`gimbal_cosim.interop.osp.libcosim_problems`, :func:`ssd_problems`).
 * **Manipulation.** An override set between two ``execution.step`` calls
   acts from the next macro step on (applied in the target's setReal before
   its doStep; on an output, to what the connections and observers read),
@@ -280,11 +290,16 @@ def run_libcosim(system, record, config_dir=None, log_level="WARNING", info=None
         except AssertionError as exc:
             raise LibcosimError(f"libcosim refused {cfg}: {exc}") from None
         info.setup_s = time.perf_counter() - t0
-        index, vr = _references(execution)
-        observation = _observe(execution, system, record, index, vr, clock, folder / "observers")
-        manipulator = _play(execution, _event_plan(system, index, vr), clock, info)
-        _check_stopped(execution, clock)
-        del execution, manipulator  # the file observers' files are closed with the execution
+        observation = manipulator = None
+        try:
+            index, vr = _references(execution)
+            observation = _observe(execution, system, record, index, vr, clock, folder / "observers")
+            manipulator = _play(execution, _event_plan(system, index, vr), clock, info)
+            _check_stopped(execution, clock)
+        finally:
+            execution = manipulator = None  # libcosim closes the file observers' files with the execution
+            if observation is not None:
+                observation.close()
         out = observation.signals()
     return _times(clock), out
 
@@ -383,17 +398,21 @@ def run_libcosim_ssp(system, ssp_path, record, scenario_file=None, log_level="WA
             execution = CosimExecution.from_ssp_file(str(ssp_path))
         except AssertionError:
             raise LibcosimError(f"libcosim refused {ssp_path}: {get_last_error_message()}") from None
-        index, vr = _references(execution)
-        observation = _observe(execution, system, record, index, vr, clock, Path(tmp))
-        manager = None
-        if scenario_file is not None:
-            manager = CosimManipulator.create_scenario_manager()
-            execution.add_manipulator(manager)
-            if not execution.load_scenario(manager, str(scenario_file)):
-                raise LibcosimError(f"libcosim refused the scenario {scenario_file}: {get_last_error_message()}")
-        _step(execution, clock.stop_tick)
-        _check_stopped(execution, clock, " (does the SSP's base step match the scenario's?)")
-        del execution, manager  # the file observers' files are closed with the execution
+        observation = manager = None
+        try:
+            index, vr = _references(execution)
+            observation = _observe(execution, system, record, index, vr, clock, Path(tmp))
+            if scenario_file is not None:
+                manager = CosimManipulator.create_scenario_manager()
+                execution.add_manipulator(manager)
+                if not execution.load_scenario(manager, str(scenario_file)):
+                    raise LibcosimError(f"libcosim refused the scenario {scenario_file}: {get_last_error_message()}")
+            _step(execution, clock.stop_tick)
+            _check_stopped(execution, clock, " (does the SSP's base step match the scenario's?)")
+        finally:
+            execution = manager = None  # libcosim closes the file observers' files with the execution
+            if observation is not None:
+                observation.close()
         out = observation.signals()
     return _times(clock), out
 

@@ -379,6 +379,17 @@ def test_every_type_exports_and_reads_back(tmp_path):
 
 
 @needs_reference_fmus
+def test_the_enumeration_connection_libcosim_cannot_run_our_master_runs():
+    # a's Enumeration_input: "Option 2" bound by name, overridden with 1 at 1.2 s (row 12 -> shows in
+    # row 13); Feedthrough copies it to a's output, and b gets it one row later (jacobi)
+    _t, run = ours_typed(typed_system("every_type_enumeration.yaml"))
+    a = np.array([2] * 13 + [1] * 18)
+    for sig, want in (("a.Enumeration_input", a), ("a.Enumeration_output", a),
+                      ("b.Enumeration_input", np.r_[a[:1], a[:-1]]), ("b.Enumeration_output", np.r_[a[:1], a[:-1]])):
+        assert np.array_equal(run[sig], want) and run[sig].dtype == np.int64, sig
+
+
+@needs_reference_fmus
 def test_unused_variables_of_any_type_never_stop_an_export(tmp_path):
     # Feedthrough alone, nothing connected, recording left to the default (every output)
     path = tmp_path / "feedthrough.yaml"

@@ -31,8 +31,8 @@ from .types import typed_value, xml_value
 OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
 #: What libcosim 0.11.2 does not do with FMI 2.0 Enumeration variables (it ignores them).
-LIBCOSIM_ENUMERATIONS = ("libcosim 0.11.2 ignores FMI 2.0 Enumeration variables ('FMI 2.0 Enumeration "
-                         "variable type not supported'; an Enumeration is an Integer only in FMI 2.0's C API)")
+LIBCOSIM_ENUMERATIONS = ("libcosim 0.11.2 ignores FMI 2.0 Enumeration variables (it logs 'FMI 2.0 "
+                         "Enumeration variable type not supported')")
 
 #: The actions of libcosim's scenario files on each type (its scenario_parser.cpp; our
 #: :data:`gimbal_cosim.master.manipulators.ACTIONS` names them the same).

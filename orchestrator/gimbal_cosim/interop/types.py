@@ -1,0 +1,50 @@
+"""The five FMI 2.0 variable types' values as the other tools' files spell them.
+
+A scenario's value becomes a value of its variable's type with
+:func:`gimbal_cosim.master.values.to_value` (the master's one conversion: an
+Enumeration's item name or value -> that value). FMI 2.0 passes an
+Enumeration through ``fmi2SetInteger`` / ``fmi2GetInteger``, so every file
+written here carries an Enumeration value as that integer.
+"""
+import math
+
+from ..master.values import to_value
+
+#: FMI 2.0's variable types, in the standard's order.
+FMI2_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
+
+
+def typed_value(var, value):
+    """``value`` as a value of ``var``'s type: float, int (an Enumeration's item value), bool, str.
+
+    Raises
+    ------
+    ValueError
+        The value does not fit the type (the scenario's checks report it first).
+    """
+    try:
+        return to_value(var, value)
+    except ValueError as exc:
+        raise ValueError(f"{var.name} {exc}") from None
+
+
+def xml_value(var_type, value):
+    """The text of an XML ``value`` attribute (xs:double, xs:int, xs:boolean, xs:string).
+
+    ``value`` is already of the type (:func:`typed_value`); an Enumeration is its integer.
+    """
+    if var_type == "Real":
+        x = float(value)
+        if math.isnan(x):
+            return "NaN"
+        if math.isinf(x):
+            return "INF" if x > 0 else "-INF"
+        return repr(x)
+    if var_type in ("Integer", "Enumeration"):
+        return str(int(value))
+    if var_type == "Boolean":
+        return "true" if value else "false"
+    return str(value)
+
+
+__all__ = ["FMI2_TYPES", "typed_value", "xml_value"]

@@ -214,7 +214,7 @@ class RowStream(Observer):
         self._last = time.perf_counter()
 
     def stepped(self, execution, tick: int) -> None:
-        if len(self.recorder.rows) > self._done and time.perf_counter() - self._last > FLUSH_SECONDS:
+        if len(self.recorder.rows) > self._done and time.perf_counter() - self._last >= FLUSH_SECONDS:
             self._write()
 
     def finished(self, execution, result) -> None:

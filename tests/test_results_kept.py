@@ -1,0 +1,156 @@
+"""Nothing a run computed is lost, whatever fails (gimbal_cosim.runner, results.files).
+
+Each case checks what the user sees: a clear message, the results so far on
+disk, nothing left behind. The test slaves (tests/fmus/) fail on purpose:
+MtFaulty ends its process (``t_exit``), segfaults (``t_crash``) or hangs
+(``t_hang``) at the step starting at the given time.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gimbal_cosim.results.files import (OutputError, PARTIAL_CSV, prepare_out_dir, read_results_csv,
+                                        strict_json, write_json)
+from gimbal_cosim.runner import run_scenario
+
+REPO = Path(__file__).resolve().parents[1]
+
+CLOCKS = """
+    stop_time: 0.05
+    instances:
+      clock: {{fmu: {fmus}/MtClock.fmu, step: 0.001}}
+      faulty: {{fmu: {fmus}/MtFaulty.fmu, step: 0.001, parameters: {{{params}}}}}
+    record: {{signals: [clock.t_end, faulty.y]}}
+{expect}
+"""
+
+
+def scenario(tmp_path, mt_dir, params="", expect="", name="s.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(CLOCKS.format(fmus=mt_dir, params=params, expect=expect)).lstrip("\n"))
+    return path
+
+
+def cli(*args, cwd=None, flush_every_row=False):
+    """``gimbal-cosim ARGS`` in a fresh process: (exit status, stderr).
+
+    ``flush_every_row``: the streamed rows are written at every row (not after
+    FLUSH_SECONDS), so a test knows exactly which rows reached the disk."""
+    code = ("import sys; import gimbal_cosim.results.files as f; "
+            + ("f.FLUSH_SECONDS = -1.0; " if flush_every_row else "")
+            + "from gimbal_cosim.cli import main; sys.exit(main(sys.argv[1:]))")
+    p = subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True,
+                       text=True, cwd=cwd, timeout=300)
+    return p.returncode, p.stderr
+
+
+# ------------------------------------------------------------ the output location
+def test_an_output_path_that_is_a_file_is_refused_before_anything_loads(tmp_path):
+    target = tmp_path / "taken"
+    target.write_text("mine\n")
+    # the scenario names an FMU that does not exist: the output check comes first
+    bad = tmp_path / "s.yaml"
+    bad.write_text("stop_time: 1\ninstances:\n  a: {fmu: nowhere.fmu, step: 0.1}\n")
+    with pytest.raises(OutputError, match=f"output directory {target}: is a file, not a directory"):
+        run_scenario(bad, target)
+    assert target.read_text() == "mine\n"
+    code, err = cli("run", bad, "--out", target)
+    assert code == 2 and err.strip() == f"gimbal-cosim: error: output directory {target}: is a file, not a directory"
+
+
+def test_an_output_directory_that_cannot_be_made_is_named(tmp_path):
+    with pytest.raises(OutputError, match=r"output directory /proc/gimbal-out: cannot be written"):
+        prepare_out_dir("/proc/gimbal-out")
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only directory anyway")
+def test_an_unwritable_output_directory_is_named(tmp_path):
+    d = tmp_path / "ro"
+    d.mkdir()
+    d.chmod(0o500)
+    try:
+        with pytest.raises(OutputError, match="cannot be written"):
+            prepare_out_dir(d)
+    finally:
+        d.chmod(0o700)
+
+
+# ------------------------------------------------------------ judging after the run
+BAD_REFERENCES = {
+    "not UTF-8": b'"time","clock.t_end"\n0.0,\xff\xfe\n',
+    "empty": b"",
+    "ragged": b'"time","clock.t_end"\n0.0,0.0\n0.001,0.001,7\n',
+    "a text cell": b'"time","clock.t_end"\n0.0,zero\n0.001,0.001\n',
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_REFERENCES))
+def test_a_bad_reference_trace_is_a_fail_row_and_the_results_are_written(tmp_path, mt_dir, case):
+    ref = tmp_path / "ref.csv"
+    ref.write_bytes(BAD_REFERENCES[case])
+    path = scenario(tmp_path, mt_dir, expect=f"""
+    expect:
+      metrics:
+        - {{metric: peak, signal: clock.t_end, min: 0.05, max: 0.05}}
+      reference: {{file: {ref}, signals: [clock.t_end], time_tol: 0.001, value_tol: 1e-6}}
+    """)
+    out = run_scenario(path, tmp_path / "out", plots=False)
+    assert out.result.ok
+    names, data = read_results_csv(tmp_path / "out" / "results.csv")
+    assert names == ["time", "clock.t_end", "faulty.y"] and len(data) == 51
+    assert json.loads((tmp_path / "out" / "run.json").read_text())["status"] == "completed"
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert [m["pass"] for m in metrics] == [True, False]     # the metric still judged
+    assert str(ref) in metrics[1]["detail"]
+    assert not (tmp_path / "out" / PARTIAL_CSV).exists()
+
+
+# ------------------------------------------------------------ strict JSON
+def test_json_files_hold_no_nan_or_infinity(tmp_path):
+    doc = {"value": math.inf, "list": [1.0, math.nan], "nested": {"x": -math.inf, "y": np.float64("nan")}}
+    assert strict_json(doc) == {"value": None, "value_was": "Infinity", "list": [1.0, None],
+                                "nested": {"x": None, "x_was": "-Infinity", "y": None, "y_was": "NaN"}}
+    write_json(tmp_path / "x.json", doc)
+    text = (tmp_path / "x.json").read_text()
+    assert "NaN" not in text.replace('"NaN"', "") and "Infinity" not in text.replace('"Infinity"', "").replace(
+        '"-Infinity"', "")
+    json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard constant {c}"))
+
+
+def test_a_never_reached_level_is_null_in_metrics_json(tmp_path, mt_dir):
+    path = scenario(tmp_path, mt_dir, expect="""
+    expect:
+      metrics:
+        - {metric: first_time, signal: clock.t_end, level: 5.0, max: 1.0}
+    """)
+    run_scenario(path, tmp_path / "out", plots=False)
+    m = json.loads((tmp_path / "out" / "metrics.json").read_text(),
+                   parse_constant=lambda c: pytest.fail(f"non-standard constant {c}"))
+    assert m[0]["value"] is None and m[0]["value_was"] == "Infinity"
+
+
+# ------------------------------------------------------------ a crash in the master's process
+@pytest.mark.parametrize("fault", ["t_exit", "t_crash"])
+def test_rows_survive_an_fmu_that_kills_the_master_process(tmp_path, mt_dir, fault):
+    """MtFaulty ends (or segfaults) the master's own process at the step from 30 ms:
+    results.partial.csv holds the rows streamed before, run.json says the run did not finish."""
+    path = scenario(tmp_path, mt_dir, params=f"{fault}: 0.03")
+    out = tmp_path / "out"
+    code, err = cli("run", path, "--out", out, "--quiet", flush_every_row=True)
+    assert code != 0
+    assert not (out / "results.csv").exists()
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "running" and PARTIAL_CSV in info["message"]
+    names, data = read_results_csv(out / PARTIAL_CSV)
+    assert names == ["time", "clock.t_end", "faulty.y"]
+    # rows 0 .. 30 ms were taken (row 30 after the step ending at 30 ms), then the step from 30 ms
+    assert len(data) == 31
+    assert np.array_equal(data[:, 0], (np.arange(31) * 1_000_000) * 1e-9)   # t_k = (k base_ns) 1e-9
+    assert np.array_equal(data[:, 1], data[:, 0])

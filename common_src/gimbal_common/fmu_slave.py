@@ -34,6 +34,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from pythonfmu.variables import Integer, Real, String
 
 from .errors import GimbalCosimError
+from .host_exit import finalize_before_exit
 from .units import UNIT_BASES
 
 
@@ -63,6 +64,7 @@ class GimbalSlave(Fmi2Slave):
         self._parameter_names = []
         self.model = None
         self.start_time = 0.0
+        finalize_before_exit(self.resources, self.modelName)
 
     # ----------------------------------------------------------- declaration
     def add_parameter(self, name, start, unit, description, kind="real"):

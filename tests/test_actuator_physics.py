@@ -490,7 +490,7 @@ def test_parameter_table():
     names = [row[0] for row in PARAMETERS]
     assert len(names) == len(set(names)) == 2 * 16 + 4
     for name, default, unit, text, kind in PARAMETERS:
-        assert unit in UNIT_BASES and len(text) > 15 and kind in ("real", "string")
+        assert unit in UNIT_BASES and len(text) > 15 and kind in ("real", FRICTION_MODELS)
     assert DEFAULTS["friction_model"] in FRICTION_MODELS
     assert validate() == DEFAULTS
     # column swap: the 203 N m motor drives the outer axis

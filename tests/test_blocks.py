@@ -118,3 +118,56 @@ def test_every_block_model_steps_through_one_signature():
         assert len(model.observe(0.0, u)) == len(table.OUTPUTS)
         y = model.step(0.0, 0.02, u)
         assert len(y) == len(table.OUTPUTS) and tuple(y) == tuple(model.y)
+
+
+# ------------------------------------------------------------ choices as Enumerations
+def test_an_enumeration_names_its_items_by_position():
+    from xml.etree.ElementTree import tostring
+
+    from gimbal_common.enumerations import Enumeration, type_definitions
+
+    e = Enumeration("Fruit", (("apple", "red"), ("pear", "")), "what to eat")
+    assert list(e) == ["apple", "pear"] and len(e) == 2 and "pear" in e and 1 not in e
+    assert (e.value("pear"), e.item(0)) == (1, "apple")
+    # a name in any case and with blanks, or a value (an int, or a float equal to one)
+    assert [e.parse(v) for v in ("apple", " PEAR ", 0, 1, 1.0)] == ["apple", "pear", "apple", "pear", "pear"]
+    assert [e.parse(v) for v in ("plum", 2, -1, 0.5, True, None)] == [None] * 6
+    assert e.problem(7) == "must be one of apple = 0, pear = 1, got 7"
+    for bad in (lambda: e.value("plum"), lambda: e.item(2), lambda: e.item(True)):
+        with pytest.raises(KeyError):
+            bad()
+    for items in ((), (("a", ""), ("a", "")), (("A", ""),), ((" a", ""),)):
+        with pytest.raises(ValueError):
+            Enumeration("Bad", items)
+    xml = tostring(type_definitions([e, e]), encoding="unicode")
+    assert xml == ('<TypeDefinitions><SimpleType name="Fruit" description="what to eat"><Enumeration>'
+                   '<Item name="apple" value="0" description="red" /><Item name="pear" value="1" />'
+                   '</Enumeration></SimpleType></TypeDefinitions>')
+    assert type_definitions([]) is None
+    with pytest.raises(ValueError, match="two different types are named 'Fruit'"):
+        type_definitions([e, Enumeration("Fruit", (("fig", ""),))])
+
+
+def test_every_model_takes_a_choice_by_name_or_by_value():
+    """A scenario names the item, an FMI host sets its value: the same model either way, and a
+    value of no item is a ParameterError naming the items."""
+    from gimbal_actuators import ActuatorModel
+    from gimbal_actuators.params import FRICTION_MODELS
+    from gimbal_common.errors import ParameterError
+    from gimbal_controller import ControllerModel
+    from gimbal_controller.params import ANTI_WINDUP, LQI_FORMS, MODES
+    from gimbal_environment import EnvironmentModel
+    from gimbal_environment.motion import PRESET_NAMES
+
+    cases = ((ActuatorModel, "friction_model", FRICTION_MODELS, "lugre"),
+             (ControllerModel, "mode", MODES, "rate"), (ControllerModel, "anti_windup", ANTI_WINDUP, "clamp"),
+             (ControllerModel, "lqi_form", LQI_FORMS, "direct"),
+             (EnvironmentModel, "preset", PRESET_NAMES, "calm"))
+    for make, name, choices, item in cases:
+        params = (lambda m: m.params) if make is ActuatorModel else (lambda m: m.p)
+        assert params(make({name: choices.value(item)}))[name] == params(make({name: item.upper()}))[name] == item
+        with pytest.raises(ParameterError, match=f"{name}: must be one of {choices.listing()}, got {len(choices)}"):
+            make({name: len(choices)})
+    u = (0.1, -0.2, 0.3, 0.05, 0.2, -0.1, 0.0, 0.0, 0.0, 0.0)
+    by_name, by_value = ControllerModel({"mode": "rate"}), ControllerModel({"mode": MODES.value("rate")})
+    assert [by_name.step(k * 1e-3, 1e-3, u) for k in range(5)] == [by_value.step(k * 1e-3, 1e-3, u) for k in range(5)]

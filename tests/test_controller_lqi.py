@@ -9,6 +9,7 @@ import pytest
 from gimbal_controller import ControllerModel
 from gimbal_controller.gains import GainsError, load_gains, validate_gains
 from gimbal_controller.lqi import scheduled_command, schedule_weights, subsystem_command
+from gimbal_controller.params import MODES
 from gimbal_cosim.master.slave import Slave, SlaveError
 
 
@@ -141,7 +142,7 @@ def test_controller_fmu_lqi_with_a_gains_file(fmu_dir, tmp_path):
     gf.write_text(json.dumps(gains_doc()))
     model = ControllerModel({"mode": "local_lqi"}, gains_doc())
     with Slave(fmu_dir / "Controller.fmu", "ctl") as s:
-        s.set_start_values({"mode": "local_lqi", "gains_file": str(gf)})
+        s.set_start_values({"mode": MODES.value("local_lqi"), "gains_file": str(gf)})
         names = ("eta_ref", "eps_ref", "eta", "eps", "gyro_outer", "gyro_inner", "rate_ref_outer",
                  "rate_ref_inner", "torque_in_outer", "torque_in_inner")
         pin, pout = s.port(names), s.port(("torque_cmd_outer", "torque_cmd_inner"))
@@ -154,6 +155,6 @@ def test_controller_fmu_lqi_with_a_gains_file(fmu_dir, tmp_path):
             want = model.step(k * 1e-3, 1e-3, u)[:2]
             assert tuple(s.read(pout)) == pytest.approx(want, rel=1e-12, abs=1e-12)
     with Slave(fmu_dir / "Controller.fmu", "ctl2") as s:
-        s.set_start_values({"mode": "global_lqi", "gains_file": str(tmp_path / "missing.json")})
+        s.set_start_values({"mode": MODES.value("global_lqi"), "gains_file": str(tmp_path / "missing.json")})
         with pytest.raises(SlaveError, match="missing.json"):
             s.initialize(0.0, 1.0)

@@ -23,7 +23,7 @@ from gimbal_cosim.master.slave import Slave, SlaveError, free_instance
 from gimbal_environment import (BASE_MOTION_NAMES, EnvironmentModel, OUTPUT_NAMES, PARAMETERS,
                                 TARGET_NAMES, validate)
 from gimbal_environment import motion
-from gimbal_environment.motion import peak_values, table_2_6_margins
+from gimbal_environment.motion import PRESET_NAMES, peak_values, table_2_6_margins
 from gimbal_plant import INPUT_NAMES as PLANT_IN
 
 PI = math.pi
@@ -234,13 +234,17 @@ def test_fmpy_validate_and_metadata(fmu_dir):
             assert v.unit in units, f"{v.name} has no (declared) unit"
         if v.causality == "parameter":
             assert "[default" in v.description and v.start is not None, v.name
-    assert by_name["preset"].type == "String" and by_name["preset"].start == "rough"
+    preset = by_name["preset"]
+    assert preset.type == "Enumeration" and preset.declaredType.name == PRESET_NAMES.name
+    assert [(i.name, int(i.value)) for i in preset.declaredType.items] == [
+        (name, PRESET_NAMES.value(name)) for name in PRESET_NAMES]
+    assert int(preset.start) == PRESET_NAMES.value("rough")
     assert by_name["seed"].type == "Integer"
     assert by_name["roll_freq_1"].unit == "Hz" and by_name["yaw_acc"].unit == "rad/s2"
 
 
 def test_fmu_outputs_equal_model_calls(fmu_dir):
-    start = {"preset": "calm", "seed": 9, "scale": 1.3}
+    start = {"preset": PRESET_NAMES.value("calm"), "seed": 9, "scale": 1.3}  # as an FMI host sets it
     model = EnvironmentModel(start)
     t0, dt = 2.5, 1e-3
     with Slave(fmu_dir / "Environment.fmu", "env") as s:
@@ -260,7 +264,7 @@ def test_fmu_outputs_equal_model_calls(fmu_dir):
 
 def test_fmu_custom_component_closed_form(fmu_dir):
     with Slave(fmu_dir / "Environment.fmu", "custom") as s:
-        s.set_start_values({"preset": "custom", "yaw_amp_2": 0.02, "yaw_freq_2": 0.05,
+        s.set_start_values({"preset": PRESET_NAMES.value("custom"), "yaw_amp_2": 0.02, "yaw_freq_2": 0.05,
                             "yaw_phase_2": 0.3})
         out = s.port(OUTPUT_NAMES)
         s.initialize(0.0, 1.0)
@@ -335,12 +339,12 @@ def test_get_set_state_restores_bit_for_bit(fmu_dir):
 
 def test_bad_preset_fails_initialisation_naming_it(fmu_dir):
     with Slave(fmu_dir / "Environment.fmu", "bad") as s:
-        s.set_start_values({"preset": "hurricane", "scale": -1.0})
+        s.set_start_values({"preset": 7, "scale": -1.0})
         with pytest.raises(SlaveError) as err:
             s.initialize(0.0, 1.0)
         msg = str(err.value)
         with pytest.raises(SlaveError):  # a failed instance refuses to step
             s.do_step(0.0, 1e-3)
     assert "fmi2ExitInitializationMode" in msg
-    for word in ("preset", "hurricane", "zero, calm, rough, custom", "scale"):
+    for word in ("preset", "got 7", "zero = 0, calm = 1, rough = 2, custom = 3", "scale"):
         assert word in msg

@@ -1,8 +1,10 @@
 """The GimbalPlant and Actuators FMUs through fmpy: validity, metadata,
 agreement with the plain models, state save/restore, reset, bad parameters,
-and the ``fmpy simulate`` command line with the README's input files."""
+and the ``fmpy simulate`` command line: the README's examples as written there."""
 import csv
 import math
+import re
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -19,6 +21,8 @@ from gimbal_cosim.master.slave import Slave, SlaveError, free_instance
 from gimbal_plant import INPUT_NAMES as PLANT_IN, OUTPUT_NAMES as PLANT_OUT, PlantModel
 from gimbal_actuators import INPUTS as ACT_INPUTS, OUTPUT_NAMES as ACT_OUT
 from gimbal_controller import ControllerModel, INPUT_NAMES as CTL_IN, OUTPUT_NAMES as CTL_OUT
+from gimbal_actuators.params import FRICTION_MODELS
+from gimbal_controller.params import ANTI_WINDUP, MODES
 
 REPO = Path(__file__).resolve().parents[1]
 FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
@@ -44,10 +48,44 @@ def test_fmpy_validate_and_metadata(fmu_dir, name):
     dimensionless = {"los_x", "los_y", "los_z", "q_w", "q_x", "q_y", "q_z",
                      "ripple_pct_outer", "ripple_pct_inner", "ripple_cycles_outer", "ripple_cycles_inner",
                      "delta_outer", "delta_inner", "scale", "fov_deg", "noise_sigma", "target_intensity",
-                     "pixel_err_u", "pixel_err_v", "pixel_err", "detected", "track_state", "locked", "frame"}
+                     "pixel_err_u", "pixel_err_v", "pixel_err"}
     for v in md.modelVariables:
         if v.type == "Real" and v.name not in dimensionless:
             assert v.unit, f"{v.name} has no unit"
+        if v.type != "Real":  # flags, counts, choices and file names: discrete or fixed, no unit
+            assert v.variability in ("discrete", "fixed") and v.unit is None, v.name
+        if v.type == "Enumeration":  # its type is defined, and it starts at one of its items
+            items = {int(i.value): i.name for i in v.declaredType.items}
+            assert v.declaredType in md.typeDefinitions and int(v.start) in items, v.name
+            assert all(f"{n} = {k}" in v.description for k, n in items.items()), v.name
+    assert md.typeDefinitions == [] or list(md.typeDefinitions) == sorted(md.typeDefinitions, key=lambda t: t.name)
+
+
+#: Every variable that is not a Real: name -> FMI type, declared type (Enumerations).
+TYPED = {
+    "Actuators": {"friction_model": ("Enumeration", "FrictionModel")},
+    "Controller": {"mode": ("Enumeration", "ControllerMode"), "lqi_form": ("Enumeration", "LqiForm"),
+                   "anti_windup": ("Enumeration", "AntiWindup"), "gains_file": ("String", None)},
+    "Environment": {"preset": ("Enumeration", "MotionPreset"), "seed": ("Integer", None),
+                    "target_path": ("String", None)},
+    "GimbalPlant": {"seed": ("Integer", None)},
+    "Tracker": {"detected": ("Boolean", None), "locked": ("Boolean", None),
+                "track_state": ("Enumeration", "TrackState"), "frame": ("Integer", None),
+                "video_file": ("String", None), "video_every": ("Integer", None),
+                **{n: ("Integer", None) for n in ("width", "height", "gate_size", "coast_frames", "seed",
+                                                  "n_clouds", "n_buildings")}},
+}
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_flags_counts_and_choices_have_their_fmi_types(fmu_dir, name):
+    """A flag is a Boolean, a count an Integer, a choice an Enumeration with named items (so
+    tools that cannot set Strings, fmpy.ssp among them, can set it); only file names and the
+    target's path stay Strings."""
+    md = read_model_description(str(fmu_dir / f"{name}.fmu"))
+    typed = {v.name: (v.type, v.declaredType.name if v.declaredType is not None else None)
+             for v in md.modelVariables if v.type != "Real"}
+    assert typed == TYPED[name]
 
 
 ROUGH_SEA = EnvironmentModel({"preset": "rough"})
@@ -77,11 +115,13 @@ def _ctl_inputs(k, dt=1e-3):
             0.05 * math.sin(9 * t), -0.04 * math.cos(7 * t), 0.0, 0.01, 3.0, -1.0)
 
 
-#: name -> (inputs, outputs, input sequence, model class, parameters); every model steps as step(t, h, u)
+#: name -> (inputs, outputs, input sequence, model class, parameters); every model steps as
+#: step(t, h, u). A choice is given by its FMI value, as an FMI host sets it: the model takes that too.
 CASES = {
     "GimbalPlant": (PLANT_IN, PLANT_OUT, _plant_inputs, PlantModel, {"gyro_arw": 1e-4, "seed": 3}),
-    "Actuators": (ACT_IN, ACT_OUT, _act_inputs, ActuatorModel, {"friction_model": "lugre"}),
-    "Controller": (CTL_IN, CTL_OUT, _ctl_inputs, ControllerModel, {"anti_windup": "clamp", "torque_limit_inner": 5.0}),
+    "Actuators": (ACT_IN, ACT_OUT, _act_inputs, ActuatorModel, {"friction_model": FRICTION_MODELS.value("lugre")}),
+    "Controller": (CTL_IN, CTL_OUT, _ctl_inputs, ControllerModel,
+                   {"anti_windup": ANTI_WINDUP.value("clamp"), "torque_limit_inner": 5.0}),
 }
 
 
@@ -165,7 +205,7 @@ def test_get_set_state_restores_everything_bit_for_bit(fmu_dir, name):
     if name == "GimbalPlant":
         f.setReal([vr["gyro_arw"]], [1e-4])  # the RNG state must be restored too
     elif name == "Actuators":
-        f.setString([vr["friction_model"]], ["lugre"])
+        f.setInteger([vr["friction_model"]], [FRICTION_MODELS.value("lugre")])
     f.enterInitializationMode()
     f.exitInitializationMode()
     _run(f, vr, ins, outs, inputs, 0, 200)
@@ -203,9 +243,9 @@ def test_reset_and_reinstantiation_repeat_the_run(fmu_dir, name):
 
 
 @pytest.mark.parametrize("name,bad,expect", [
-    ("Controller", {"mode": "lqr", "Kp_rate_outer": -3.0}, ("mode", "Kp_rate_outer")),
+    ("Controller", {"mode": len(MODES), "Kp_rate_outer": -3.0}, ("mode", MODES.listing(), "Kp_rate_outer")),
     ("GimbalPlant", {"Ixx_inner": -1.0, "m_outer": 0.0}, ("Ixx_inner", "m_outer")),
-    ("Actuators", {"friction_model": "coulomb", "R_outer": -0.5}, ("friction_model", "R_outer")),
+    ("Actuators", {"friction_model": -1, "R_outer": -0.5}, ("friction_model", "got -1", "R_outer")),
 ])
 def test_bad_parameter_fails_initialisation_naming_it(fmu_dir, name, bad, expect):
     with Slave(fmu_dir / f"{name}.fmu", "bad") as s:
@@ -266,6 +306,57 @@ def test_fmpy_simulate_cli_actuators_with_input_file(fmu_dir, tmp_path):
     # net torque = motor torque - friction; moving at +0.5 rad/s, friction is positive
     assert np.allclose(col["tau_outer"], col["motor_torque_outer"] - col["friction_outer"], atol=1e-9)
     assert col["friction_outer"][-1] > 18.1
+
+
+def _readme_simulations():
+    """The ``fmpy simulate`` commands of README.md's sh blocks, as argument lists."""
+    blocks = re.findall(r"```sh\n(.*?)```", (REPO / "README.md").read_text(), re.S)
+    return [shlex.split(b.replace("\\\n", " ")) for b in blocks if "fmpy simulate" in b]
+
+
+#: FMU -> (model, input names, output names): what the README's examples are held to.
+PLAIN = {"GimbalPlant": (PlantModel, PLANT_IN, PLANT_OUT), "Actuators": (ActuatorModel, ACT_IN, ACT_OUT)}
+
+
+@pytest.mark.parametrize("argv", _readme_simulations(), ids=lambda a: Path(a[2]).stem)
+def test_readme_fmpy_simulate_examples_run_as_written(fmu_dir, tmp_path, argv):
+    """Each example, with only the paths moved (the FMU to the test build, the output to
+    tmp_path), runs and ends where the plain model ends for its start values (an
+    Enumeration by its value, as fmpy sets it) and its input file, linearly interpolated
+    as fmpy does; and not where the defaults end, so the start values reached the FMU."""
+    assert argv[:2] == [".venv/bin/fmpy", "simulate"] and argv[2].startswith("fmus/")
+    words = {}                       # option -> its words
+    for w in argv[3:]:
+        if w.startswith("--"):
+            option = words.setdefault(w, [])
+        else:
+            option.append(w)
+    opts = {k: v[0] for k, v in words.items() if len(v) == 1}
+    pairs = words.get("--start-values", [])
+    start = {k: (int(v) if v.lstrip("-").isdigit() else float(v)) for k, v in zip(pairs[::2], pairs[1::2])}
+    name = Path(argv[2]).stem
+    make, ins, outs = PLAIN[name]
+    out = tmp_path / opts["--output-file"]
+    cmd = [FMPY, "simulate", str(fmu_dir / f"{name}.fmu"), *argv[3:]]
+    cmd[cmd.index("--input-file") + 1] = str(REPO / opts["--input-file"])
+    cmd[cmd.index("--output-file") + 1] = str(out)
+    subprocess.run(cmd, check=True, cwd=tmp_path, capture_output=True)
+    head, data = _read_csv(out)
+    ih, idata = _read_csv(REPO / opts["--input-file"])
+    dt, n = float(opts["--output-interval"]), round(float(opts["--stop-time"]) / float(opts["--output-interval"]))
+    assert data.shape[0] == n + 1 and head[0] == "time"
+
+    def run(params):
+        m = make(params)
+        for k in range(n):
+            t = k * dt
+            u = [np.interp(t, idata[:, 0], idata[:, ih.index(x)]) if x in ih else 0.0 for x in ins]
+            y = m.step(t, dt, u)
+        return np.array([y[outs.index(h)] for h in head[1:]])
+
+    want, default = run(start), run({})
+    np.testing.assert_allclose(data[-1, 1:], want, rtol=0, atol=1e-9)
+    assert np.max(np.abs(want - default)) > 1e-3
 
 
 def test_fmpy_simulate_cli_bad_parameter_names_it(fmu_dir, tmp_path):

@@ -28,7 +28,7 @@ from fmpy.validation import validate_fmu
 from gimbal_build.native_fmu import (NativeBuildError, NativeFmu, Variable, build_native_fmu, compile_library,
                                      model_description, stable_guid)
 from gimbal_controller import ControllerModel
-from gimbal_controller.params import PARAMETERS
+from gimbal_controller.params import ANTI_WINDUP, MODES, PARAMETERS
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.results import tube
 from gimbal_cosim.runner import load, run_scenario, run_system
@@ -63,9 +63,10 @@ def _base(unit):
 
 def test_controller_c_has_the_controller_interface(fmu_dir):
     """Every ControllerC variable is Controller.fmu's: name, valueReference,
-    type, causality, variability, initial, unit, start, description (mode's
-    says which modes it accepts); all inputs and outputs, the cascade-PI
-    parameters; the units' SI definitions; the capabilities."""
+    type, declared type (its name, items, values and descriptions), causality,
+    variability, initial, unit, start, description (mode's says which modes it
+    accepts); all inputs and outputs, the cascade-PI parameters; the units' SI
+    definitions; the capabilities."""
     c = read_model_description(str(fmu_dir / "ControllerC.fmu"))
     py = read_model_description(str(fmu_dir / "Controller.fmu"))
     cv = {v.name: v for v in c.modelVariables}
@@ -77,15 +78,18 @@ def test_controller_c_has_the_controller_interface(fmu_dir):
         w = pv[name]
         for attr in ("valueReference", "type", "causality", "variability", "initial"):
             assert getattr(v, attr) == getattr(w, attr), (name, attr)
+        assert _declared(v) == _declared(w), name
         assert _unit(v) == _unit(w), name
         if v.type == "Real":
             assert float(v.start) == float(w.start), name
         else:
             assert v.start == w.start, name
         if name == "mode":
-            assert "cascade_pi" in v.description and "not implemented" in v.description
+            assert "implements cascade_pi = 0, rate = 1, torque = 2, not the LQI modes" in v.description
         else:
             assert v.description == w.description, name
+    assert {n: cv[n].type for n in ("mode", "anti_windup")} == {"mode": "Enumeration", "anti_windup": "Enumeration"}
+    assert [t.name for t in c.typeDefinitions] == ["AntiWindup", "ControllerMode"]
     cu = {u.name: _base(u) for u in c.unitDefinitions}
     pu = {u.name: _base(u) for u in py.unitDefinitions}
     assert cu and all(cu[n] == pu[n] for n in cu)
@@ -96,7 +100,16 @@ def test_controller_c_has_the_controller_interface(fmu_dir):
     defaults = {row[0]: row[1] for row in PARAMETERS}
     for name, v in cv.items():
         if v.causality == "parameter":
-            assert (float(v.start) if v.type == "Real" else v.start) == defaults[name]
+            start = float(v.start) if v.type == "Real" else v.declaredType.items[int(v.start)].name
+            assert start == defaults[name]
+
+
+def _declared(v):
+    """A variable's declared type as (name, ((item, value, description), ...)), or None."""
+    t = v.declaredType
+    if t is None:
+        return None
+    return t.name, tuple((i.name, int(i.value), i.description) for i in t.items)
 
 
 def _controller(fmu_dir, name, params=None):
@@ -132,7 +145,8 @@ def test_hand_computed_pi_sequence_with_clamping(fmu_dir):
     want = {"none": [(8.0, 2.5), (12.2, 3.5), (16.8, 4.5)],
             "clamp": [(8.0, 2.5), (10.0, 3.5), (10.0, 3.5)]}
     for aw, expected in want.items():
-        s, pin, pout = _controller(fmu_dir, f"hand_{aw}", {**gains, "anti_windup": aw, "torque_limit_outer": 10.0})
+        s, pin, pout = _controller(fmu_dir, f"hand_{aw}", {**gains, "anti_windup": ANTI_WINDUP.value(aw),
+                                                            "torque_limit_outer": 10.0})
         with s:
             s.initialize(0.0, 1.0)
             got = [_step(s, pin, pout, 0.1 * k, 0.1, u) for k in range(3)]
@@ -160,11 +174,12 @@ def test_prefilter_starts_at_the_measured_angle(fmu_dir):
     assert y2 == pytest.approx(a * y1 + (1 - a) * 0.7, rel=1e-15)
 
 
+#: Choices by their FMI values (the Python model takes those too).
 CONFIGS = {
     "cascade_pi": {},
-    "cascade_pi_clamp": {"anti_windup": "clamp", "prefilter_hz_inner": 0.0, "Ki_pos_outer": 3.0},
-    "rate_clamp": {"mode": "Rate ", "anti_windup": "CLAMP"},  # choices are case-insensitive, stripped
-    "torque": {"mode": "torque"},
+    "cascade_pi_clamp": {"anti_windup": ANTI_WINDUP.value("clamp"), "prefilter_hz_inner": 0.0, "Ki_pos_outer": 3.0},
+    "rate_clamp": {"mode": MODES.value("rate"), "anti_windup": ANTI_WINDUP.value("clamp")},
+    "torque": {"mode": MODES.value("torque")},
 }
 
 
@@ -242,7 +257,7 @@ def test_state_get_set_serialize_and_reset(fmu_dir, tmp_path):
     a = _fmpy_instance(unzipped, md, "a")
     b = _fmpy_instance(unzipped, md, "b")
     try:
-        a.setString([vr["anti_windup"]], ["clamp"])
+        a.setInteger([vr["anti_windup"]], [ANTI_WINDUP.value("clamp")])
         a.setupExperiment(startTime=0.0)
         a.enterInitializationMode()
         a.exitInitializationMode()
@@ -257,7 +272,7 @@ def test_state_get_set_serialize_and_reset(fmu_dir, tmp_path):
         state_b = b.deSerializeFMUstate(blob)
         b.setFMUstate(state_b)
         b.freeFMUstate(state_b)
-        assert b.getString([vr["anti_windup"]]) == [b"clamp"]
+        assert b.getInteger([vr["anti_windup"]]) == [ANTI_WINDUP.value("clamp")]
         assert np.array_equal(run(b, u[40:], 0.04), first)
         with pytest.raises(Exception, match="fmi2DeSerializeFMUstate"):
             b.deSerializeFMUstate(blob[:-1])
@@ -265,7 +280,7 @@ def test_state_get_set_serialize_and_reset(fmu_dir, tmp_path):
             b.deSerializeFMUstate(b"x" * len(blob))
 
         a.reset()
-        assert a.getString([vr["anti_windup"]]) == [b"none"]
+        assert a.getInteger([vr["anti_windup"], vr["mode"]]) == [ANTI_WINDUP.value("none"), MODES.value("cascade_pi")]
         assert a.getReal([vr["Kp_rate_outer"], vr["torque_cmd_outer"]]) == [300.0, 0.0]
         a.setupExperiment(startTime=0.0)
         a.enterInitializationMode()
@@ -280,20 +295,23 @@ def test_state_get_set_serialize_and_reset(fmu_dir, tmp_path):
 
 
 def test_bad_parameters_fail_initialisation_naming_them(fmu_dir):
-    s, _pin, _pout = _controller(fmu_dir, "bad_mode", {"mode": "global_lqi"})
-    with s:
-        with pytest.raises(SlaveError, match=r"fmi2ExitInitializationMode.*invalid parameter mode: .*global_lqi"):
-            s.initialize(0.0, 1.0)
-        with pytest.raises(SlaveError, match="doStep refused"):
-            s.do_step(0.0, 1e-3)
-    s, _pin, _pout = _controller(fmu_dir, "bad_three", {"Kp_rate_outer": -1.0, "anti_windup": "sometimes",
+    """The LQI modes are Controller.fmu's items but not this block's; a value of no item is refused too."""
+    for lqi in ("global_lqi", "local_lqi"):
+        s, _pin, _pout = _controller(fmu_dir, f"bad_{lqi}", {"mode": MODES.value(lqi)})
+        with s:
+            with pytest.raises(SlaveError, match=rf"fmi2ExitInitializationMode.*invalid parameter mode: .*"
+                                                 rf"got {MODES.value(lqi)} \({lqi}\)"):
+                s.initialize(0.0, 1.0)
+            with pytest.raises(SlaveError, match="doStep refused"):
+                s.do_step(0.0, 1e-3)
+    s, _pin, _pout = _controller(fmu_dir, "bad_three", {"Kp_rate_outer": -1.0, "anti_windup": 2,
                                                          "torque_limit_inner": 0.0})
     with s:
         with pytest.raises(SlaveError) as err:
             s.initialize(0.0, 1.0)
     msg = str(err.value)
     assert "3 invalid parameters" in msg
-    for name in ("Kp_rate_outer: must be >= 0", "anti_windup: must be one of none, clamp",
+    for name in ("Kp_rate_outer: must be >= 0", "anti_windup: must be one of none = 0, clamp = 1, got 2",
                  "torque_limit_inner: must be > 0"):
         assert name in msg
 

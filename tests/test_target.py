@@ -16,6 +16,7 @@ from gimbal_cosim.master.slave import Slave, SlaveError
 from gimbal_environment import (EnvironmentModel, OUTPUT_NAMES, TARGET_NAMES, make_path,
                                 target_acceleration, target_state, validate)
 from gimbal_environment.target import DEFAULT_POSITION, DEFAULT_VELOCITY, parse_path
+from gimbal_environment.motion import PRESET_NAMES
 
 P0 = (5000.0, -2000.0, -1500.0)
 V0 = (0.0, 55.0, -2.5)
@@ -253,7 +254,7 @@ PATH = "straight 2; turn 6 4.5; to 5000 200 -1600; straight 1"
 
 
 def test_fmu_target_outputs_equal_the_model(fmu_dir):
-    start = {"preset": "calm", "target_path": PATH, "target_vy0": 60.0}
+    start = {"preset": PRESET_NAMES.value("calm"), "target_path": PATH, "target_vy0": 60.0}  # as FMI sets it
     model = EnvironmentModel(start)
     dt = 0.02
     with Slave(fmu_dir / "Environment.fmu", "target") as s:

@@ -12,7 +12,10 @@ from gimbal_cosim.master.slave import Slave, SlaveError
 from gimbal_plant.kinematics import inner_attitude
 from gimbal_tracker.estimate import plane_from_direction
 from gimbal_tracker.geometry import pointing_references
-from gimbal_tracker.model import ACQUIRING, INPUT_NAMES, LOST, OUTPUT_NAMES, TRACKING, TrackerModel
+from gimbal_tracker.model import (ACQUIRING, INPUT_NAMES, LOST, OUTPUT_NAMES, TRACK_STATES, TRACKING,
+                                  TrackerModel)
+
+from fmi_instance import Instance
 
 H = 0.02
 START = np.array([5000.0, -2000.0, -1500.0])   # the thesis's scene (earth, m)
@@ -99,37 +102,44 @@ def test_bad_parameters_are_reported_together():
 
 
 def test_tracker_fmu_validates_and_equals_the_model(fmu_dir, tmp_path):
+    """Through fmpy alone: every output of its FMI type (detected and locked Boolean,
+    track_state an Enumeration of the model's TRACK_STATES, frame an Integer) equal to the
+    model's, the track acquired on the first frame; state save/restore bit for bit."""
     path = fmu_dir / "Tracker.fmu"
     assert validate_fmu(str(path)) == []
     model = TrackerModel({"seed": 5})
-    with Slave(path, "trk") as s:
-        s.set_start_values({"seed": 5})
-        pin, pout = s.port(INPUT_NAMES), s.port(OUTPUT_NAMES)
-        pin.values[:] = inputs(0.0)
-        s.write(pin)
+    with Instance(path, "trk") as s:
+        assert s.items("track_state") == {name: TRACK_STATES.value(name) for name in TRACK_STATES}
+        types = {n: s.vars[n].type for n in ("detected", "locked", "track_state", "frame", "pixel_err")}
+        assert types == {"detected": "Boolean", "locked": "Boolean", "track_state": "Enumeration",
+                         "frame": "Integer", "pixel_err": "Real"}
+        s.set({"seed": 5})
+        s.set(dict(zip(INPUT_NAMES, inputs(0.0))))
         s.initialize(0.0, 1.0)
-        assert tuple(s.read(pout)) == pytest.approx(model.observe(0.0, inputs(0.0)), abs=0.0)
+        got = s.get(OUTPUT_NAMES)
+        assert got == model.observe(0.0, inputs(0.0))
+        assert [type(v) for v in got] == [type(v) for v in model.y]
+        seen = set()
         for k in range(15):
             u = inputs(k * H, -0.3 + 0.01 * k, 0.25)
-            pin.values[:] = u
-            s.write(pin)
-            s.do_step(k * H, H)
-            assert tuple(s.read(pout)) == pytest.approx(model.step(k * H, H, u), rel=1e-13, abs=1e-12)
+            s.step(k * H, H, dict(zip(INPUT_NAMES, u)))
+            got, want = s.get(OUTPUT_NAMES), model.step(k * H, H, u)
+            assert got[:12] == pytest.approx(want[:12], rel=1e-13, abs=1e-12)
+            assert got[12:] == want[12:]
+            seen.add(got[OUT["track_state"]])
+        assert got[12:] == (True, TRACKING, True, 15) and seen == {TRACKING}
         # save, run on, restore, rerun: bit for bit (the filter and the frame counter are state)
-        state = s._fmu.getFMUstate()
+        state = s.fmu.getFMUstate()
         first = []
         for k in range(15, 20):
-            pin.values[:] = inputs(k * H)
-            s.write(pin)
-            s.do_step(k * H, H)
-            first.append(tuple(s.read(pout)))
-        s._fmu.setFMUstate(state)
+            s.step(k * H, H, dict(zip(INPUT_NAMES, inputs(k * H))))
+            first.append(s.get(OUTPUT_NAMES))
+        s.fmu.setFMUstate(state)
         for k, want in zip(range(15, 20), first):
-            pin.values[:] = inputs(k * H)
-            s.write(pin)
-            s.do_step(k * H, H)
-            assert tuple(s.read(pout)) == want
-        s._fmu.freeFMUstate(state)
+            s.step(k * H, H, dict(zip(INPUT_NAMES, inputs(k * H))))
+            assert s.get(OUTPUT_NAMES) == want
+        s.fmu.freeFMUstate(state)
+        assert s.errors == []
 
 
 def test_tracker_fmu_rejects_bad_parameters_at_initialisation(fmu_dir):

@@ -1,12 +1,14 @@
 """docs/BLOCKS.md, the FMU interface of every block (``gimbal-cosim report blocks``).
 
 The variable tables are generated from the built FMUs' modelDescription.xml
-(names, causality, type, unit, start value, description), so they cannot
-drift from the FMUs. The conventions every block shares are written here
+(names, causality, type, unit, start value, description; the Enumeration
+types with their items), so they cannot drift from the FMUs. The conventions every block shares are written here
 once; each block's role and what a replacement must do are the ``notes`` of
 its build declaration (:mod:`gimbal_build.discovery`), next to its code.
 """
+import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 from .discovery import discover
 
@@ -15,8 +17,12 @@ CONVENTIONS = """\
 ## Conventions shared by every block
 
 - **Units**: SI (rad, rad/s, rad/s2, N.m, m, m/s, s, A, V); every Real variable
-  carries its unit (FMI UnitDefinitions). Pixel quantities, flags and states are
-  dimensionless ("1").
+  carries its unit (FMI UnitDefinitions); pixel quantities are dimensionless.
+- **Types**: a flag is a Boolean, a count an Integer, a choice or a state an
+  Enumeration whose items are named in the block's TypeDefinitions (the tables
+  below); an FMI host sets and reads an Enumeration as the item's value (from 0)
+  with fmi2SetInteger / fmi2GetInteger. Only file names and the target's path are
+  Strings.
 - **Earth frame** (inertial): x forward (north), y starboard (east), **z down**;
   the gimbal pivot is the origin and does not move.
 - **Base (ship deck)**: yaw psi about z, then pitch theta about y, then roll phi about
@@ -44,6 +50,42 @@ def _fmt(value):
     return text if len(text) <= 24 else text[:21] + "..."
 
 
+def _type(v):
+    """The type column: the FMI type, an Enumeration with its declared type."""
+    return f"Enumeration `{v.declaredType.name}`" if v.type == "Enumeration" else v.type
+
+
+def _start(v):
+    """The start column: an Enumeration's item name and value."""
+    if v.type == "Enumeration" and v.start is not None:
+        items = {int(i.value): i.name for i in v.declaredType.items}
+        return f"{items[int(v.start)]} ({int(v.start)})"
+    return _fmt(v.start)
+
+
+def _type_descriptions(fmu_path) -> dict:
+    """``{SimpleType name: description}`` from the FMU's modelDescription.xml (fmpy does not read them)."""
+    with zipfile.ZipFile(fmu_path) as z:
+        root = ElementTree.fromstring(z.read("modelDescription.xml"))
+    return {t.get("name"): t.get("description") or "" for t in root.iter("SimpleType")}
+
+
+def _types_section(md, fmu_path) -> list[str]:
+    """Markdown lines of the block's Enumeration types: each item with its value and description."""
+    lines = []
+    described = _type_descriptions(fmu_path)
+    for t in md.typeDefinitions:
+        if t.type != "Enumeration":
+            continue
+        if not lines:
+            lines += ["### Enumeration types", ""]
+        lines += [f"`{t.name}`: {described.get(t.name, '')}", "", "| item | value | description |",
+                  "|---|---|---|"]
+        lines += [f"| `{i.name}` | {int(i.value)} | {(i.description or '').replace('|', '/')} |" for i in t.items]
+        lines.append("")
+    return lines
+
+
 def block_section(name: str, fmu_path: Path, notes: str = "") -> list[str]:
     """Markdown lines of one block: role (``notes``), capabilities and its variable tables."""
     from fmpy import read_model_description
@@ -65,9 +107,9 @@ def block_section(name: str, fmu_path: Path, notes: str = "") -> list[str]:
         for v in rows:
             unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
             desc = (v.description or "").replace("|", "/")
-            lines.append(f"| `{v.name}` | {v.type} | {unit} | {_fmt(v.start)} | {desc} |")
+            lines.append(f"| `{v.name}` | {_type(v)} | {unit} | {_start(v)} | {desc} |")
         lines.append("")
-    return lines
+    return lines + _types_section(md, fmu_path)
 
 
 def markdown(fmu_dir: str | Path) -> str:

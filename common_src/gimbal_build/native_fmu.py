@@ -40,6 +40,7 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import fmpy
 
+from gimbal_common.enumerations import Enumeration, type_definitions
 from gimbal_common.errors import BuildError
 
 log = logging.getLogger("gimbal_build")
@@ -61,18 +62,26 @@ class NativeBuildError(BuildError):
 class Variable:
     """One ScalarVariable of a model description, spelt as FMI 2.0 spells it.
 
-    ``start`` is None for no start attribute; ``unit`` None or "1" for none.
+    ``start`` is None for no start attribute (an Enumeration's is its item's
+    value); ``unit`` None or "1" for none. ``declaredType`` is the
+    :class:`~gimbal_common.enumerations.Enumeration` of an ``Enumeration``
+    variable (written into ``<TypeDefinitions>``), None otherwise.
     """
 
     name: str
     valueReference: int
-    type: str            # Real, Integer, Boolean, String
+    type: str            # Real, Integer, Boolean, String, Enumeration
     causality: str
     variability: str
     start: object = None
     unit: str = None
     description: str = ""
     initial: str = None
+    declaredType: Enumeration = None
+
+    def __post_init__(self):
+        if (self.type == "Enumeration") != (self.declaredType is not None):
+            raise ValueError(f"{self.name}: an Enumeration variable, and only one, has a declaredType")
 
 
 @dataclass(frozen=True)
@@ -126,7 +135,8 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
         The ``fmiModelDescription`` attributes and the ``CoSimulation`` model identifier.
     variables : sequence of Variable
         In the order of ``<ModelVariables>``; every output is listed in
-        ``<ModelStructure><Outputs>``.
+        ``<ModelStructure><Outputs>``; the Enumerations they declare are
+        written as ``<TypeDefinitions>``.
     unit_bases : dict
         ``{unit: {SI base unit: exponent}}``; the units the variables use are
         written as ``<UnitDefinitions>``.
@@ -157,6 +167,9 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
         for unit in units:
             u = SubElement(defs, "Unit", name=unit)
             SubElement(u, "BaseUnit", {k: str(e) for k, e in unit_bases[unit].items()})
+    types = type_definitions(v.declaredType for v in variables if v.declaredType is not None)
+    if types is not None:
+        root.append(types)
     if log_categories:
         cats = SubElement(root, "LogCategories")
         for name, text in log_categories:
@@ -176,6 +189,8 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
             typed["start"] = _text(float(v.start) if v.type == "Real" else v.start)
         if v.unit and v.unit != "1":
             typed["unit"] = v.unit
+        if v.declaredType is not None:
+            typed = {"declaredType": v.declaredType.name, **typed}
         SubElement(sv, v.type, typed)
         if v.causality == "output":
             outputs.append(index)

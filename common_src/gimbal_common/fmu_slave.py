@@ -6,6 +6,12 @@ What it adds to :class:`pythonfmu.Fmi2Slave`, and nothing more:
   ``initial`` attributes (outputs ``initial="exact"``, which ``fmpy validate``
   requires of pythonfmu outputs), plus the ``<UnitDefinitions>`` the units
   refer to;
+* the type each signal is: Real, Integer (counts), Boolean (flags) and
+  Enumeration (choices, :class:`gimbal_common.enumerations.Enumeration`),
+  which pythonfmu 0.7.0 does not have: the variable is a pythonfmu Integer
+  (FMI 2.0 reads and sets an enumeration with ``fmi2GetInteger`` /
+  ``fmi2SetInteger``) written into the description as
+  ``<Enumeration declaredType=...>``, with its type in ``<TypeDefinitions>``;
 * parameter validation at ``exitInitializationMode`` that names every bad
   parameter at once (:class:`gimbal_common.errors.ParameterError`), reported
   through the FMI logger with status ``fmi2Error``, after which the instance
@@ -31,10 +37,12 @@ from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
-from pythonfmu.variables import Integer, Real, String
+from pythonfmu.variables import Boolean, Integer, Real, String
 
+from .enumerations import Enumeration, type_definitions
 from .errors import GimbalCosimError
 from .host_exit import finalize_before_exit
+from .params import fmi_description
 from .units import UNIT_BASES
 
 
@@ -52,6 +60,24 @@ class _UnitReal(Real):
         return node
 
 
+class _EnumerationVariable(Integer):
+    """A pythonfmu Integer written as ``<Enumeration declaredType=...>``; its value is the item's."""
+
+    def __init__(self, name, enumeration, **kwargs):
+        super().__init__(name, **kwargs)
+        self.enumeration = enumeration
+
+    def to_xml(self):
+        node = super().to_xml()
+        node.find("Integer").tag = "Enumeration"
+        node.find("Enumeration").set("declaredType", self.enumeration.name)
+        return node
+
+
+#: FMI variable types of the output kinds; what the tables' kind column may say.
+_OUTPUT_KINDS = {"real": Real, "integer": Integer, "boolean": Boolean}
+
+
 class GimbalSlave(Fmi2Slave):
     """Base class of the project's FMUs (see module docstring)."""
 
@@ -61,6 +87,7 @@ class GimbalSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._units = set()
+        self._enumerations = []
         self._parameter_names = []
         self.model = None
         self.start_time = 0.0
@@ -68,14 +95,22 @@ class GimbalSlave(Fmi2Slave):
 
     # ----------------------------------------------------------- declaration
     def add_parameter(self, name, start, unit, description, kind="real"):
-        """Declare a fixed parameter with its documented default ``start``."""
-        setattr(self, name, start)
+        """Declare a fixed parameter with its documented default ``start``.
+
+        ``kind`` is ``"real"``, ``"integer"``, ``"string"`` or an
+        :class:`~gimbal_common.enumerations.Enumeration`, whose ``start`` is
+        an item name: the variable starts at that item's value.
+        """
+        setattr(self, name, kind.value(start) if isinstance(kind, Enumeration) else start)
         self._parameter_names.append(name)
         common = dict(causality=Fmi2Causality.parameter,
                       variability=Fmi2Variability.fixed,
                       initial=Fmi2Initial.exact,
-                      description=f"{description} [default {start!r}]")
-        if kind == "real":
+                      description=fmi_description(description, start, kind))
+        if isinstance(kind, Enumeration):
+            self._enumerations.append(kind)
+            var = _EnumerationVariable(name, kind, **common)
+        elif kind == "real":
             self._declare_unit(unit)
             var = _UnitReal(name, unit, **common)
         elif kind == "integer":
@@ -94,27 +129,47 @@ class GimbalSlave(Fmi2Slave):
             name, unit, causality=Fmi2Causality.input,
             variability=Fmi2Variability.continuous, description=description))
 
-    def add_output(self, name, start, unit, description):
-        """Declare a continuous real output (``initial="exact"``)."""
-        setattr(self, name, start)
-        self._declare_unit(unit)
-        self.register_variable(_UnitReal(
-            name, unit, causality=Fmi2Causality.output,
-            variability=Fmi2Variability.continuous,
-            initial=Fmi2Initial.exact, description=description))
+    def add_output(self, name, unit, description, kind="real"):
+        """Declare an output (``initial="exact"``) starting at zero / False / the first item.
+
+        ``kind``: ``"real"`` (continuous, with ``unit``), ``"integer"`` (a
+        count), ``"boolean"`` (a flag) or an
+        :class:`~gimbal_common.enumerations.Enumeration` (a state, its items
+        listed in the description); all but the Real ones are discrete and
+        dimensionless.
+        """
+        if isinstance(kind, Enumeration):
+            description = f"{description}: {kind.listing()}"
+        common = dict(causality=Fmi2Causality.output, initial=Fmi2Initial.exact, description=description)
+        if kind == "real":
+            setattr(self, name, 0.0)
+            self._declare_unit(unit)
+            var = _UnitReal(name, unit, variability=Fmi2Variability.continuous, **common)
+        elif unit != "1":  # pragma: no cover - programming error
+            raise ValueError(f"{name}: a {kind} output has no unit, got {unit!r}")
+        elif isinstance(kind, Enumeration):
+            setattr(self, name, 0)
+            self._enumerations.append(kind)
+            var = _EnumerationVariable(name, kind, variability=Fmi2Variability.discrete, **common)
+        else:
+            setattr(self, name, False if kind == "boolean" else 0)
+            var = _OUTPUT_KINDS[kind](name, variability=Fmi2Variability.discrete, **common)
+        self.register_variable(var)
 
     def declare(self, parameters, inputs, outputs):
         """Register the variables from the model package's tables.
 
         ``parameters`` holds ``(name, default, unit, description, kind)``;
-        ``inputs`` and ``outputs`` hold ``(name, unit, description)``.
+        ``inputs`` holds ``(name, unit, description)`` (Real inputs);
+        ``outputs`` holds ``(name, unit, description)`` for a Real output, or
+        ``(name, unit, description, kind)`` (:meth:`add_output`).
         """
         for name, default, unit, description, kind in parameters:
             self.add_parameter(name, default, unit, description, kind)
         for name, unit, description in inputs:
             self.add_input(name, 0.0, unit, description)
-        for name, unit, description in outputs:
-            self.add_output(name, 0.0, unit, description)
+        for name, unit, description, *kind in outputs:
+            self.add_output(name, unit, description, *kind)
         self.input_names = tuple(v[0] for v in inputs)
         self.output_names = tuple(v[0] for v in outputs)
         if len(self.input_names) > 1:
@@ -154,6 +209,16 @@ class GimbalSlave(Fmi2Slave):
             self.refresh_lazy()
         return [d[names[vr]] for vr in vrs]
 
+    def get_integer(self, vrs):
+        if self._initializing:
+            self._evaluate_in_initialization()
+        return super().get_integer(vrs)
+
+    def get_boolean(self, vrs):
+        if self._initializing:
+            self._evaluate_in_initialization()
+        return super().get_boolean(vrs)
+
     def set_real(self, vrs, values):
         d, names = self.__dict__, self._real_by_vr or self._real_names()
         for vr, value in zip(vrs, values):
@@ -189,6 +254,12 @@ class GimbalSlave(Fmi2Slave):
                 SubElement(u, "BaseUnit", {k: str(v) for k, v in UNIT_BASES[unit].items()})
             # FMI 2.0 schema order: UnitDefinitions comes first.
             root.insert(list(root).index(root.find("CoSimulation")) + 1, defs)
+        types = type_definitions(self._enumerations)
+        if types is not None:  # then TypeDefinitions, before LogCategories
+            after = root.find("UnitDefinitions")
+            if after is None:
+                after = root.find("CoSimulation")
+            root.insert(list(root).index(after) + 1, types)
         return root
 
     # ----------------------------------------------------------- life cycle

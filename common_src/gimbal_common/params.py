@@ -1,12 +1,16 @@
 """Merging parameter overrides over a model's table of defaults, with type checks.
 
 A model package declares ``PARAMETERS`` as ``(name, default, unit,
-description, kind)`` rows (kind ``real``, ``integer`` or ``string``);
+description, kind)`` rows (kind ``real``, ``integer``, ``string`` or an
+:class:`~gimbal_common.enumerations.Enumeration`, whose default is an item
+name);
 :func:`merge` applies overrides and collects every type problem, so the
 package's own ``validate`` only adds its range checks and raises one
 :class:`gimbal_common.errors.ParameterError` with all problems.
 """
 import math
+
+from .enumerations import Enumeration
 
 
 def merge(parameters, params):
@@ -16,8 +20,9 @@ def merge(parameters, params):
     -------
     (dict, list)
         The values (``None`` where an override was unusable; reals as float,
-        strings stripped and lower-cased) and the ``(name, why)`` problems:
-        unknown names, wrong types, non-finite reals.
+        strings stripped and lower-cased, an enumeration's item name or FMI
+        value as its item name) and the ``(name, why)`` problems: unknown
+        names, wrong types, non-finite reals, no such item.
     """
     kinds = {row[0]: row[4] for row in parameters}
     out = {row[0]: row[1] for row in parameters}
@@ -28,7 +33,11 @@ def merge(parameters, params):
             problems.append((name, "unknown parameter"))
             continue
         out[name] = None
-        if kind == "string":
+        if isinstance(kind, Enumeration):
+            out[name] = kind.parse(value)
+            if out[name] is None:
+                problems.append((name, kind.problem(value)))
+        elif kind == "string":
             if isinstance(value, str):
                 out[name] = value.strip().lower()
             else:
@@ -53,3 +62,14 @@ def merge(parameters, params):
             else:
                 problems.append((name, f"must be finite, got {number!r}"))
     return out, problems
+
+
+def fmi_description(description, default, kind):
+    """A parameter's description in an FMU: the table's text, an Enumeration's items, the default.
+
+    The pythonfmu slave and the native FMU writer both call this, so a block
+    and its native stand-in describe a shared parameter alike.
+    """
+    if isinstance(kind, Enumeration):
+        return f"{description}: {kind.listing()} [default {default} = {kind.value(default)}]"
+    return f"{description} [default {default!r}]"

@@ -24,19 +24,35 @@ holds both to the actuators' values.
 import math
 
 from gimbal_actuators.params import DEFAULTS as _ACTUATORS
+from gimbal_common.enumerations import Enumeration
 from gimbal_common.errors import ParameterError
 
-MODES = ("cascade_pi", "rate", "torque", "global_lqi", "local_lqi")
+#: The controller's modes (parameter ``mode``).
+MODES = Enumeration("ControllerMode", (
+    ("cascade_pi", "position PI -> rate PI per axis"),
+    ("rate", "rate loops only, following the rate_ref inputs (stabilisation)"),
+    ("torque", "the torque_in inputs passed through (open-loop tests)"),
+    ("global_lqi", "gain-scheduled LQI on the coupled model"),
+    ("local_lqi", "one gain-scheduled LQI per axis"),
+), "what the controller does")
 LQI_MODES = ("global_lqi", "local_lqi")
-ANTI_WINDUP = ("none", "clamp")
-LQI_FORMS = ("velocity", "direct")
+
+#: Integrator anti-windup (parameter ``anti_windup``).
+ANTI_WINDUP = Enumeration("AntiWindup", (
+    ("none", "free integrators (as the thesis)"),
+    ("clamp", "integrators hold while the torque is at its limit"),
+), "integrator anti-windup of the PI loops")
+
+#: The LQI law's form (parameter ``lqi_form``).
+LQI_FORMS = Enumeration("LqiForm", (
+    ("velocity", "blended increments integrated, command held within the torque limits"),
+    ("direct", "eqs 3.8, 3.11 as written: blended trim-offset commands with free integrators, the "
+               "thesis's form, kept to isolate the difference"),
+), "form of the gain-scheduled LQI law")
 
 #: (name, default, unit, description, kind)
 PARAMETERS = (
-    ("mode", "cascade_pi", "1",
-     "cascade_pi: position PI -> rate PI per axis; rate: rate loops only, following the rate_ref inputs "
-     "(stabilisation); torque: the torque_in inputs passed through (open-loop tests); global_lqi: "
-     "gain-scheduled LQI on the coupled model; local_lqi: one gain-scheduled LQI per axis", "string"),
+    ("mode", "cascade_pi", "1", "controller mode", MODES),
     ("gains_file", "default_gains.json", "1",
      "LQI gains file (gimbal-cosim design), relative to the FMU's resources/gains/ or absolute", "string"),
     ("Tc_friction_outer", 20.81, "N.m",
@@ -58,11 +74,8 @@ PARAMETERS = (
     ("Ki_rate_inner", 50.0, "N.m/rad", "inner rate PI integral gain", "real"),
     ("prefilter_hz_outer", 1.0, "Hz", "cut-off of the outer position reference pre-filter; 0 = no pre-filter", "real"),
     ("prefilter_hz_inner", 1.0, "Hz", "cut-off of the inner position reference pre-filter; 0 = no pre-filter", "real"),
-    ("lqi_form", "velocity", "1",
-     "LQI modes: velocity (default; blended increments integrated, command held within the torque "
-     "limits) or direct (eqs 3.8, 3.11 as written: blended trim-offset commands with free "
-     "integrators, the thesis's form, kept to isolate the difference)", "string"),
-    ("anti_windup", "none", "1", "none (as the thesis) or clamp: integrators hold while the torque is at its limit", "string"),
+    ("lqi_form", "velocity", "1", "form of the LQI modes' law", LQI_FORMS),
+    ("anti_windup", "none", "1", "integrator anti-windup of the PI loops", ANTI_WINDUP),
     ("torque_limit_outer", _ACTUATORS["T_peak_outer"], "N.m",
      "outer torque limit for the clamping anti-windup (motor peak torque)", "real"),
     ("torque_limit_inner", _ACTUATORS["T_peak_inner"], "N.m",
@@ -80,12 +93,18 @@ def validate(params=None, where="Controller"):
     p = {}
     for name, default, _unit, _text, kind in PARAMETERS:
         value = params.get(name, default)
+        if isinstance(kind, Enumeration):  # an item name (any case) or its FMI value
+            item = kind.parse(value)
+            if item is None:
+                problems.append((name, kind.problem(value)))
+            else:
+                p[name] = item
+            continue
         if kind == "string":
             if not isinstance(value, str):
                 problems.append((name, f"must be text, got {value!r}"))
                 continue
-            # choices are case-insensitive; a file name is kept as written
-            p[name] = value.strip() if name == "gains_file" else value.strip().lower()
+            p[name] = value.strip()  # a file name, kept as written
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             problems.append((name, f"must be a finite number, got {value!r}"))
@@ -98,12 +117,6 @@ def validate(params=None, where="Controller"):
                  "sigma0_friction_outer", "sigma0_friction_inner"):
         if name in p and not p[name] > 0.0:
             problems.append((name, f"must be > 0, got {p[name]!r}"))
-    if p.get("mode", "cascade_pi") not in MODES:
-        problems.append(("mode", f"must be one of {', '.join(MODES)}, got {p['mode']!r}"))
-    if p.get("anti_windup", "none") not in ANTI_WINDUP:
-        problems.append(("anti_windup", f"must be one of {', '.join(ANTI_WINDUP)}, got {p['anti_windup']!r}"))
-    if p.get("lqi_form", "velocity") not in LQI_FORMS:
-        problems.append(("lqi_form", f"must be one of {', '.join(LQI_FORMS)}, got {p['lqi_form']!r}"))
     if problems:
         raise ParameterError(problems, where=where)
     return p

@@ -40,10 +40,10 @@ enum {
 };
 
 enum {
-#define X(id, vr, name, start) S_##id,
-    CC_STRINGS(X)
+#define X(id, vr, name, start, causality) I_##id,
+    CC_INTEGERS(X)
 #undef X
-    N_STRINGS
+    N_INTEGERS
 };
 
 typedef struct {
@@ -59,26 +59,60 @@ static const RealInfo REALS[N_REALS] = {
 #undef X
 };
 
+/* The Integer-accessed variables: the Enumeration parameters mode and anti_windup. */
 typedef struct {
     fmi2ValueReference vr;
     const char *name;
-    const char *start;
-} StringInfo;
+    fmi2Integer start;
+    int causality;
+} IntegerInfo;
 
-static const StringInfo STRINGS[N_STRINGS] = {
-#define X(id, vr, name, start) {vr, name, start},
-    CC_STRINGS(X)
+static const IntegerInfo INTEGERS[N_INTEGERS] = {
+#define X(id, vr, name, start, causality) {vr, name, start, causality},
+    CC_INTEGERS(X)
 #undef X
 };
 
-/* Longest string parameter value + 1 (the choices are short words). */
-#define STRING_MAX 64
-
 static const double PI = 3.14159265358979323846;
 
-enum { MODE_CASCADE_PI, MODE_RATE, MODE_TORQUE, N_MODES };
-static const char *const MODES[N_MODES] = {"cascade_pi", "rate", "torque"};
-static const char *const ANTI_WINDUP[2] = {"none", "clamp"};
+/* The items' values of Controller.fmu's Enumerations (ControllerMode, AntiWindup). */
+enum {
+#define X(id, value, name) MODE_##id = value,
+    CC_ITEMS_MODE(X)
+#undef X
+};
+enum {
+#define X(id, value, name) ANTI_WINDUP_##id = value,
+    CC_ITEMS_ANTI_WINDUP(X)
+#undef X
+};
+
+/* The item's name of a value, for messages; NULL for no item. */
+static const char *mode_name(fmi2Integer value)
+{
+    switch (value) {
+#define X(id, v, name) case v: return name;
+        CC_ITEMS_MODE(X)
+#undef X
+    default: return NULL;
+    }
+}
+
+static const char *anti_windup_name(fmi2Integer value)
+{
+    switch (value) {
+#define X(id, v, name) case v: return name;
+        CC_ITEMS_ANTI_WINDUP(X)
+#undef X
+    default: return NULL;
+    }
+}
+
+/* The modes this block implements: Controller.fmu's but the LQI ones. */
+static int implemented_mode(fmi2Integer mode)
+{
+    return mode == MODE_CASCADE_PI || mode == MODE_RATE || mode == MODE_TORQUE;
+}
 
 /* The life cycle of FMI 2.0 co-simulation, as bits for the allowed-phase checks. */
 enum {
@@ -106,10 +140,10 @@ typedef struct {
 /* Everything fmi2GetFMUstate saves: plain data, copied and serialised as bytes. */
 typedef struct {
     double real[N_REALS];
-    char string[N_STRINGS][STRING_MAX];
+    fmi2Integer integer[N_INTEGERS];
     Axis axis[2];
     int phase;
-    int mode;          /* parsed from the parameters (valid ones only) */
+    int mode;          /* the mode parameter, once checked */
     double u_max[2];   /* N m; INFINITY without anti-windup */
     double time;       /* s, end of the last step */
 } State;
@@ -172,32 +206,6 @@ static int allowed(Component *c, const char *function, int phases)
 }
 
 /* -------------------------------------------------------------- parameters */
-/* Index of `text` among `choices` after stripping blanks and lower-casing (as params.py), or -1. */
-static int choice(const char *text, const char *const *choices, int n)
-{
-    char word[STRING_MAX];
-    size_t len = 0;
-    int i;
-    while (*text == ' ' || *text == '\t' || *text == '\n' || *text == '\r') {
-        text++;
-    }
-    while (text[len] != '\0' && len + 1 < sizeof word) {
-        char ch = text[len];
-        word[len++] = (ch >= 'A' && ch <= 'Z') ? (char)(ch - 'A' + 'a') : ch;
-    }
-    while (len > 0 && (word[len - 1] == ' ' || word[len - 1] == '\t' || word[len - 1] == '\n'
-                       || word[len - 1] == '\r')) {
-        len--;
-    }
-    word[len] = '\0';
-    for (i = 0; i < n; i++) {
-        if (strcmp(word, choices[i]) == 0) {
-            return i;
-        }
-    }
-    return -1;
-}
-
 static int append(char *buf, size_t size, const char *format, ...)
 {
     size_t used = strlen(buf);
@@ -228,22 +236,25 @@ static int check_parameters(const State *s, char *why, size_t size)
             problems += append(why, size, "\n  %s: must be >= 0, got %.17g", REALS[i].name, v);
         }
     }
-    if (choice(s->string[S_MODE], MODES, N_MODES) < 0) {
-        problems += append(why, size, "\n  mode: must be one of cascade_pi, rate, torque (this native block "
-                                      "does not implement the LQI modes), got '%s'", s->string[S_MODE]);
+    if (!implemented_mode(s->integer[I_MODE])) {
+        const char *name = mode_name(s->integer[I_MODE]);
+        problems += append(why, size, "\n  mode: must be one of cascade_pi = %d, rate = %d, torque = %d (this "
+                                      "native block does not implement the LQI modes), got %d%s%s%s",
+                           MODE_CASCADE_PI, MODE_RATE, MODE_TORQUE, (int)s->integer[I_MODE],
+                           name ? " (" : "", name ? name : "", name ? ")" : "");
     }
-    if (choice(s->string[S_ANTI_WINDUP], ANTI_WINDUP, 2) < 0) {
-        problems += append(why, size, "\n  anti_windup: must be one of none, clamp, got '%s'",
-                           s->string[S_ANTI_WINDUP]);
+    if (anti_windup_name(s->integer[I_ANTI_WINDUP]) == NULL) {
+        problems += append(why, size, "\n  anti_windup: must be one of none = %d, clamp = %d, got %d",
+                           ANTI_WINDUP_NONE, ANTI_WINDUP_CLAMP, (int)s->integer[I_ANTI_WINDUP]);
     }
     return problems;
 }
 
-/* Parses the (valid) parameters into the state: mode and the anti-windup limits. */
+/* Takes the (valid) parameters into the state: mode and the anti-windup limits. */
 static void apply_parameters(State *s)
 {
-    int clamp = choice(s->string[S_ANTI_WINDUP], ANTI_WINDUP, 2) == 1, k;
-    s->mode = choice(s->string[S_MODE], MODES, N_MODES);
+    int clamp = s->integer[I_ANTI_WINDUP] == ANTI_WINDUP_CLAMP, k;
+    s->mode = (int)s->integer[I_MODE];
     for (k = 0; k < 2; k++) {
         s->u_max[k] = clamp ? s->real[TORQUE_LIMIT[k]] : INFINITY;
     }
@@ -377,8 +388,8 @@ static void reset_state(State *s)
     for (i = 0; i < N_REALS; i++) {
         s->real[i] = REALS[i].start;
     }
-    for (i = 0; i < N_STRINGS; i++) {
-        strncpy(s->string[i], STRINGS[i].start, STRING_MAX - 1);
+    for (i = 0; i < N_INTEGERS; i++) {
+        s->integer[i] = INTEGERS[i].start;
     }
     s->phase = PHASE_INSTANTIATED;
 }
@@ -394,11 +405,11 @@ static int real_index(fmi2ValueReference vr)
     return -1;
 }
 
-static int string_index(fmi2ValueReference vr)
+static int integer_index(fmi2ValueReference vr)
 {
     int i;
-    for (i = 0; i < N_STRINGS; i++) {
-        if (STRINGS[i].vr == vr) {
+    for (i = 0; i < N_INTEGERS; i++) {
+        if (INTEGERS[i].vr == vr) {
             return i;
         }
     }
@@ -534,8 +545,8 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
     }
     observe(&c->s);
     c->s.phase = PHASE_STEPPING;
-    logf_(c, fmi2OK, "logInfo", "%s: mode %s, anti_windup %s", CC_MODEL_IDENTIFIER, MODES[c->s.mode],
-          c->s.u_max[0] == INFINITY ? "none" : "clamp");
+    logf_(c, fmi2OK, "logInfo", "%s: mode %s, anti_windup %s", CC_MODEL_IDENTIFIER, mode_name(c->s.mode),
+          anti_windup_name(c->s.integer[I_ANTI_WINDUP]));
     return fmi2OK;
 }
 
@@ -632,51 +643,51 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
     return fmi2OK;
 }
 
-fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
     Component *c = (Component *)comp;
     size_t i;
-    if (!check_arrays(c, "fmi2GetString", nvr, vr, value)) {
+    if (!check_arrays(c, "fmi2GetInteger", nvr, vr, value)) {
         return fmi2Error;
     }
     for (i = 0; i < nvr; i++) {
-        int k = string_index(vr[i]);
+        int k = integer_index(vr[i]);
         if (k < 0) {
-            LOG_ERROR(c, "%s: fmi2GetString: no String variable has valueReference %u", CC_MODEL_IDENTIFIER,
-                      (unsigned)vr[i]);
+            LOG_ERROR(c, "%s: fmi2GetInteger: no Integer or Enumeration variable has valueReference %u",
+                      CC_MODEL_IDENTIFIER, (unsigned)vr[i]);
             return fmi2Error;
         }
-        value[i] = c->s.string[k];
+        value[i] = c->s.integer[k];
     }
     return fmi2OK;
 }
 
-fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
     Component *c = (Component *)comp;
     size_t i;
-    if (!check_arrays(c, "fmi2SetString", nvr, vr, value)
-        || !allowed(c, "fmi2SetString", PHASE_INSTANTIATED | PHASE_INITIALIZATION)) {
+    if (!check_arrays(c, "fmi2SetInteger", nvr, vr, value)) {
         return fmi2Error;
     }
     for (i = 0; i < nvr; i++) {
-        int k = string_index(vr[i]);
+        int k = integer_index(vr[i]);
         if (k < 0) {
-            LOG_ERROR(c, "%s: fmi2SetString: no String variable has valueReference %u", CC_MODEL_IDENTIFIER,
-                      (unsigned)vr[i]);
+            LOG_ERROR(c, "%s: fmi2SetInteger: no Integer or Enumeration variable has valueReference %u",
+                      CC_MODEL_IDENTIFIER, (unsigned)vr[i]);
             return fmi2Error;
         }
-        if (value[i] == NULL || strlen(value[i]) >= STRING_MAX) {
-            LOG_ERROR(c, "%s: fmi2SetString: parameter %s must be a text of at most %d characters",
-                      CC_MODEL_IDENTIFIER, STRINGS[k].name, STRING_MAX - 1);
+        /* every Integer variable is a parameter: fixed once initialised */
+        if ((c->s.phase & (PHASE_INSTANTIATED | PHASE_INITIALIZATION)) == 0) {
+            LOG_ERROR(c, "%s: fmi2SetInteger: parameter %s is fixed after initialisation", CC_MODEL_IDENTIFIER,
+                      INTEGERS[k].name);
             return fmi2Error;
         }
-        strcpy(c->s.string[k], value[i]);
+        c->s.integer[k] = value[i];
     }
     return fmi2OK;
 }
 
-/* No Integer or Boolean variables: an empty call is fine, any reference is an error. */
+/* No Boolean or String variables: an empty call is fine, any reference is an error. */
 static fmi2Status no_variables(fmi2Component comp, const char *function, const fmi2ValueReference vr[], size_t nvr)
 {
     Component *c = (Component *)comp;
@@ -691,28 +702,28 @@ static fmi2Status no_variables(fmi2Component comp, const char *function, const f
     return fmi2OK;
 }
 
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{
-    (void)value;
-    return no_variables(c, "fmi2GetInteger", vr, nvr);
-}
-
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
     (void)value;
     return no_variables(c, "fmi2GetBoolean", vr, nvr);
 }
 
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
-{
-    (void)value;
-    return no_variables(c, "fmi2SetInteger", vr, nvr);
-}
-
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
     (void)value;
     return no_variables(c, "fmi2SetBoolean", vr, nvr);
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+{
+    (void)value;
+    return no_variables(c, "fmi2GetString", vr, nvr);
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+{
+    (void)value;
+    return no_variables(c, "fmi2SetString", vr, nvr);
 }
 
 /* ------------------------------------------------------ FMI 2.0: state */

@@ -22,7 +22,7 @@ from gimbal_common.errors import ParameterError
 from .friction import dahl_update, lugre_torque, stribeck
 from .motor import current_command, current_loop_substeps, current_pi_gains, motor_torque
 from .motor import substeps
-from .params import AXES, axis_params, validate
+from .params import AXES, FRICTION_MODELS, axis_params, validate
 
 #: Inputs, in the order of :meth:`ActuatorModel.step`'s ``u``: (name, unit, description).
 INPUTS = (
@@ -50,7 +50,6 @@ OUTPUTS = (
 
 OUTPUT_NAMES = tuple(row[0] for row in OUTPUTS)
 
-_MODES = {"dahl": 0, "lugre": 1, "none": 2}
 _CACHE_MAX = 64
 
 # Index of each constant in an axis tuple (kept as a tuple for speed).
@@ -60,7 +59,10 @@ _AXIS_KEYS = ("R", "Kb", "Km", "T_peak", "ripple_pct", "ripple_cycles",
 
 
 def _axis_outputs(const, mode, i, V, zb, zm, angle, w):
-    """Outputs of one axis: (tau, motor torque, current, voltage, friction)."""
+    """Outputs of one axis: (tau, motor torque, current, voltage, friction).
+
+    ``mode`` is the :data:`~.params.FRICTION_MODELS` value: 0 dahl, 1 lugre, 2 none.
+    """
     (R, Kb, Km, T_peak, ripple_pct, ripple_cycles, T_fm, sigma0_m,
      Tc, Ts, vs, delta, sigma0, sigma1, sigma2) = const
     t_m = motor_torque(i, angle, Km, T_peak, ripple_pct, ripple_cycles)
@@ -75,7 +77,10 @@ def _axis_outputs(const, mode, i, V, zb, zm, angle, w):
 
 
 def _axis_step(state, const, gains, n, dt, mode, torque_cmd, angle, w, V_supply):
-    """Advance one axis ``state = [i, xi, V, zb, zm]`` in place; return its outputs."""
+    """Advance one axis ``state = [i, xi, V, zb, zm]`` in place; return its outputs.
+
+    ``mode`` is the :data:`~.params.FRICTION_MODELS` value: 0 dahl, 1 lugre, 2 none.
+    """
     (R, Kb, Km, T_peak, ripple_pct, ripple_cycles, T_fm, sigma0_m,
      Tc, Ts, vs, delta, sigma0, sigma1, sigma2) = const
     a, kp, ki_h = gains
@@ -123,7 +128,8 @@ class ActuatorModel:
     def __init__(self, params=None):
         self.params = validate(params)
         p = self.params
-        self._mode = _MODES[p["friction_model"]]
+        # the FRICTION_MODELS value, which _axis_outputs and _axis_step branch on
+        self._mode = FRICTION_MODELS.value(p["friction_model"])
         self._V_supply = p["V_supply"]
         self._loop_hz = p["current_loop_hz"]
         self._bw_hz = p["current_bw_hz"]

@@ -36,14 +36,19 @@ inner.  The default is that number; it is not recomputed when a run changes
 ``T_fric_motor``, ``sigma0`` or ``Tc``.
 """
 
+from gimbal_common.enumerations import Enumeration
 from gimbal_common.errors import ParameterError
 from gimbal_common.params import merge
 
 #: The two axes, in output order.
 AXES = ("outer", "inner")
 
-#: Allowed values of the ``friction_model`` parameter.
-FRICTION_MODELS = ("dahl", "lugre", "none")
+#: The bearing friction models (parameter ``friction_model``; the model branches on the value).
+FRICTION_MODELS = Enumeration("FrictionModel", (
+    ("dahl", "Dahl: Coulomb level Tc with bristle stiffness sigma0"),
+    ("lugre", "LuGre: stiction Ts, Stribeck velocity vs and exponent delta, damping sigma1, viscous sigma2"),
+    ("none", "no bearing friction (the motor's Coulomb friction stays)"),
+), "bearing friction model of both axes")
 
 # Per-axis data: name -> (outer default, inner default, unit, description);
 # None: computed from the other rows (_axis_default).
@@ -97,14 +102,13 @@ def _build_parameters():
         ("current_bw_hz", 1000.0, "Hz",
          "closed-loop bandwidth of the current controller (pole-zero cancellation design)",
          "real"),
-        ("friction_model", "dahl", "1",
-         "bearing friction model of both axes: 'dahl', 'lugre' or 'none'", "string"),
+        ("friction_model", "dahl", "1", "bearing friction model of both axes", FRICTION_MODELS),
     ]
     return tuple(rows)
 
 
 #: ``(name, default, unit, description, kind)`` for every parameter;
-#: kind is ``"real"`` or ``"string"``.
+#: kind is ``"real"`` or, for ``friction_model``, :data:`FRICTION_MODELS`.
 PARAMETERS = _build_parameters()
 
 #: ``{name: default}``.
@@ -127,7 +131,8 @@ def validate(params=None):
     Returns
     -------
     dict
-        All parameters: reals as ``float``, ``friction_model`` lower-case.
+        All parameters: reals as ``float``, ``friction_model`` as its item
+        name (given as a name in any case, or as its value).
 
     Raises
     ------
@@ -150,10 +155,7 @@ def validate(params=None):
     for name in _POSITIVE_SHARED:
         check(name, lambda x: x > 0.0, "must be > 0")
 
-    model = out["friction_model"]
-    if model is not None and model not in FRICTION_MODELS:
-        problems.append(("friction_model",
-                         f"must be one of {', '.join(FRICTION_MODELS)}; got {model!r}"))
+    model = out["friction_model"]  # None when merge found no item
     if model == "lugre":
         for axis in AXES:
             ts, tc = out[f"Ts_{axis}"], out[f"Tc_{axis}"]

@@ -56,14 +56,21 @@ realisation with the same spectrum. ``seed = 0`` keeps the given phases.
 import math
 import random
 
+from gimbal_common.enumerations import Enumeration
+
 #: Base axes, in output order.
 AXES = ("roll", "pitch", "yaw")
 
 #: Sinusoids per axis.
 N_COMPONENTS = 3
 
-#: Allowed values of the ``preset`` parameter; "custom" uses the per-component parameters.
-PRESET_NAMES = ("zero", "calm", "rough", "custom")
+#: The ``preset`` parameter's choices; "custom" uses the per-component parameters.
+PRESET_NAMES = Enumeration("MotionPreset", (
+    ("zero", "no base motion"),
+    ("calm", "calm sea: 24-27 % of the tightest Table 2.6 bound of each axis"),
+    ("rough", "rough sea: 79-93 % of the tightest Table 2.6 bound of each axis"),
+    ("custom", "the per-component parameters <axis>_amp_<i>, <axis>_freq_<i>, <axis>_phase_<i>"),
+), "base (ship deck) motion")
 
 #: Outputs of :func:`evaluate`, in order (the GimbalPlant's base-motion inputs).
 QUANTITIES = ("roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate",

@@ -32,8 +32,8 @@ _AXIS_LONG = {"roll": "roll (phi, about x)", "pitch": "pitch (theta, about y)",
 def _build_parameters():
     rows = [
         ("preset", "rough", "1",
-         "base motion: 'rough', 'calm' or 'zero' (built-in tables, the per-component "
-         "parameters are ignored) or 'custom' (the per-component parameters)", "string"),
+         "base motion (a built-in table ignores the per-component parameters)",
+         PRESET_NAMES),
         ("scale", 1.0, "1", "factor on every amplitude (preset or custom), >= 0", "real"),
         ("seed", 0, "1",
          "0 keeps the phases; > 0 replaces all nine with uniform draws in [0, 2 pi) from "
@@ -66,7 +66,8 @@ def _build_parameters():
     return tuple(rows)
 
 
-#: ``(name, default, unit, description, kind)``; kind is "real", "integer" or "string".
+#: ``(name, default, unit, description, kind)``; kind is "real", "integer", "string" or,
+#: for ``preset``, the Enumeration :data:`.motion.PRESET_NAMES`.
 PARAMETERS = _build_parameters()
 
 #: ``{name: default}``.
@@ -84,7 +85,8 @@ def validate(params=None, where="Environment"):
     -------
     dict
         All parameters: reals as ``float``, ``seed`` as ``int``, ``preset``
-        and ``target_path`` stripped and lower-case.
+        as its item name (given as a name in any case, or as its value),
+        ``target_path`` stripped and lower-case.
 
     Raises
     ------
@@ -102,9 +104,6 @@ def validate(params=None, where="Environment"):
             problems.append((name, f"must be >= 0, got {out[name]!r}"))
     if out["seed"] is not None and out["seed"] < 0:
         problems.append(("seed", f"must be >= 0, got {out['seed']!r}"))
-    if out["preset"] is not None and out["preset"] not in PRESET_NAMES:
-        problems.append(("preset", f"must be one of {', '.join(PRESET_NAMES)}; "
-                                   f"got {params['preset']!r}"))
     start = [out[f"target_{axis}0"] for axis in "xyz"]
     velocity = [out[f"target_v{axis}0"] for axis in "xyz"]
     if out["target_path"] is not None:

@@ -25,17 +25,19 @@ step is the frame period, 0.02 s at 50 Hz), taken at the step's start time
    Processing one frame therefore costs one frame of latency, as on a real
    tracker.
 
-Track states (output ``track_state``): 0 acquiring (no track yet), 1
-tracking (a detection within the last ``coast_frames`` frames), 2 lost
-(searching the whole frame again). ``locked`` is 1 while tracking. Until
-the first detection the references hold the encoder angles at
-initialisation; after a loss they hold the last estimate.
+Track states (output ``track_state``, the Enumeration :data:`TRACK_STATES`):
+acquiring (0: no track yet), tracking (1: a detection within the last
+``coast_frames`` frames), lost (2: searching the whole frame again). The
+flags ``detected`` and ``locked`` (tracking) are Booleans and ``frame`` an
+Integer count. Until the first detection the references hold the encoder
+angles at initialisation; after a loss they hold the last estimate.
 """
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from gimbal_common.enumerations import Enumeration
 from gimbal_plant.kinematics import inner_attitude
 
 from .camera import Camera
@@ -46,7 +48,13 @@ from .params import validate
 from .render import render
 from .scene import Scene
 
-ACQUIRING, TRACKING, LOST = 0, 1, 2
+#: The track states: the ``track_state`` output's items (value = position).
+TRACK_STATES = Enumeration("TrackState", (
+    ("acquiring", "no track yet: searching the whole frame"),
+    ("tracking", "a detection within the last coast_frames frames; the gate follows the prediction"),
+    ("lost", "coast_frames frames without a detection: searching the whole frame again"),
+), "state of the tracker's track logic")
+ACQUIRING, TRACKING, LOST = (TRACK_STATES.value(n) for n in ("acquiring", "tracking", "lost"))
 
 #: (name, unit, description) of the inputs, in :meth:`TrackerModel.step` order.
 INPUTS = (
@@ -63,7 +71,8 @@ INPUTS = (
     ("target_vz", "m/s", "true target velocity, earth z; rendering only"),
 )
 
-#: (name, unit, description) of the outputs, in :attr:`TrackerModel.y` order.
+#: (name, unit, description[, kind]) of the outputs, in :attr:`TrackerModel.y` order;
+#: kind (default "real"): "boolean", "integer" or an Enumeration.
 OUTPUTS = (
     ("eta_ref", "rad", "outer position reference (exact yaw-then-pitch pointing at the prediction)"),
     ("eps_ref", "rad", "inner position reference"),
@@ -77,14 +86,24 @@ OUTPUTS = (
     ("pixel_err_u", "1", "detected target centroid minus image centre, px, right (0 without detection)"),
     ("pixel_err_v", "1", "detected target centroid minus image centre, px, down (0 without detection)"),
     ("pixel_err", "1", "distance of the detected centroid from the image centre, px (0 without detection)"),
-    ("detected", "1", "1 when the frame gave a detection, else 0"),
-    ("track_state", "1", "0 acquiring, 1 tracking, 2 lost (whole-frame search)"),
-    ("locked", "1", "1 while tracking, else 0"),
-    ("frame", "1", "frames processed"),
+    ("detected", "1", "true when the frame gave a detection", "boolean"),
+    ("track_state", "1", "state of the track logic", TRACK_STATES),
+    ("locked", "1", "true while tracking", "boolean"),
+    ("frame", "1", "frames processed", "integer"),
 )
 
 INPUT_NAMES = tuple(v[0] for v in INPUTS)
 OUTPUT_NAMES = tuple(v[0] for v in OUTPUTS)
+
+
+def _zero(row):
+    """An output's value before any frame: 0.0, False, 0, or an Enumeration's first item (acquiring)."""
+    kind = row[3] if len(row) > 3 else "real"
+    return {"real": 0.0, "boolean": False, "integer": 0}[kind] if isinstance(kind, str) else 0
+
+
+#: The outputs before anything is known: zeros, no detection, acquiring, frame 0.
+_NOTHING = tuple(_zero(row) for row in OUTPUTS)
 
 
 class TrackerModel:
@@ -101,8 +120,10 @@ class TrackerModel:
 
     Attributes
     ----------
-    y : tuple of float
-        Outputs in :data:`OUTPUT_NAMES` order.
+    y : tuple
+        Outputs in :data:`OUTPUT_NAMES` order: floats, then ``detected``
+        (bool), ``track_state`` (int, :data:`TRACK_STATES`), ``locked``
+        (bool) and ``frame`` (int).
     frame : ndarray
         The last rendered frame (uint8, height x width).
     """
@@ -119,7 +140,7 @@ class TrackerModel:
         self.n_frames = 0
         self.hold = None              # (eta_ref, eps_ref) before the first lock
         self.frame_sink = frame_sink
-        self.y = (0.0,) * len(OUTPUTS)
+        self.y = _NOTHING
 
     def __getstate__(self):           # the frame sink (a video writer) is not state
         d = dict(self.__dict__)
@@ -139,7 +160,7 @@ class TrackerModel:
         """
         if self.hold is None:
             self.hold = (u[3], u[4])
-        self.y = (self.hold[0], self.hold[1]) + (0.0,) * (len(OUTPUTS) - 2)
+        self.y = (self.hold[0], self.hold[1]) + _NOTHING[2:]
         return self.y
 
     def step(self, t: float, h: float, u: Sequence[float]) -> tuple:
@@ -157,8 +178,8 @@ class TrackerModel:
 
         Returns
         -------
-        tuple of float
-            Outputs in :data:`OUTPUT_NAMES` order (also ``self.y``).
+        tuple
+            Outputs in :data:`OUTPUT_NAMES` order (also ``self.y``; types as there).
         """
         roll, pitch, yaw, eta, eps = u[0], u[1], u[2], u[3], u[4]
         if self.hold is None:
@@ -218,9 +239,8 @@ class TrackerModel:
                                                    yaw, pitch, roll, eta_now=eta)
         if det is not None:
             du, dv = float(det.u) - self.camera.cx, float(det.v) - self.camera.cy
-            pix = (du, dv, math.hypot(du, dv), 1.0)
+            pix = (du, dv, math.hypot(du, dv), True)
         else:
-            pix = (0.0, 0.0, 0.0, 0.0)
-        self.y = (eta_ref, eps_ref) + est + pix + (float(self.state), float(self.state == TRACKING),
-                                                   float(self.n_frames))
+            pix = (0.0, 0.0, 0.0, False)
+        self.y = (eta_ref, eps_ref) + est + pix + (self.state, self.state == TRACKING, self.n_frames)
         return self.y

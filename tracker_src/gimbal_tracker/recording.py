@@ -11,10 +11,12 @@ import threading
 
 import numpy as np
 
+from .model import TRACK_STATES
 from .overlay import draw_overlay
 from .video import VideoWriter
 
-STATE_NAMES = ("ACQUIRING", "TRACKING", "LOST")
+#: The track state as the video shows it (upper case), by value.
+STATE_NAMES = tuple(name.upper() for name in TRACK_STATES)
 
 
 class FrameRecorder:

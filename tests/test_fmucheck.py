@@ -1,0 +1,179 @@
+"""Every FMU the project builds, checked by the FMU Compliance Checker (fmuCheck).
+
+fmuCheck (modelica-tools/FMUComplianceChecker on FMI Library 2.0.3) is an
+independent, non-Python FMI host: it parses modelDescription.xml with FMI
+Library's own reader and runs the FMU's co-simulation from C. For each FMU of
+the ``fmu_dir`` build: the XML check alone, and a run, must both report zero
+warnings and zero errors (its "FMU check summary": what the FMU logged and
+what the checker found) and exit with status 0; the run writes every output
+at every step, whose CSV must be complete and equal what the plain model
+computes for the same inputs.
+
+The checker loads a pythonfmu FMU into a C program: libpython is preloaded
+and PYTHONPATH names this environment's site-packages (numpy, OpenCV,
+filterpy: the FMUs' requirements), as /work/shared/tools/README.md says;
+the native ControllerC.fmu needs neither. The exit status holds a fixed
+fault: pythonfmu 0.7.0 resets its interpreter's owner after that pointer was
+destroyed at exit, and the heap it corrupted made a host that ran
+GimbalPlant.fmu abort (SIGABRT in numpy's libgfortran at exit);
+gimbal_common.host_exit orders the reset before the destruction.
+
+Skipped, with the reason, where the checker is not installed (its default
+place is /work/shared/tools; ``FMUCHECK`` names another), or this Python has
+no shared libpython to preload.
+"""
+import csv
+import math
+import os
+import re
+import subprocess
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from gimbal_actuators import ActuatorModel
+from gimbal_build.discovery import discover
+from gimbal_controller import ControllerModel
+from gimbal_environment import EnvironmentModel
+from gimbal_plant import PlantModel
+from gimbal_tracker.model import TRACK_STATES, TrackerModel
+
+CHECKER = Path(os.environ.get("FMUCHECK", "/work/shared/tools/fmuCheck.linux64"))
+
+#: The blocks: communication step (s) and stop time (s) of the run; the tracker at its frame rate.
+RUNS = {"Tracker": (0.02, 0.4)}
+DEFAULT_RUN = (1e-3, 0.2)
+
+#: FMU -> the plain model its run is compared with (ControllerC: the Python controller).
+MODELS = {"GimbalPlant": PlantModel, "Actuators": ActuatorModel, "Environment": EnvironmentModel,
+          "Controller": ControllerModel, "ControllerC": ControllerModel, "Tracker": TrackerModel}
+
+#: The tracker sees the thesis's scene (the aircraft moving at constant velocity, base and
+#: gimbal still), so that it detects and locks in this host too.
+TARGET_START = (5000.0, -2000.0, -1500.0)
+TARGET_VELOCITY = (0.0, 55.0, -2.5)
+
+
+def _libpython():
+    libdir, name = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
+    path = Path(libdir or "", name or "")
+    return path if name and ".so" in name and path.is_file() else None
+
+
+def _skip_reason():
+    if not CHECKER.is_file():
+        return (f"the FMU Compliance Checker is not installed ({CHECKER} is absent; "
+                "set FMUCHECK to its path to run these checks)")
+    if not os.access(CHECKER, os.X_OK):
+        return f"{CHECKER} is not executable"
+    if _libpython() is None:
+        return "this Python has no shared libpython for fmuCheck to preload (pythonfmu FMUs need one)"
+    return None
+
+
+pytestmark = pytest.mark.skipif(_skip_reason() is not None, reason=str(_skip_reason()))
+
+BLOCKS = [b.name for b in discover()]
+
+
+def _is_python_fmu(path):
+    return read_model_description(str(path)).generationTool.startswith("PythonFMU")
+
+
+def check(fmu, *args, tmp_dir):
+    """Run fmuCheck on ``fmu`` with ``args``; returns (exit status, stdout + stderr)."""
+    env = dict(os.environ)
+    if _is_python_fmu(fmu):
+        env["LD_PRELOAD"] = str(_libpython())
+        env["PYTHONPATH"] = sysconfig.get_paths()["purelib"]
+    proc = subprocess.run([str(CHECKER), "-l", "3", "-t", str(tmp_dir), *map(str, args), str(fmu)],
+                          capture_output=True, text=True, env=env, timeout=600)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def summary(log):
+    """``(FMU-reported warnings and errors, checker warnings, checker errors)`` of fmuCheck's summary."""
+    found = re.search(r"FMU check summary:\s*FMU reported:\s*(\d+) warning\(s\) and error\(s\)\s*"
+                      r"Checker reported:\s*(\d+) Warning\(s\)\s*(\d+) Error\(s\)", log)
+    assert found, f"no summary in fmuCheck's output:\n{log}"
+    return tuple(int(n) for n in found.groups())
+
+
+def assert_clean(status, log):
+    problems = [line for line in log.splitlines() if re.match(r"\[(WARNING|ERROR|FATAL)\]", line)]
+    assert (status, summary(log), problems) == (0, (0, 0, 0), []), log
+
+
+@pytest.mark.parametrize("name", BLOCKS)
+def test_model_description_passes_the_xml_check(fmu_dir, tmp_path, name):
+    assert_clean(*check(fmu_dir / f"{name}.fmu", "-k", "xml", tmp_dir=tmp_path))
+
+
+def _tracker_inputs(t):
+    return (0.0,) * 5 + tuple(p + v * t for p, v in zip(TARGET_START, TARGET_VELOCITY)) + TARGET_VELOCITY
+
+
+def _write_tracker_input(path, input_names, stop):
+    """The tracker's input file: the target's straight line, at its ends (fmuCheck interpolates)."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time", *input_names])
+        for t in (0.0, stop):
+            w.writerow([repr(t), *map(repr, _tracker_inputs(t))])
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], [[float(x) for x in row] for row in rows[1:]]
+
+
+def _model_run(name, md, h, n, times):
+    """The plain model's outputs at ``times`` (the checker's), rows of floats in output order."""
+    n_inputs = sum(v.causality == "input" for v in md.modelVariables)
+    model = MODELS[name]()
+    u_of = _tracker_inputs if name == "Tracker" else lambda t: (0.0,) * n_inputs  # else the start values
+    rows = [model.observe(times[0], u_of(times[0]))]
+    for k in range(n):
+        rows.append(model.step(times[k], times[k + 1] - times[k], u_of(times[k])))
+    return [[float(y) for y in row] for row in rows]
+
+
+@pytest.mark.parametrize("name", BLOCKS)
+def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model(fmu_dir, tmp_path, name):
+    """Zero warnings and errors, exit status 0, a row per step with every output, and the
+    model's numbers: Reals to 1e-12 (scaled), Booleans, Integers and Enumeration values
+    exactly; the tracker acquires and locks the target."""
+    fmu = fmu_dir / f"{name}.fmu"
+    md = read_model_description(str(fmu))
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    h, stop = RUNS.get(name, DEFAULT_RUN)
+    n = round(stop / h)
+    args = ["-k", "cs", "-h", h, "-s", stop, "-n", 0, "-o", tmp_path / "out.csv"]
+    if name == "Tracker":
+        _write_tracker_input(tmp_path / "in.csv", [v.name for v in md.modelVariables if v.causality == "input"],
+                             stop)
+        args += ["-i", tmp_path / "in.csv"]
+    assert_clean(*check(fmu, *args, tmp_dir=tmp_path))
+    head, rows = _read_csv(tmp_path / "out.csv")
+    assert head == ["time", *(v.name for v in outputs)]
+    assert len(rows) == n + 1 and all(len(r) == len(head) and all(map(math.isfinite, r)) for r in rows)
+    times = [r[0] for r in rows]
+    np.testing.assert_allclose(times, np.arange(n + 1) * h, rtol=0, atol=1e-12)
+    got = np.array([r[1:] for r in rows])
+    want = np.array(_model_run(name, md, h, n, times))
+    real = np.array([v.type == "Real" for v in outputs])
+    err = np.abs(got[:, real] - want[:, real]) / (1e-12 + 1e-12 * np.abs(want[:, real]))
+    assert err.max() <= 1.0, f"largest scaled error {err.max()}"
+    assert np.array_equal(got[:, ~real], want[:, ~real])
+    if name == "Tracker":
+        col = {v.name: got[:, i] for i, v in enumerate(outputs)}
+        # nothing before the first frame; then every frame finds the target and the track holds
+        assert (col["detected"][0], col["locked"][0], col["frame"][0]) == (0, 0, 0)
+        assert col["detected"][1:].all() and col["locked"][1:].all()
+        assert set(col["track_state"][1:]) == {TRACK_STATES.value("tracking")}
+        assert list(col["frame"]) == list(range(n + 1))
+    assert np.abs(got[:, real]).max() > 0.0 or name in ("Actuators", "Controller", "ControllerC")

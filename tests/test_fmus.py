@@ -368,3 +368,25 @@ def test_fmpy_simulate_cli_bad_parameter_names_it(fmu_dir, tmp_path):
     assert "invalid parameter Ixx_inner: must be > 0" in proc.stderr
     _, data = _read_csv(tmp_path / "bad.csv")
     assert data.shape[0] <= 2  # no step was taken
+
+
+def test_a_python_fmu_orders_its_interpreter_reset_before_exit(fmu_dir, tmp_path):
+    """A pythonfmu FMU registers its own library's finalizePythonInterpreter to run at exit
+    before the library's statics die (gimbal_common.host_exit; fmuCheck aborted at exit
+    without it, tests/test_fmucheck.py): once the library is loaded, asking again finds it
+    registered; a library that is not loaded, or no resources folder, is left alone."""
+    import shutil
+
+    from gimbal_common import host_exit
+    from fmi_instance import Instance
+
+    with Instance(fmu_dir / "Actuators.fmu", "exit") as s:
+        resources = Path(s.dir) / "resources"
+        library = host_exit.library_path(resources, "Actuators")
+        assert str(library.resolve()) in host_exit._REGISTERED   # by the FMU's own __init__
+        assert host_exit.finalize_before_exit(resources, "Actuators")
+    copy = tmp_path / "copy"
+    shutil.copytree(s.dir, copy)           # the same library, never loaded from here
+    assert not host_exit.finalize_before_exit(copy / "resources", "Actuators")
+    assert not host_exit.finalize_before_exit(None, "Actuators")
+    assert not host_exit.finalize_before_exit(tmp_path, "Nothing")

@@ -207,7 +207,13 @@ class GimbalSlave(Fmi2Slave):
         if self._stale and not self._lazy_vrs.isdisjoint(vrs):
             self._stale = False
             self.refresh_lazy()
-        return [d[names[vr]] for vr in vrs]
+        try:
+            return [d[names[vr]] for vr in vrs]
+        except (KeyError, IndexError):  # a host's mistake: say which variable (pythonfmu makes it fmi2Fatal)
+            bad = next(vr for vr in vrs if vr >= len(names) or names[vr] is None)
+            what = self.vars[bad] if bad in self.vars else None
+            raise TypeError(f"getReal of valueReference {bad}: "
+                            + (f"{what.name} is {what.to_xml()[0].tag}, not Real" if what else "no such variable")) from None
 
     def get_integer(self, vrs):
         if self._initializing:

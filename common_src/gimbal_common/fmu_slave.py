@@ -21,7 +21,10 @@ What it adds to :class:`pythonfmu.Fmi2Slave`, and nothing more:
 * outputs computed when read (:attr:`GimbalSlave.lazy_outputs`): a step
   writes the others, and ``getReal`` of a lazy one first calls
   :meth:`GimbalSlave.refresh_lazy`, so a master that reads them only when it
-  records them does not pay for them every step.
+  records them does not pay for them every step;
+* pythonfmu's interpreter reset at process exit ordered before its
+  library's C++ statics are destroyed (:mod:`gimbal_common.host_exit`), so a
+  host does not abort at exit.
 
 The physics lives in plain modules, as a model with the one step signature
 of every block (:class:`gimbal_common.block_model.BlockModel`); a subclass
@@ -74,8 +77,8 @@ class _EnumerationVariable(Integer):
         return node
 
 
-#: FMI variable types of the output kinds; what the tables' kind column may say.
-_OUTPUT_KINDS = {"real": Real, "integer": Integer, "boolean": Boolean}
+#: pythonfmu variable classes of the discrete output kinds (the tables' kind column).
+_OUTPUT_KINDS = {"integer": Integer, "boolean": Boolean}
 
 
 class GimbalSlave(Fmi2Slave):

@@ -77,8 +77,12 @@ RECORD = ["plant.eta", "plant.eps", "plant.gyro_outer", "controller.eta", "contr
 ROUNDING = {"plant.eta": 1e-12, "plant.eps": 1e-12, "controller.torque_cmd_outer": 1e-9, "actuators.tau_outer": 1e-9}
 
 
+#: The sea of every system here: the default preset scaled to zero (tests/interop/calm_sea.yaml).
+CALM_SEA = Path(__file__).resolve().parent / "interop" / "calm_sea.yaml"
+
+
 def scenario_text(stop=2.0, extra=""):
-    return (f"include: {REPO_ROOT / 'scenarios' / 'pi_step_outer_0p5.yaml'}\n"
+    return (f"include: [{REPO_ROOT / 'scenarios' / 'pi_step_outer_0p5.yaml'}, {CALM_SEA}]\n"
             f"stop_time: {stop}\n"
             f"record: {{interval: 0.001, signals: [{', '.join(RECORD)}]}}\n" + extra)
 
@@ -115,14 +119,14 @@ def test_ssd_validates_against_the_ssp_1_0_schema(scenario, fmu_dir, tmp_path):
     # every problem at once, inline parameter sets included (the SSD schema lets them through)
     from lxml import etree
     ssd, _ssv, _src = ssd_documents(s)
-    bad = ssd.replace(b'kind="output"', b'kind="out"', 1).replace(b'<ssv:String value="zero"/>',
+    bad = ssd.replace(b'kind="output"', b'kind="out"', 1).replace(b'<ssv:Real value="0.0"/>',
                                                                   b'<ssv:Real value="zero"/>')
     with pytest.raises(SspError) as err:
         validate_ssd(bad)
     assert len(err.value.problems) == 2, err.value
     assert "kind" in err.value.problems[0] and "inline parameter set environment" in err.value.problems[1]
     schema = etree.XMLSchema(etree.parse(str(schema_dir() / "SystemStructureDescription.xsd")))
-    only_value = ssd.replace(b'<ssv:String value="zero"/>', b'<ssv:Real value="zero"/>')
+    only_value = ssd.replace(b'<ssv:Real value="0.0"/>', b'<ssv:Real value="zero"/>')
     assert schema.validate(etree.fromstring(only_value)), "the SSD schema alone checks inline values"
 
 
@@ -142,6 +146,8 @@ def test_ssd_round_trip(scenario, fmu_dir, tmp_path):
                 assert comp.source == f"resources/{spec.fmu.name}" and comp.step == spec.step == 0.001
                 assert hashlib.sha256(z.read(comp.source)).hexdigest() == inst.sha256
                 want = {k: v for k, (v, _w) in spec.parameters.items()} | {k: v for k, (v, _w) in spec.start.items()}
+                if name == "environment":   # preset: rough is the FMU's default, a binding that changes nothing
+                    assert want.pop("preset") == "rough"
                 assert comp.parameters == want
                 # connectors: what the scenario connects or records, and what it binds
                 read = {c.src for c in sc.connections} | set(s.recorded)
@@ -153,7 +159,7 @@ def test_ssd_round_trip(scenario, fmu_dir, tmp_path):
         for (a, b) in connections:
             assert d.components[a[0]].connectors[a[1]][0] == "output"
             assert d.components[b[0]].connectors[b[1]][0] == "input"
-        assert d.components["environment"].parameters == {"preset": "zero"}
+        assert d.components["environment"].parameters == {"scale": 0.0}
         # fmpy's own reader sees the same components, connections and bindings
         from fmpy.ssp.ssd import read_ssd
         f = read_ssd(str(path))
@@ -161,7 +167,7 @@ def test_ssd_round_trip(scenario, fmu_dir, tmp_path):
         assert {((c.startElement, c.startConnector), (c.endElement, c.endConnector))
                 for c in f.system.connections} == connections
         env = f.system.elements[0].parameterBindings[0].parameterValues[0].parameters
-        assert [(p.name, p.type, p.value) for p in env] == [("preset", "String", "zero")]
+        assert [(p.name, p.type, float(p.value)) for p in env] == [("scale", "Real", 0.0)]
 
 
 def test_export_reports_every_problem_and_writes_nothing(scenario, fmu_dir, tmp_path):
@@ -271,10 +277,13 @@ def test_libcosim_differs_from_our_gauss_seidel_by_the_coupling_error(libcosim, 
 
 
 # ------------------------------------------------------------- fmpy.ssp
-def test_fmpy_ssp_refuses_string_parameters(scenario, fmu_dir, tmp_path):
-    path = export_ssp(system(scenario, fmu_dir), tmp_path / "pi.ssp")
-    with pytest.raises(SspError, match=r"environment.preset = 'zero': fmpy.ssp \(fmpy 0\.3\.\d+\) cannot set String"):
-        fmpy_parameter_set(path)
+def test_fmpy_ssp_refuses_string_parameters(fmu_dir, tmp_path):
+    path = tmp_path / "gains.yaml"
+    path.write_text(scenario_text(extra="instances:\n  controller: {parameters: {gains_file: default_gains.json}}\n"))
+    ssp = export_ssp(system(path, fmu_dir), tmp_path / "pi.ssp")
+    with pytest.raises(SspError, match=r"controller.gains_file = 'default_gains.json': fmpy.ssp \(fmpy 0\.3\.\d+\) "
+                                       r"cannot set String"):
+        fmpy_parameter_set(ssp)
 
 
 def test_fmpy_ssp_matches_our_jacobi_master_one_step_later(scenario, fmu_dir, tmp_path):

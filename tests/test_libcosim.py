@@ -85,7 +85,8 @@ def test_osp_config_is_valid_and_complete(scenario, fmu_dir, tmp_path):
     text = path.read_text()
     assert text.count("<VariableConnection>") == len(s.scenario.connections) == 15
     assert 'stepSize="0.001"' in text and "<BaseStepSize>0.001</BaseStepSize>" in text
-    assert '<String value="rough" />' in text
+    # preset: rough is the Environment's default: no InitialValue (libcosim could not set an Enumeration)
+    assert "InitialValue" not in text and "preset" not in text
     assert (fmu_dir / "GimbalPlant.fmu").resolve().as_uri() in text
 
 

@@ -26,7 +26,7 @@ from ..master.algorithms import COUPLINGS
 from ..master.manipulators import ACTIONS
 from ..master.clock import Clock
 from ..timebase import NS_PER_SECOND
-from .types import typed_value, xml_value
+from .types import bound_values, typed_value, xml_value
 
 OSP_NAMESPACE = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
@@ -81,9 +81,10 @@ def libcosim_problems(system, record=()):
         return v is not None and v.type == "Enumeration"
 
     for name, inst in system.instances.items():
+        bound = bound_values(inst)
         for section, values in (("parameters", inst.spec.parameters), ("start", inst.spec.start)):
             for var in values:
-                if enum(name, var):
+                if enum(name, var) and var in bound:
                     problems.append(f"instances.{name}.{section}.{var}: {name}.{var} is an Enumeration; "
                                     f"{LIBCOSIM_ENUMERATIONS}")
     for c in sc.connections:
@@ -129,8 +130,7 @@ def osp_config_xml(system):
         spec = inst.spec
         sim = ET.SubElement(sims, f"{q}Simulator", name=name, source=Path(spec.fmu).resolve().as_uri(),
                             stepSize=_seconds(spec.step_ns))
-        values = {k: v for k, (v, _w) in spec.parameters.items()}
-        values.update({k: v for k, (v, _w) in spec.start.items()})
+        values = bound_values(inst)
         if values:
             ivs = ET.SubElement(sim, f"{q}InitialValues")
             for var, value in values.items():

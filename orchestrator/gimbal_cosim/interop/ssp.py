@@ -49,7 +49,7 @@ from pathlib import Path
 from gimbal_common.errors import GimbalCosimError
 
 from ..master.values import items as enumeration_items
-from .types import typed_value, xml_value
+from .types import bound_values, typed_value, xml_value
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -193,8 +193,7 @@ def _component(etree, elements, name, inst, source, used, separate_ssv, units, e
     spec = inst.spec
     comp = etree.SubElement(elements, _q("ssd", "Component"), name=name, source=source,
                             type="application/x-fmu-sharedlibrary")
-    values = {k: v for k, (v, _w) in spec.parameters.items()}
-    values.update({k: v for k, (v, _w) in spec.start.items()})
+    values = bound_values(inst)
     connected_in, read_out = used
     declared = [v for v in inst.md.modelVariables
                 if (v.causality == "output" and (name, v.name) in read_out)

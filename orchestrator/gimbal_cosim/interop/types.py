@@ -8,7 +8,7 @@ written here carries an Enumeration value as that integer.
 """
 import math
 
-from ..master.values import to_value
+from ..master.values import start_value, to_value
 
 #: FMI 2.0's variable types, in the standard's order.
 FMI2_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration")
@@ -26,6 +26,29 @@ def typed_value(var, value):
         return to_value(var, value)
     except ValueError as exc:
         raise ValueError(f"{var.name} {exc}") from None
+
+
+def bound_values(inst):
+    """``{variable: value}`` an exported file binds for the instance: its ``parameters``
+    and ``start`` values, less the Enumerations set to their start value.
+
+    Such a binding changes nothing, and leaving it out lets a tool without
+    Enumerations (libcosim) run the file: the standard system's
+    ``environment.preset: rough`` is the Environment FMU's default.
+    """
+    values = {k: v for k, (v, _w) in inst.spec.parameters.items()}
+    values.update({k: v for k, (v, _w) in inst.spec.start.items()})
+    out = {}
+    for name, value in values.items():
+        var = inst.variables.get(name)
+        if var is not None and var.type == "Enumeration" and var.start is not None:
+            try:
+                if to_value(var, value) == start_value(var):
+                    continue
+            except ValueError:
+                pass   # the scenario's checks report it
+        out[name] = value
+    return out
 
 
 def xml_value(var_type, value):

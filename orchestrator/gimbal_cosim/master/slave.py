@@ -298,7 +298,7 @@ class Slave(AbstractSlave):
                 raise GimbalCosimError(f"{self.name}: unknown variable {name!r}")
             v = self.vars[name]
             try:
-                value = to_value(v, value)
+                value = to_value(v, value, check_items=False)   # the FMU judges an Enumeration's value
             except ValueError as exc:
                 raise GimbalCosimError(f"{self.name}: {name} {exc}") from None
             kind = KIND_OF[v.type]

@@ -67,7 +67,7 @@ def items(v: Any) -> dict[str, int]:
     return {i.name: int(i.value) for i in v.declaredType.items}
 
 
-def to_value(v: Any, x: Any) -> bool | int | float | str:
+def to_value(v: Any, x: Any, check_items: bool = True) -> bool | int | float | str:
     """A scenario's value ``x`` as a value of variable ``v``'s type: float, int (also an
     Enumeration's item value), bool or str.
 
@@ -78,6 +78,9 @@ def to_value(v: Any, x: Any) -> bool | int | float | str:
         A YAML number, bool or string: a number for a Real, an integer for an
         Integer, an item name or an item value for an Enumeration, true or
         false for a Boolean, a string for a String.
+    check_items : bool
+        Refuse an integer that is no item value of an Enumeration (an FMI
+        host as such passes any integer on: the FMU judges it).
 
     Raises
     ------
@@ -95,7 +98,8 @@ def to_value(v: Any, x: Any) -> bool | int | float | str:
         known = items(v)
         if isinstance(x, str) and x in known:
             return known[x]
-        if isinstance(x, numbers.Integral) and not _is_bool(x) and (not known or int(x) in known.values()):
+        if isinstance(x, numbers.Integral) and not _is_bool(x) and (
+                not check_items or not known or int(x) in known.values()):
             return int(x)
         names = ", ".join(f"{n!r} ({k})" for n, k in known.items())
         raise ValueError(f"is an Enumeration ({v.declaredType.name if v.declaredType else '?'}) "

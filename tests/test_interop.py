@@ -279,9 +279,9 @@ def test_libcosim_differs_from_our_gauss_seidel_by_the_coupling_error(libcosim, 
 # ------------------------------------------------------------- fmpy.ssp
 def test_fmpy_ssp_refuses_string_parameters(fmu_dir, tmp_path):
     path = tmp_path / "gains.yaml"
-    path.write_text(scenario_text(extra="instances:\n  controller: {parameters: {gains_file: default_gains.json}}\n"))
+    path.write_text(scenario_text(extra="instances:\n  controller: {parameters: {gains_file: other_gains.json}}\n"))
     ssp = export_ssp(system(path, fmu_dir), tmp_path / "pi.ssp")
-    with pytest.raises(SspError, match=r"controller.gains_file = 'default_gains.json': fmpy.ssp \(fmpy 0\.3\.\d+\) "
+    with pytest.raises(SspError, match=r"controller.gains_file = 'other_gains.json': fmpy.ssp \(fmpy 0\.3\.\d+\) "
                                        r"cannot set String"):
         fmpy_parameter_set(ssp)
 
@@ -627,3 +627,23 @@ def test_a_host_without_python_runs_our_fmu_with_libpython_preloaded(fmu_dir, tm
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(pytest.main([__file__, "-q"]))
+
+
+@pytest.mark.parametrize("path", sorted((REPO_ROOT / "scenarios").glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_scenario_exports_and_runs_in_fmpy_ssp(path, fmu_dir, tmp_path):
+    """Every scenario of scenarios/, exported as export-ssp does, runs in fmpy.ssp (0.05 s),
+    choices included (Enumerations bound as integers). The one exception is what fmpy.ssp
+    cannot do: one step size for all components (the tracker's 20 ms frames), and only that
+    is named."""
+    from gimbal_cosim.runner import substitute_out_dir
+    s = load(path, fmu_dir=fmu_dir)
+    substitute_out_dir(s, None)    # as export-ssp: no output directory in another tool
+    ssp = export_ssp(s, tmp_path / f"{path.stem}.ssp")
+    rates = {inst.spec.step_ns for inst in s.instances.values()}
+    if len(rates) > 1:
+        with pytest.raises(SspError) as err:
+            run_fmpy_ssp(ssp, stop_time=0.05)
+        assert len(err.value.problems) == 1 and "fmpy.ssp steps all components with one step size" in str(err.value)
+        return
+    run = run_fmpy_ssp(ssp, stop_time=0.05)
+    assert all(np.isfinite(np.asarray(v, dtype=float)).all() for v in run.signals.values())

@@ -28,20 +28,28 @@ def typed_value(var, value):
         raise ValueError(f"{var.name} {exc}") from None
 
 
+#: The types whose bindings are left out of exported files when they equal the FMU's default:
+#: those another tool may be unable to set (the others are bound as the scenario gives them).
+DEFAULTS_LEFT_OUT = frozenset({"Enumeration", "String"})
+
+
 def bound_values(inst):
     """``{variable: value}`` an exported file binds for the instance: its ``parameters``
-    and ``start`` values, less the Enumerations set to their start value.
+    and ``start`` values, less the Enumerations and Strings equal to the
+    variable's start value in the FMU (:data:`DEFAULTS_LEFT_OUT`).
 
-    Such a binding changes nothing, and leaving it out lets a tool without
-    Enumerations (libcosim) run the file: the standard system's
-    ``environment.preset: rough`` is the Environment FMU's default.
+    Such a binding changes nothing, and leaving it out lets a tool that cannot
+    set the type run the file: libcosim no Enumeration (the standard system's
+    ``environment.preset: rough`` is the Environment FMU's default), fmpy.ssp
+    no String (the tracker's ``video_file`` is "" outside a run with an
+    output directory, its default).
     """
     values = {k: v for k, (v, _w) in inst.spec.parameters.items()}
     values.update({k: v for k, (v, _w) in inst.spec.start.items()})
     out = {}
     for name, value in values.items():
         var = inst.variables.get(name)
-        if var is not None and var.type == "Enumeration" and var.start is not None:
+        if var is not None and var.type in DEFAULTS_LEFT_OUT and var.start is not None:
             try:
                 if to_value(var, value) == start_value(var):
                     continue

@@ -41,12 +41,15 @@ def free_instance(fmu: FMU2Slave) -> None:
     fmpy's ``freeInstance()`` also unloads the shared library; unloading
     pythonfmu's library while the interpreter still holds objects it created
     crashes later, at garbage collection. A pythonfmu 0.7.0 library left
-    loaded, on the other hand, destroys its static interpreter state only at
-    process exit, after parts of it are gone (heap corruption, seen as
-    "corrupted double-linked list" at exit), so its exported
-    ``finalizePythonInterpreter`` is called here, once its instance is
-    freed: with a host interpreter it only releases that state (each Slave
-    extracts its own copy of the library, so no other instance shares it).
+    loaded, on the other hand, resets its static interpreter state again in
+    its library destructor at process exit, after the exit handlers freed it
+    (a write into freed heap, seen as "corrupted double-linked list" at
+    exit), so its exported ``finalizePythonInterpreter`` is called here, once
+    its instance is freed: it releases that state, and the destructor's
+    second reset does nothing (each Slave extracts its own copy of the
+    library, so no other instance shares it). Our own Python FMUs also
+    register that call at exit themselves (``gimbal_common.host_exit``), for
+    any host; a third-party pythonfmu FMU does not.
     """
     fmu.fmi2FreeInstance(fmu.component)
     finalize = getattr(fmu.dll, "finalizePythonInterpreter", None)

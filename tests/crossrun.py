@@ -1,5 +1,4 @@
 """Helpers shared by the cross-runs against other masters (test_libcosim, test_interop)."""
-import os
 from pathlib import Path
 
 import numpy as np
@@ -10,16 +9,14 @@ from gimbal_cosim.runner import load, run_system
 from gimbal_cosim.timebase import NS_PER_SECOND, seconds
 
 HERE = Path(__file__).resolve().parent
-#: The Modelica Reference FMUs (Feedthrough, Stair, Dahlquist), outside the repository:
-#: ../shared/reference-fmus, or the folder GIMBAL_REFERENCE_FMUS names.
-REFERENCE_FMUS = Path(os.environ.get("GIMBAL_REFERENCE_FMUS", HERE.parents[1] / "shared" / "reference-fmus"))
+from shared_tools import REFERENCE_FMUS  # noqa: E402  (outside the repository: tests/shared_tools.py)
 #: The typed scenarios (tests/typed/), run with the Reference FMUs.
 TYPED = HERE / "typed"
 
 needs_reference_fmus = pytest.mark.skipif(
     not all((REFERENCE_FMUS / f).is_file() for f in ("Feedthrough.fmu", "Stair.fmu", "Dahlquist.fmu")),
-    reason=f"the Modelica Reference FMUs are not at {REFERENCE_FMUS} (../shared/reference-fmus, or set "
-           "GIMBAL_REFERENCE_FMUS): "
+    reason=f"the Modelica Reference FMUs are not at {REFERENCE_FMUS} (../shared/reference-fmus; set "
+           "GIMBAL_SHARED or GIMBAL_REFERENCE_FMUS): "
            "the typed cross-runs need Feedthrough.fmu, Stair.fmu and Dahlquist.fmu")
 
 

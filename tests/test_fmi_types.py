@@ -20,7 +20,6 @@ the step from k; jacobi gives an instance the outputs valid at the start of
 its step, gauss-seidel those one base step later when the producer runs first).
 """
 import csv
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -37,12 +36,13 @@ from gimbal_cosim.results.files import read_results_csv
 from gimbal_cosim.runner import load, run_scenario
 from gimbal_cosim.scenario import ScenarioError
 
+from shared_tools import REFERENCE_FMUS as REF  # noqa: E402  (outside the repository: tests/shared_tools.py)
+
 REPO = Path(__file__).resolve().parents[1]
-REF = REPO.parent / "shared" / "reference-fmus"
 
 needs_reference_fmus = pytest.mark.skipif(
     not (REF / "Feedthrough.fmu").is_file(),
-    reason=f"the Modelica Reference FMUs are not at {REF} (../shared/reference-fmus): "
+    reason=f"the Modelica Reference FMUs are not at {REF} (../shared/reference-fmus; set GIMBAL_SHARED): "
            "these tests need Feedthrough.fmu, Stair.fmu and Dahlquist.fmu")
 
 TYPES = ("Float64_continuous", "Int32", "Boolean", "String", "Enumeration")

@@ -11,16 +11,16 @@ computes for the same inputs.
 
 The checker loads a pythonfmu FMU into a C program: libpython is preloaded
 and PYTHONPATH names this environment's site-packages (numpy, OpenCV,
-filterpy: the FMUs' requirements), as /work/shared/tools/README.md says;
+filterpy: the FMUs' requirements), as the checker's own README says;
 the native ControllerC.fmu needs neither. The exit status holds a fixed
 fault: pythonfmu 0.7.0 resets its interpreter's owner after that pointer was
 destroyed at exit, and the heap it corrupted made a host that ran
 GimbalPlant.fmu abort (SIGABRT in numpy's libgfortran at exit);
 gimbal_common.host_exit orders the reset before the destruction.
 
-Skipped, with the reason, where the checker is not installed (its default
-place is /work/shared/tools; ``FMUCHECK`` names another), or this Python has
-no shared libpython to preload.
+Skipped, with the reason, where the checker is not installed (in
+../shared/tools, tests/shared_tools.py; ``FMUCHECK`` names another), or
+this Python has no shared libpython to preload.
 """
 import csv
 import math
@@ -41,7 +41,7 @@ from gimbal_environment import EnvironmentModel
 from gimbal_plant import PlantModel
 from gimbal_tracker.model import TRACK_STATES, TrackerModel
 
-CHECKER = Path(os.environ.get("FMUCHECK", "/work/shared/tools/fmuCheck.linux64"))
+from shared_tools import FMUCHECK as CHECKER  # noqa: E402  (outside the repository: tests/shared_tools.py)
 
 #: The blocks: communication step (s) and stop time (s) of the run; the tracker at its frame rate.
 RUNS = {"Tracker": (0.02, 0.4)}

@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import numpy as np
@@ -154,3 +155,81 @@ def test_rows_survive_an_fmu_that_kills_the_master_process(tmp_path, mt_dir, fau
     assert len(data) == 31
     assert np.array_equal(data[:, 0], (np.arange(31) * 1_000_000) * 1e-9)   # t_k = (k base_ns) 1e-9
     assert np.array_equal(data[:, 1], data[:, 0])
+
+
+# ------------------------------------------------------------ exit statuses (README.md)
+def test_exit_statuses_follow_the_table(tmp_path, mt_dir):
+    ok = scenario(tmp_path, mt_dir, expect="""
+    expect:
+      metrics:
+        - {metric: peak, signal: clock.t_end, min: 0.05, max: 0.05}
+    """, name="ok.yaml")
+    unmet = scenario(tmp_path, mt_dir, expect="""
+    expect:
+      metrics:
+        - {metric: peak, signal: clock.t_end, max: 0.01}
+    """, name="unmet.yaml")
+    failing = scenario(tmp_path, mt_dir, params="t_nan: 0.02", name="nan.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("stop_time: -1\n")
+    assert cli("run", ok, "--out", tmp_path / "a", "--quiet")[0] == 0
+    code, err = cli("run", unmet, "--out", tmp_path / "b", "--quiet")
+    assert code == 1 and "1 expectation(s) not met" in err
+    code, err = cli("run", failing, "--out", tmp_path / "c", "--quiet")
+    assert code == 3 and "faulty: output y is nan at t = 0.020000 s" in err
+    code, err = cli("run", bad, "--out", tmp_path / "d")
+    assert code == 2 and "bad.yaml:1" in err
+    code, err = cli("check", ok, unmet)
+    assert code == 1
+
+
+def test_export_ssp_makes_its_directory_and_refuses_a_directory(tmp_path):
+    from gimbal_cosim.cli import main
+    path = REPO / "scenarios" / "pi_step_outer_0p5.yaml"
+    target = tmp_path / "new" / "deeper" / "pi.ssp"
+    assert main(["export-ssp", str(path), "-o", str(target)]) == 0 and target.is_file()
+    assert main(["export-ssp", str(path), "-o", str(tmp_path)]) == 2
+
+
+# ------------------------------------------------------------ a worker killed while it writes
+def test_a_video_cut_short_by_a_killed_worker_is_marked_incomplete(tmp_path):
+    """The tracker (in its worker process) is SIGKILLed while it writes camera.mp4:
+    the run fails naming it, results.csv holds the rows so far, and run.json says
+    the video is incomplete."""
+    import psutil
+    path = tmp_path / "track.yaml"
+    path.write_text(f"include: {REPO / 'scenarios' / 'track_plane.yaml'}\nstop_time: 6.0\n")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "gimbal_cosim", "run", str(path), "--out", str(out),
+                             "--quiet"], stderr=subprocess.PIPE, text=True)
+    try:
+        victim = None
+        deadline = time.monotonic() + 120
+        while victim is None and time.monotonic() < deadline:   # the tracker's worker, once frames flow
+            time.sleep(0.2)
+            if (out / "camera.mp4").exists() and (out / "camera.mp4").stat().st_size > 0:
+                for child in psutil.Process(proc.pid).children(recursive=True):
+                    if any("slave_worker" in a for a in child.cmdline()) and _hosts_tracker(child):
+                        victim = child
+        assert victim is not None, "the tracker's worker was not found"
+        victim.kill()
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 3, err
+    assert "tracker: its worker process" in err
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "failed"
+    video = [f for f in info["output_files"] if f["parameter"] == "video_file"]
+    assert len(video) == 1 and video[0]["complete"] is False and "cut short" in video[0]["why"]
+    names, data = read_results_csv(out / "results.csv")
+    assert 0 < len(data) < 601 and names[0] == "time"
+
+
+def _hosts_tracker(process):
+    """Whether a worker process has the Tracker FMU loaded (its extracted binary is mapped)."""
+    try:
+        return any("Tracker" in m.path for m in process.memory_maps())
+    except Exception:
+        return False

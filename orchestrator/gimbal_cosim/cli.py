@@ -42,6 +42,36 @@ def print_table(name, outcome, stream=sys.stdout):
         print(line + (f"  {r[6]}" if r[6] else ""), file=stream)
 
 
+# ------------------------------------------------------------ exit statuses
+#: Every command's exit status (README.md, "Exit statuses"): a run that completed and
+#: met every expectation; one whose expectations were not all met; bad input (the
+#: scenario, sweep, command line or output location: nothing ran); a run that failed
+#: (an FMU error, a NaN, a worker that died or hung: the results so far are written);
+#: interrupted by Ctrl-C. A run ended by another signal exits with 128 + its number
+#: (129 SIGHUP, 143 SIGTERM), as a shell reports it.
+EXIT_OK, EXIT_EXPECTATIONS, EXIT_BAD_INPUT, EXIT_RUN_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def run_exit_status(result, passed=True) -> int:
+    """The exit status of one run's ``RunResult`` (and whether its expectations passed)."""
+    if result.status == "interrupted":
+        sig = getattr(result, "signal", None)
+        return 128 + int(sig) if sig else EXIT_INTERRUPTED
+    if result.status != "completed":
+        return EXIT_RUN_FAILED
+    return EXIT_OK if passed else EXIT_EXPECTATIONS
+
+
+def _worst(statuses) -> int:
+    """The most severe of several exit statuses: interrupted, failed, bad input, expectations, ok."""
+    rank = {EXIT_OK: 0, EXIT_EXPECTATIONS: 1, EXIT_BAD_INPUT: 2, EXIT_RUN_FAILED: 3}
+    statuses = list(statuses)
+    signals = [s for s in statuses if s >= 128]
+    if signals:
+        return signals[0]
+    return max(statuses, key=lambda s: rank.get(s, 4), default=EXIT_OK)
+
+
 # ------------------------------------------------------------ run, check
 def cmd_run(args):
     from .runner import run_scenario
@@ -56,13 +86,13 @@ def cmd_run(args):
               f"{out / 'results.csv'}, metrics.json, run.json and plots", file=sys.stderr)
     if not res.ok:
         print(f"gimbal-cosim: run {res.status}: {res.message}", file=sys.stderr)
-        return 1
+        return run_exit_status(res)
     failed = [c for c in outcome.checks if not c.passed]
     if outcome.checks and not args.quiet:
         print_table(Path(args.scenario).name, outcome, stream=sys.stderr)
-    if failed and not args.quiet:
+    if failed:
         print(f"{len(failed)} expectation(s) not met (also in metrics.json)", file=sys.stderr)
-    return 0
+    return run_exit_status(res, not failed)
 
 
 def cmd_check(args):
@@ -75,14 +105,17 @@ def cmd_check(args):
             f = update_reference(p)
             print(f"{p.name}: " + (f"wrote {f}" if f else "no reference traces"))
         return 0
-    failures = 0
+    statuses = []
     for p in paths:
         out = Path(args.out) / p.stem if args.out else None
         outcome = run_scenario(p, out_dir=out, quiet=True, plots=bool(args.out))
         print_table(p.name, outcome)
-        failures += not outcome.passed
-    print(f"{len(paths) - failures} of {len(paths)} scenario(s) passed")
-    return 1 if failures else 0
+        statuses.append(run_exit_status(outcome.result, outcome.passed))
+        if outcome.result.status == "interrupted":
+            break
+    failures = sum(s != EXIT_OK for s in statuses)
+    print(f"{len(statuses) - failures} of {len(paths)} scenario(s) passed")
+    return _worst(statuses)
 
 
 # ------------------------------------------------------------ build, report, design
@@ -130,6 +163,9 @@ def cmd_export_ssp(args):
         osp_config_xml(system)
         libcosim_scenario(system)
     out = Path(args.output)
+    if out.is_dir():
+        raise GimbalCosimError(f"export-ssp: {out} is a directory; give the .ssp file to write")
+    out.parent.mkdir(parents=True, exist_ok=True)
     export_ssp(system, out, separate_ssv=args.ssv)
     written = [out]
     if args.osp_dir:
@@ -166,7 +202,7 @@ def cmd_sweep(args):
         except KeyboardInterrupt:
             print("gimbal-cosim sweep: interrupted; the finished rows are in the sweeps' results.csv and the "
                   "cache, a rerun computes the rest", file=sys.stderr)
-            return 130
+            return EXIT_INTERRUPTED
         print(f"wrote {out} ({len(text.splitlines())} lines)")
         return 0
     if not args.sweeps:
@@ -189,8 +225,9 @@ def cmd_sweep(args):
                                       fmu_dir=args.fmu_dir, progress=not args.quiet)
             print(sweep_output.summary_line(sw, res, out), file=sys.stderr)
             if res.interrupted:
-                return 130
-            status = max(status, 1 if res.count("error", "lost") else 0)
+                sig = getattr(res, "signal", None)
+                return 128 + int(sig) if sig else EXIT_INTERRUPTED
+            status = max(status, EXIT_RUN_FAILED if res.count("error", "lost") else EXIT_OK)
     return status
 
 
@@ -299,10 +336,17 @@ def main(argv=None):
     """Run the command line; returns the exit status (2 for an error the user can fix)."""
     args = make_parser().parse_args(argv)
     try:
-        return args.func(args) or 0
+        return args.func(args) or EXIT_OK
     except GimbalCosimError as exc:
         print(f"gimbal-cosim: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:   # outside a run (loading, writing): nothing half-done is kept
+        print("gimbal-cosim: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:      # a file the command was told to read or write
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        print(f"gimbal-cosim: error:{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -143,17 +143,49 @@ def run_system(system: System, quiet: bool = True, separate_processes: bool = Tr
 OUT_DIR_PLACEHOLDER = "${out}"
 
 
-def substitute_out_dir(system: System, out: Path | None) -> None:
+def substitute_out_dir(system: System, out: Path | None) -> dict[tuple[str, str], Path]:
     """Replace :data:`OUT_DIR_PLACEHOLDER` in string parameters by the output directory.
 
     Without an output directory (``out`` None) such a parameter is set to ""
     (for the tracker's ``video_file``: no video), so a test run writes nothing.
+
+    Returns
+    -------
+    dict
+        ``{(instance, parameter): path}`` of the files the instances will
+        write into ``out`` (empty without one).
     """
-    for spec in system.scenario.instances.values():
+    files = {}
+    for inst, spec in system.scenario.instances.items():
         for name, (value, where) in list(spec.parameters.items()):
             if isinstance(value, str) and OUT_DIR_PLACEHOLDER in value:
                 new = "" if out is None else value.replace(OUT_DIR_PLACEHOLDER, str(out.resolve()))
                 spec.parameters[name] = (new, where)
+                if new:
+                    files[(inst, name)] = Path(new)
+    return files
+
+
+def output_files(files: dict[tuple[str, str], Path], execution: Execution, result: RunResult) -> list[dict]:
+    """run.json's ``output_files``: each file an instance wrote and whether it is complete.
+
+    A file is complete when its instance was terminated normally
+    (``fmi2Terminate``, which finishes what it writes): in a completed run,
+    and in a failed or interrupted one whose end the instance survived. One
+    whose process died or hung is marked incomplete, with the reason.
+    """
+    slaves = {s.name: s for s in execution.slaves}
+    entries = []
+    for (inst, param), path in files.items():
+        slave = slaves.get(inst)
+        done = bool(slave is not None and getattr(slave, "terminated", False))
+        entry = {"instance": inst, "parameter": param, "path": str(path), "complete": done,
+                 "exists": path.exists()}
+        if not done:
+            entry["why"] = (f"{inst} was not terminated normally (the run {result.status}"
+                            + (f": {result.message}" if result.message else "") + "); the file may be cut short")
+        entries.append(entry)
+    return entries
 
 
 def with_derived(system: System, names: list[str], data: np.ndarray) -> tuple[list[str], np.ndarray]:
@@ -264,7 +296,7 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
     """
     out = prepare_out_dir(out_dir) if out_dir is not None else None   # before anything is loaded
     system = load(path, fmu_dir=fmu_dir, overrides=overrides)
-    substitute_out_dir(system, out)
+    files = substitute_out_dir(system, out)
     stream = None
     if out is not None:
         write_json(out / "run.json", {"scenario": str(system.scenario.path), "status": "running",
@@ -282,7 +314,8 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
         derive_error = f"derived signals could not be computed: {exc}"
     if out is not None:   # what the run computed goes to disk before anything judges it
         write_results_csv(out / "results.csv", names, data, types, text)
-        write_json(out / "run.json", run_info(system, execution, result))
+        write_json(out / "run.json", run_info(system, execution, result) | {
+            "output_files": output_files(files, execution, result)})
         stream.unlink(missing_ok=True)   # results.csv holds all it held
     checks = []
     if derive_error is not None:

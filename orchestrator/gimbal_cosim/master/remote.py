@@ -354,6 +354,7 @@ class RemoteSlave(AbstractSlave):
                         break
         except Exception:
             pass
+        self.terminated = released   # the worker terminated and freed the instance
         if released and self._key is not None:
             _give_back(self._key, proc, conn)
         else:

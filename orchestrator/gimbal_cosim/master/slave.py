@@ -148,6 +148,9 @@ class AbstractSlave(ABC):
     can_run_ahead: ClassVar[bool] = False
     step_returns_outputs: ClassVar[bool] = False
     name: str
+    #: Whether :meth:`close` terminated the FMU normally (fmi2Terminate returned ok), so
+    #: that what it writes is finished; False before, and after a failure or a death.
+    terminated: bool = False
 
     @property
     def can_save_state(self) -> bool:
@@ -409,6 +412,7 @@ class Slave(AbstractSlave):
         try:
             if self.time is not None:
                 self._fmu.terminate()
+                self.terminated = True
         except Exception:
             pass
         finally:

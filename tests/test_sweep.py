@@ -338,12 +338,12 @@ def test_the_subcommand_parses():
     assert parser.parse_args(["sweep", "--report"]).report.endswith("docs/SWEEPS.md")
 
 
-def test_the_command_runs_a_sweep_and_exits_1_on_a_failed_variant(tmp_path, base, fmu_dir, capsys):
+def test_the_command_runs_a_sweep_and_exits_3_on_a_failed_variant(tmp_path, base, fmu_dir, capsys):
     parser = make_parser()
     args = parser.parse_args(["sweep", str(failing_sweep(tmp_path)), "--sequential", "--quiet",
                               "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "cache"),
                               "--fmu-dir", str(fmu_dir)])
-    assert args.func(args) == 1                       # a variant could not run
+    assert args.func(args) == 3                       # a variant could not run (README: exit statuses)
     assert "4 of 4 variants" in capsys.readouterr().err
     assert len(read_csv(tmp_path / "out/results.csv")) == 4
     bad = parser.parse_args(["sweep", str(tmp_path / "nosuch.yaml"), "--sequential"])

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import shutil
+import tempfile
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
@@ -253,9 +254,15 @@ class Slave(AbstractSlave):
     def __init__(self, fmu_path: str | Path, instance_name: str,
                  logger: Callable[[str, int, str, str], None] | None = None):
         self.name = instance_name
-        self.md = read_model_description(str(fmu_path))
+        unzipdir = tempfile.mkdtemp(prefix="gimbal_fmu_")
+        try:
+            self.md = read_model_description(str(fmu_path))
+            self._dir = extract(str(fmu_path), unzipdir=unzipdir)
+        except Exception as exc:  # fmpy raises what zipfile and lxml raise, and bare Exceptions
+            shutil.rmtree(unzipdir, ignore_errors=True)
+            raise SlaveError(f"{instance_name}: cannot unpack {Path(fmu_path).name}: "
+                             f"{type(exc).__name__}: {exc}") from None
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self._dir = extract(str(fmu_path))
         self.messages = []
 
         def _log(env, inst, status, category, message):

@@ -233,3 +233,19 @@ def _hosts_tracker(process):
         return any("Tracker" in m.path for m in process.memory_maps())
     except Exception:
         return False
+
+
+def test_design_checks_its_outputs_before_computing(tmp_path):
+    from gimbal_cosim.cli import main
+    t0 = time.perf_counter()
+    assert main(["design", "--quick", "--out", "/proc/gimbal/g.json", "--report", str(tmp_path / "r.md")]) == 2
+    assert time.perf_counter() - t0 < 10    # refused up front, not after the pipeline's minutes
+    assert not (tmp_path / "r.md").exists()
+
+
+def test_report_blocks_refuses_missing_fmus_and_keeps_the_old_file(tmp_path, capsys):
+    from gimbal_cosim.cli import main
+    doc = tmp_path / "BLOCKS.md"
+    doc.write_text("the old text\n")
+    assert main(["report", "blocks", "--fmu-dir", str(tmp_path / "none"), "--out", str(doc)]) == 2
+    assert "no GimbalPlant.fmu" in capsys.readouterr().err and doc.read_text() == "the old text\n"

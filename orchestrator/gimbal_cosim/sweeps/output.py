@@ -12,7 +12,6 @@ not settle", not a number to average). ``results.md``: both as tables.
 Monte Carlo sweep. ``sweep.json``: how the sweep ran.
 """
 import csv
-import json
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -20,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..results.files import atomic_write, write_json
 from .spec import Sweep, Variant
 
 PERCENTILES = (5, 25, 50, 75, 95)
@@ -134,11 +134,12 @@ def summary(sweep: Sweep, rows: dict) -> list:
 
 def write_summary_csv(path: Path, stats: list) -> None:
     """summary.csv: one row of :data:`SUMMARY_FIELDS` per metric."""
-    with open(path, "w", newline="", encoding="utf-8") as f:
+    def write(f):
         w = csv.writer(f)
         w.writerow(SUMMARY_FIELDS)
         for s in stats:
             w.writerow([_cell(s[k]) for k in SUMMARY_FIELDS])
+    atomic_write(path, write)
 
 
 # ------------------------------------------------------------------ Markdown
@@ -276,13 +277,14 @@ def write_all(out: Path, sweep: Sweep, result: SweepResult) -> None:
     out = Path(out)
     write_csv(out / "results.csv", sweep, result.rows)
     write_summary_csv(out / "summary.csv", summary(sweep, result.rows))
-    (out / "results.md").write_text(markdown(sweep, result))
+    text = markdown(sweep, result)
+    atomic_write(out / "results.md", lambda f: f.write(text))
     info = {"sweep": str(sweep.path), "description": sweep.description, "scenario": str(sweep.scenario),
             "variants": len(sweep.variants), "computed": result.computed, "cached": result.cached,
             "interrupted": result.interrupted, "statuses": result.statuses, "executor": result.executor,
             "workers": result.workers, "wall_time_s": result.wall_time,
             "fmus": {n: r.sha256 for n, r in sweep.system.instances.items()}}
-    (out / "sweep.json").write_text(json.dumps(info, indent=2) + "\n")
+    write_json(out / "sweep.json", info)
     plot(out / "plot.png", sweep, result.rows)  # last: the slowest (matplotlib), the least needed
 
 

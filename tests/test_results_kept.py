@@ -10,6 +10,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import textwrap
 import time
 from pathlib import Path
@@ -39,17 +40,28 @@ def scenario(tmp_path, mt_dir, params="", expect="", name="s.yaml"):
     return path
 
 
-def cli(*args, cwd=None, flush_every_row=False):
+def cli(*args, cwd=None, flush_every_row=False, pid=None):
     """``gimbal-cosim ARGS`` in a fresh process: (exit status, stderr).
 
     ``flush_every_row``: the streamed rows are written at every row (not after
-    FLUSH_SECONDS), so a test knows exactly which rows reached the disk."""
+    FLUSH_SECONDS), so a test knows exactly which rows reached the disk.
+    ``pid``: a list the process's pid is appended to."""
     code = ("import sys; import gimbal_cosim.results.files as f; "
             + ("f.FLUSH_SECONDS = -1.0; " if flush_every_row else "")
             + "from gimbal_cosim.cli import main; sys.exit(main(sys.argv[1:]))")
-    p = subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True,
-                       text=True, cwd=cwd, timeout=300)
-    return p.returncode, p.stderr
+    p = subprocess.Popen([sys.executable, "-c", code, *map(str, args)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, cwd=cwd)
+    if pid is not None:
+        pid.append(p.pid)
+    _out, err = p.communicate(timeout=300)
+    return p.returncode, err
+
+
+def _pid_of(extracted):
+    """The pid in an extracted FMU directory's name (gimbal_fmu_<pid>_...)."""
+    from gimbal_cosim.master.slave import EXTRACTION_PREFIX
+    head = extracted.name[len(EXTRACTION_PREFIX):].split("_", 1)[0]
+    return int(head) if head.isdigit() else None
 
 
 # ------------------------------------------------------------ the output location
@@ -144,7 +156,8 @@ def test_rows_survive_an_fmu_that_kills_the_master_process(tmp_path, mt_dir, fau
     results.partial.csv holds the rows streamed before, run.json says the run did not finish."""
     path = scenario(tmp_path, mt_dir, params=f"{fault}: 0.03")
     out = tmp_path / "out"
-    code, err = cli("run", path, "--out", out, "--quiet", flush_every_row=True)
+    pid = []
+    code, err = cli("run", path, "--out", out, "--quiet", flush_every_row=True, pid=pid)
     assert code != 0
     assert not (out / "results.csv").exists()
     info = json.loads((out / "run.json").read_text())
@@ -155,6 +168,12 @@ def test_rows_survive_an_fmu_that_kills_the_master_process(tmp_path, mt_dir, fau
     assert len(data) == 31
     assert np.array_equal(data[:, 0], (np.arange(31) * 1_000_000) * 1e-9)   # t_k = (k base_ns) 1e-9
     assert np.array_equal(data[:, 1], data[:, 0])
+    # the dead process could not remove its extracted FMUs; the next master does
+    from gimbal_cosim.master.slave import EXTRACTION_PREFIX, remove_stale_extractions
+    left = [d for d in Path(tempfile.gettempdir()).glob(f"{EXTRACTION_PREFIX}*") if _pid_of(d) == pid[0]]
+    assert len(left) == 2        # clock and faulty
+    removed = remove_stale_extractions()
+    assert set(left) <= set(removed) and not any(d.exists() for d in left)
 
 
 # ------------------------------------------------------------ exit statuses (README.md)

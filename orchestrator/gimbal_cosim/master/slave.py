@@ -17,6 +17,7 @@ raises :class:`SlaveError` naming the instance, the FMI function and the time.
 from __future__ import annotations
 
 import ctypes
+import os
 import shutil
 import tempfile
 from abc import ABC, abstractmethod
@@ -57,6 +58,46 @@ def free_instance(fmu: FMU2Slave) -> None:
     if finalize is not None:
         finalize.restype = None
         finalize()
+
+
+#: Extracted FMUs live in ``<tempdir>/gimbal_fmu_<pid>_<random>``: a process that died
+#: without removing its own (killed, or a crash in an FMU) is known by its pid.
+EXTRACTION_PREFIX = "gimbal_fmu_"
+_swept = False
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:   # another user's process
+        return True
+    return True
+
+
+def remove_stale_extractions() -> list[Path]:
+    """Remove the extracted FMU directories of processes that no longer run; returns them.
+
+    A process that is killed (or an FMU that crashes it) cannot remove its
+    own; the next master does, once per process, before it extracts any.
+    """
+    removed = []
+    for d in Path(tempfile.gettempdir()).glob(f"{EXTRACTION_PREFIX}*_*"):
+        pid = d.name[len(EXTRACTION_PREFIX):].split("_", 1)[0]
+        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+            shutil.rmtree(d, ignore_errors=True)
+            removed.append(d)
+    return removed
+
+
+def extraction_dir() -> str:
+    """A new directory to extract an FMU into (:data:`EXTRACTION_PREFIX`), stale ones removed first."""
+    global _swept
+    if not _swept:
+        _swept = True
+        remove_stale_extractions()
+    return tempfile.mkdtemp(prefix=f"{EXTRACTION_PREFIX}{os.getpid()}_")
 
 
 class Port:
@@ -254,7 +295,7 @@ class Slave(AbstractSlave):
     def __init__(self, fmu_path: str | Path, instance_name: str,
                  logger: Callable[[str, int, str, str], None] | None = None):
         self.name = instance_name
-        unzipdir = tempfile.mkdtemp(prefix="gimbal_fmu_")
+        unzipdir = extraction_dir()
         try:
             self.md = read_model_description(str(fmu_path))
             self._dir = extract(str(fmu_path), unzipdir=unzipdir)
@@ -430,4 +471,5 @@ class Slave(AbstractSlave):
             shutil.rmtree(self._dir, ignore_errors=True)
 
 
-__all__ = ["AbstractSlave", "Slave", "Port", "free_instance"]
+__all__ = ["AbstractSlave", "Slave", "Port", "free_instance", "extraction_dir", "remove_stale_extractions",
+           "EXTRACTION_PREFIX"]

@@ -19,6 +19,7 @@ from gimbal_common.errors import GimbalCosimError
 
 from .master.execution import Execution
 from .master.parts import RunResult
+from .master.values import items as enumeration_items
 from .master.manipulators import EventPlayer
 from .master.observers import ProgressBar, Recorder
 from .results import derived as derived_mod
@@ -26,7 +27,7 @@ from .results import metrics as metrics_mod
 from .results import tube
 from .results.files import (PARTIAL_CSV, RowStream, prepare_out_dir, read_results_csv, results_array,
                             results_text, run_info, write_json, write_results_csv)
-from .results.plots import plot_results
+from .results.plots import Judged, plot_results
 from .scenario.loader import load_scenario
 from .scenario.overrides import Overrides
 from .scenario.problems import Problems
@@ -210,6 +211,18 @@ def _units(system):
     return units
 
 
+def _levels(system):
+    """``{signal: {value: name}}`` of the recorded Enumerations (their items) and Booleans."""
+    out = {}
+    for i, v in system.recorded:
+        var = system.instances[i].variables[v]
+        if var.type == "Boolean":
+            out[f"{i}.{v}"] = {0: "false", 1: "true"}
+        elif var.type == "Enumeration":
+            out[f"{i}.{v}"] = {value: name for name, value in enumeration_items(var).items()}
+    return out
+
+
 def column_types(system: System) -> dict[str, str]:
     """The FMI type of every recorded ``instance.variable`` column."""
     return {f"{i}.{v}": system.instances[i].variables[v].type for i, v in system.recorded}
@@ -327,8 +340,12 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
         write_json(out / "metrics.json", metrics_json(checks))
         if plots and len(data):
             try:
+                metrics = system.scenario.metrics   # evaluate() gives their checks first, in order
+                judged = ([Judged(m, c) for m, c in zip(metrics, checks)] if result.ok and derive_error is None
+                          else [Judged(m) for m in metrics])
                 plot_results(out, names, data, system.scenario.plots, _units(system),
-                             f"{system.scenario.path.name}: {system.scenario.description}"[:120], types)
+                             f"{system.scenario.path.name}: {system.scenario.description}", types,
+                             judged, _levels(system))
             except Exception as exc:  # a plot must not cost the run's files
                 log.error("plots of %s could not be drawn: %s", system.scenario.path.name, exc)
         outcome.out_dir = out

@@ -1,15 +1,88 @@
-"""A run's PNG plots: the scenario's ``plots`` entries, or one figure per instance."""
+"""A run's PNG plots: the scenario's ``plots`` entries, or one figure per instance.
+
+A figure shows the verdict on what it plots: for every ``expect`` metric of
+a plotted signal, its scored window (the rest shaded), its bound, where the
+measured value lies, and a box with value, bound and pass/fail. A step
+response gets its reference, the settling band and the overshoot and
+settling-time marks; a flag or a state its named levels (``levels``). When a
+metric scores only part of the run, a second panel shows that window at its
+own scale, so a start-up transient does not flatten what is judged.
+"""
+import textwrap
 from pathlib import Path
 
+import numpy as np
 
-def plot_results(out_dir, names, data, plots, units, title, types=None):
+#: Figure titles are wrapped at this many characters (and the suptitle at twice it).
+TITLE_WIDTH = 72
+PASS_COLOUR, FAIL_COLOUR, MARK_COLOUR = "#1a7f37", "#cf222e", "#6e7781"
+
+
+class Judged:
+    """One judged metric for the plots: its spec (signal, keyword arguments, bounds) and its check.
+
+    Parameters
+    ----------
+    spec : gimbal_cosim.scenario.specs.MetricSpec
+    check : gimbal_cosim.runner.Check or None
+        None when the run did not complete (nothing was judged).
+    """
+
+    def __init__(self, spec, check=None):
+        self.spec = spec
+        self.check = check
+
+    @property
+    def window(self):
+        """``(t_from, t_to)`` the metric scores (None for an open end)."""
+        kw = self.spec.kwargs
+        start = kw.get("t_from", kw.get("t_step"))
+        return (start if isinstance(start, (int, float)) else None,
+                kw.get("t_to") if isinstance(kw.get("t_to"), (int, float)) else None)
+
+    def line(self):
+        """``metric = value unit (bounds) pass/FAIL`` for the verdict box."""
+        c, m = self.check, self.spec
+        bounds = " ".join(b for b in ((f">= {m.min:g}" if m.min is not None else ""),
+                                      (f"<= {m.max:g}" if m.max is not None else "")) if b)
+        if c is None:
+            return f"{m.metric}: not judged (the run did not complete)"
+        value = "n/a" if c.value is None or not np.isfinite(c.value) else f"{c.value:.4g}"
+        t0, t1 = self.window
+        span = "" if t0 is None and t1 is None else f" [{t0 if t0 is not None else ''}-{t1 if t1 is not None else 'end'} s]"
+        return f"{m.metric}{span} = {value} {c.unit} ({bounds}) {'pass' if c.passed else 'FAIL'}"
+
+
+def _wrap(text, width=TITLE_WIDTH):
+    return "\n".join(textwrap.wrap(text, width)) or text
+
+
+def plot_results(out_dir, names, data, plots, units, title, types=None, judged=(), levels=None):
     """PNG plots: one per scenario ``plots`` entry, or one per instance.
 
-    ``types`` gives a column's FMI type: Integers, Enumerations and Booleans
-    are drawn as steps (held values), Strings are left out of the default
-    figures (the scenario check refuses them in ``plots``).
+    Parameters
+    ----------
+    out_dir : path-like
+    names : list of str
+        Column names, time first.
+    data : ndarray
+    plots : list of PlotSpec
+        The scenario's ``plots`` (empty: the default figures).
+    units : dict of str to str
+    title : str
+        The run's title (scenario file and description).
+    types : dict of str to str, optional
+        A column's FMI type: Integers, Enumerations and Booleans are drawn as
+        held steps, Strings are left out of the default figures.
+    judged : sequence of Judged
+        The scenario's metrics and their checks.
+    levels : dict of str to dict, optional
+        ``{signal: {value: name}}`` of Enumerations and Booleans: the axis names the levels.
 
-    Returns the written file names.
+    Returns
+    -------
+    list of str
+        The written file names.
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -17,34 +90,22 @@ def plot_results(out_dir, names, data, plots, units, title, types=None):
 
     col = {n: i for i, n in enumerate(names)}
     types = types or {}
+    levels = levels or {}
     t = data[:, 0]
     written = []
 
     def style(s):
         return {} if types.get(s, "Real") == "Real" else {"drawstyle": "steps-post"}
+
     if plots:
         for p in plots:
-            fig, ax = plt.subplots(figsize=(9, 4.5))
-            xs = p.x or [None] * len(p.signals)
-            keep = slice(None) if p.t_from is None else t >= p.t_from
-            for s, xsig in zip(p.signals, xs):
-                unit = units.get(s)
-                label = f"{s} [{unit}]" if unit else s
-                if xsig is None:
-                    ax.plot(t[keep], data[keep, col[s]], label=label, **style(s))
-                else:
-                    ax.plot(data[keep, col[xsig]], data[keep, col[s]], label=f"{label} vs {xsig}")
             if p.x:
-                ax.set_xlabel(", ".join(sorted({f"[{units.get(x) or '-'}]" for x in p.x})))
-                if p.equal_axes:
-                    ax.set_aspect("equal", adjustable="datalim")
+                fig = _xy_figure(plt, p, data, col, units, t)
             else:
-                ax.set_xlabel("time [s]")
-            ax.set_ylabel(p.ylabel or ", ".join(sorted({units.get(s) or "-" for s in p.signals})))
-            ax.set_title(p.title)
-            ax.grid(True)
-            ax.legend(loc="best", fontsize=8)
-            fig.suptitle(title, fontsize=9)
+                mine = [j for j in judged if j.spec.signal in p.signals and not j.spec.minus]
+                fig = _time_figure(plt, p.title, p.signals, p.ylabel, t, data, col, units, style, mine,
+                                   levels, p.t_from)
+            fig.suptitle(_wrap(title, 2 * TITLE_WIDTH), fontsize=8)
             fig.tight_layout()
             fig.savefig(Path(out_dir) / p.file, dpi=110)
             plt.close(fig)
@@ -63,13 +124,130 @@ def plot_results(out_dir, names, data, plots, units, title, types=None):
             for s in sigs:
                 ax.plot(t, data[:, col[s]], label=s.split(".", 1)[1], **style(s))
             ax.set_ylabel(unit)
+            _name_levels(ax, sigs, levels)
             ax.grid(True)
             ax.legend(loc="upper right", fontsize=7, ncol=2)
         axes[-1, 0].set_xlabel("time [s]")
-        fig.suptitle(f"{inst} -- {title}", fontsize=9)
+        fig.suptitle(_wrap(f"{inst} -- {title}", 2 * TITLE_WIDTH), fontsize=9)
         fig.tight_layout()
         fname = f"{inst}.png"
         fig.savefig(Path(out_dir) / fname, dpi=100)
         plt.close(fig)
         written.append(fname)
     return written
+
+
+def _xy_figure(plt, p, data, col, units, t):
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    keep = slice(None) if p.t_from is None else t >= p.t_from
+    for s, xsig in zip(p.signals, p.x):
+        unit = units.get(s)
+        label = f"{s} [{unit}]" if unit else s
+        ax.plot(data[keep, col[xsig]], data[keep, col[s]], label=f"{label} vs {xsig}")
+    ax.set_xlabel(", ".join(sorted({f"[{units.get(x) or '-'}]" for x in p.x})))
+    ax.set_ylabel(p.ylabel or ", ".join(sorted({units.get(s) or "-" for s in p.signals})))
+    if p.equal_axes:
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(_wrap(p.title), fontsize=10)
+    ax.grid(True)
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def _time_figure(plt, title, signals, ylabel, t, data, col, units, style, judged, levels, t_from):
+    """Signals against time with the verdict of ``judged``; a zoom panel for a scored window."""
+    keep = np.ones(t.size, bool) if t_from is None else t >= t_from
+    starts = [j.window[0] for j in judged if j.window[0] is not None and j.window[0] > t[keep][0]]
+    zoom = min(starts) if starts else None
+    if zoom is not None:
+        fig, (ax, axz) = plt.subplots(2, 1, figsize=(9, 6.4), gridspec_kw={"height_ratios": [1, 2]})
+    else:
+        fig, ax = plt.subplots(figsize=(9, 4.8))
+        axz = None
+    ylabel = ylabel or ", ".join(sorted({units.get(s) or "-" for s in signals}))
+    for a, sel in ((ax, keep), (axz, keep & (t >= (zoom or 0.0)))):
+        if a is None:
+            continue
+        for k, s in enumerate(signals):
+            unit = units.get(s)
+            held = style(s)   # held values of several signals overlap: the later ones drawn thinner
+            a.plot(t[sel], data[sel, col[s]], label=f"{s} [{unit}]" if unit else s,
+                   **(held | {"lw": max(0.8, 2.4 - 0.8 * k)} if held else held))
+        for j in judged:
+            _mark(a, j, t[sel], data[sel, col[j.spec.signal]])
+        a.set_ylabel(ylabel)
+        a.set_xlabel("time [s]")
+        _name_levels(a, signals, levels)
+        a.grid(True)
+    ax.set_title(_wrap(title), fontsize=10)
+    if axz is not None:
+        axz.set_title(f"the scored window, from {zoom:g} s", fontsize=9)
+        ax.axvspan(t[keep][0], zoom, color=MARK_COLOUR, alpha=0.12, lw=0)
+    if axz is not None:   # the marks' labels once, in the panel that shows the judged window
+        for line in ax.get_lines()[len(signals):]:
+            line.set_label("_" + line.get_label())
+    (axz or ax).legend(loc="best", fontsize=7)
+    if judged:
+        passed = all(j.check is not None and j.check.passed for j in judged)
+        ax.text(0.99, 0.97, "\n".join(j.line() for j in judged), transform=ax.transAxes, ha="right", va="top",
+                fontsize=7, family="monospace",
+                bbox={"boxstyle": "round", "fc": "white", "alpha": 0.85,
+                      "ec": PASS_COLOUR if passed else FAIL_COLOUR})
+    return fig
+
+
+def _mark(ax, j, t, y):
+    """Draw one metric's window, bounds and measured value onto ``ax`` (samples ``t``, ``y``)."""
+    if t.size == 0:
+        return
+    m, c = j.spec, j.check
+    colour = PASS_COLOUR if c is not None and c.passed else FAIL_COLOUR
+    kw = m.kwargs
+    t0, t1 = j.window
+    if t0 is not None and t0 > t[0]:
+        ax.axvline(t0, color=MARK_COLOUR, ls=":", lw=1)
+    if t1 is not None and t1 < t[-1]:
+        ax.axvline(t1, color=MARK_COLOUR, ls=":", lw=1)
+    value = None if c is None or c.value is None or not np.isfinite(c.value) else c.value
+    if m.metric in ("peak", "rms", "stab_peak", "stab_rms", "jitter_peak", "jitter_rms"):
+        if m.max is not None:
+            ax.axhline(m.max, color=colour, ls="--", lw=1, label=f"{m.metric} bound {m.max:g}")
+            if m.metric.endswith("peak") and np.nanmin(y) < 0:   # |y|: the bound on both sides
+                ax.axhline(-m.max, color=colour, ls="--", lw=1)
+        if value is not None and m.metric.endswith("rms"):
+            ax.axhline(value, color=colour, ls="-.", lw=0.8, label=f"{m.metric} = {value:.4g}")
+    elif m.metric in ("first_time", "drops") and isinstance(kw.get("level"), (int, float)):
+        ax.axhline(kw["level"], color=MARK_COLOUR, ls=":", lw=1)
+        if m.metric == "first_time" and value is not None:
+            ax.axvline(t[0] + value, color=colour, ls="--", lw=1, label=f"first >= {kw['level']:g} at {value:.3g} s")
+    elif m.metric in ("overshoot", "settling_time") and isinstance(kw.get("r"), (int, float)):
+        r = kw["r"]
+        y0 = kw.get("y0", y[0]) if isinstance(kw.get("y0"), (int, float)) else y[0]
+        band = kw.get("band", 0.02) if isinstance(kw.get("band"), (int, float)) else 0.02
+        ax.axhline(r, color=MARK_COLOUR, lw=1)
+        ax.axhspan(r - band * abs(r - y0), r + band * abs(r - y0), color=MARK_COLOUR, alpha=0.15, lw=0,
+                   label=f"r = {r:g} +- {100 * band:g} %" if m.metric == "settling_time" else None)
+        if m.metric == "overshoot":
+            k = int(np.argmax(np.sign(r - y0) * y))
+            ax.plot(t[k], y[k], "v", color=colour, ms=6,
+                    label=f"overshoot {value:.3g} %" if value is not None else "overshoot")
+        elif value is not None:
+            start = kw.get("t_step", t[0]) if isinstance(kw.get("t_step"), (int, float)) else t[0]
+            ax.axvline(start + value, color=colour, ls="--", lw=1, label=f"settled at {start + value:.3g} s")
+
+
+def _name_levels(ax, signals, levels):
+    """Name the y levels when every signal drawn is an Enumeration or Boolean with the same levels."""
+    named = [levels.get(s) for s in signals]
+    if not named or any(n is None for n in named):
+        return
+    merged = {}
+    for n in named:
+        for v, name in n.items():
+            if name not in merged.setdefault(v, []):
+                merged[v].append(name)
+    merged = {v: " / ".join(ns) for v, ns in merged.items()}
+    if ax.get_ylabel() == "-":
+        ax.set_ylabel("")
+    ax.set_yticks(sorted(merged))
+    ax.set_yticklabels([merged[v] for v in sorted(merged)])

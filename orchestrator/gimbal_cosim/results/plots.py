@@ -159,6 +159,12 @@ def _time_figure(plt, title, signals, ylabel, t, data, col, units, style, judged
     keep = np.ones(t.size, bool) if t_from is None else t >= t_from
     starts = [j.window[0] for j in judged if j.window[0] is not None and j.window[0] > t[keep][0]]
     zoom = min(starts) if starts else None
+    if zoom is not None:   # a panel of its own only where the unscored part would set the scale
+        inside, outside = keep & (t >= zoom), keep & (t < zoom)
+        span = [np.nanmax(np.abs(data[sel][:, [col[s] for s in signals]])) if sel.any() else 0.0
+                for sel in (inside, outside)]
+        if not span[1] > 2.0 * span[0]:
+            zoom = None
     if zoom is not None:
         fig, (ax, axz) = plt.subplots(2, 1, figsize=(9, 6.4), gridspec_kw={"height_ratios": [1, 2]})
     else:
@@ -182,7 +188,8 @@ def _time_figure(plt, title, signals, ylabel, t, data, col, units, style, judged
     ax.set_title(_wrap(title), fontsize=10)
     if axz is not None:
         axz.set_title(f"the scored window, from {zoom:g} s", fontsize=9)
-        ax.axvspan(t[keep][0], zoom, color=MARK_COLOUR, alpha=0.12, lw=0)
+    if starts:   # what no metric scores, shaded
+        ax.axvspan(t[keep][0], min(starts), color=MARK_COLOUR, alpha=0.12, lw=0)
     if axz is not None:   # the marks' labels once, in the panel that shows the judged window
         for line in ax.get_lines()[len(signals):]:
             line.set_label("_" + line.get_label())

@@ -242,13 +242,20 @@ def plot(path: Path, sweep: Sweep, rows: dict) -> Path | None:
     n = len(labels)
     fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n + 0.8), squeeze=False)
     shorts = dict(zip(sweep.labels, short_labels(sweep.labels)))
+    judged = metric_bounds(sweep)
     for ax, lab in zip(axes[:, 0], labels):
         short = shorts[lab]
+        unit, lo, hi = judged.get(lab, ("", None, None))
         ys = [r["metrics"].get(lab, float("nan")) for _, r in ran]
+        bound_line = ax.axvline if x_key is None else ax.axhline
+        for b, side in ((lo, ">="), (hi, "<=")):
+            if b is not None:
+                bound_line(b, color="#cf222e", ls="--", lw=1, label=f"bound {side} {b:g} {unit}".rstrip())
         if x_key is None:
             finite = [y for y in ys if y is not None and math.isfinite(y)]
             ax.hist(finite, bins=min(20, max(5, len(finite) // 3)), color="tab:blue", alpha=0.8)
             ax.set_ylabel("variants")
+            ax.set_xlabel(f"[{unit}]" if unit else "")
         else:
             others = [k for k in sweep.varied if k != x_key]
             groups = {}
@@ -258,9 +265,10 @@ def plot(path: Path, sweep: Sweep, rows: dict) -> Path | None:
                 pts.sort()
                 name = ", ".join(f"{k}={fmt(x)}" for k, x in zip(others, g)) or None
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", ms=4, label=name)
-            if len(groups) > 1:
-                ax.legend(fontsize=7)
             ax.set_xlabel(x_key)
+            ax.set_ylabel(f"[{unit}]" if unit else "")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
         ax.set_title(short, fontsize=9)
         ax.grid(True, alpha=0.3)
     height = fig.get_figheight()
@@ -269,6 +277,22 @@ def plot(path: Path, sweep: Sweep, rows: dict) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def metric_bounds(sweep: Sweep) -> dict[str, tuple[str, float | None, float | None]]:
+    """``{label: (unit, min, max)}`` of the base scenario's metrics (a tube: its excess, 0 allowed)."""
+    from ..results import metrics as metrics_mod
+    from ..scenario.system import unit_of
+
+    info = metrics_mod.arguments()
+    units = {f"{n}.{v.name}": unit_of(v) for n, r in sweep.system.instances.items() for v in r.variables.values()}
+    units.update({dv.signal: dv.unit for dv in sweep.system.scenario.derived})
+    out = {m.label: (info[m.metric][0].replace("[y]", units.get(m.signal) or "1"), m.min, m.max)
+           for m in sweep.system.scenario.metrics}
+    ref = sweep.system.scenario.reference
+    for s in (ref.signals if ref is not None else ()):
+        out[f"tube {s}"] = (units.get(s) or "", None, 0.0)
+    return out
 
 
 # ------------------------------------------------------------------ all of it

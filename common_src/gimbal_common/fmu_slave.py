@@ -49,17 +49,39 @@ from .params import fmi_description
 from .units import UNIT_BASES
 
 
-class _UnitReal(Real):
-    """A pythonfmu Real that also writes its ``unit`` attribute."""
+def _set_range(node, tag, bounds):
+    """Write ``bounds = (min, max)`` (either None) as the ``min``/``max`` of the variable's type element."""
+    for attr, value in zip(("min", "max"), bounds or (None, None)):
+        if value is not None:
+            node.find(tag).set(attr, repr(float(value)) if tag == "Real" else str(int(value)))
 
-    def __init__(self, name, unit, **kwargs):
+
+class _UnitReal(Real):
+    """A pythonfmu Real that also writes its ``unit`` attribute (and a declared range)."""
+
+    def __init__(self, name, unit, bounds=None, **kwargs):
         super().__init__(name, **kwargs)
         self.unit = unit
+        self.bounds = bounds
 
     def to_xml(self):
         node = super().to_xml()
         if self.unit and self.unit != "1":
             node.find("Real").set("unit", self.unit)
+        _set_range(node, "Real", self.bounds)
+        return node
+
+
+class _RangedInteger(Integer):
+    """A pythonfmu Integer that writes a declared range (``min``/``max``)."""
+
+    def __init__(self, name, bounds=None, **kwargs):
+        super().__init__(name, **kwargs)
+        self.bounds = bounds
+
+    def to_xml(self):
+        node = super().to_xml()
+        _set_range(node, "Integer", self.bounds)
         return node
 
 
@@ -97,27 +119,30 @@ class GimbalSlave(Fmi2Slave):
         finalize_before_exit(self.resources, self.modelName)
 
     # ----------------------------------------------------------- declaration
-    def add_parameter(self, name, start, unit, description, kind="real"):
+    def add_parameter(self, name, start, unit, description, kind="real", bounds=None):
         """Declare a fixed parameter with its documented default ``start``.
 
         ``kind`` is ``"real"``, ``"integer"``, ``"string"`` or an
         :class:`~gimbal_common.enumerations.Enumeration`, whose ``start`` is
-        an item name: the variable starts at that item's value.
+        an item name: the variable starts at that item's value. ``bounds``
+        ``(min, max)`` (either None) of a Real or Integer are declared in the
+        model description, so a host refuses a value outside them before it
+        runs (the model's own validation checks them too).
         """
         setattr(self, name, kind.value(start) if isinstance(kind, Enumeration) else start)
         self._parameter_names.append(name)
         common = dict(causality=Fmi2Causality.parameter,
                       variability=Fmi2Variability.fixed,
                       initial=Fmi2Initial.exact,
-                      description=fmi_description(description, start, kind))
+                      description=fmi_description(description, start, kind, bounds))
         if isinstance(kind, Enumeration):
             self._enumerations.append(kind)
             var = _EnumerationVariable(name, kind, **common)
         elif kind == "real":
             self._declare_unit(unit)
-            var = _UnitReal(name, unit, **common)
+            var = _UnitReal(name, unit, bounds, **common)
         elif kind == "integer":
-            var = Integer(name, **common)
+            var = _RangedInteger(name, bounds, **common)
         elif kind == "string":
             var = String(name, **common)
         else:  # pragma: no cover - programming error
@@ -159,16 +184,17 @@ class GimbalSlave(Fmi2Slave):
             var = _OUTPUT_KINDS[kind](name, variability=Fmi2Variability.discrete, **common)
         self.register_variable(var)
 
-    def declare(self, parameters, inputs, outputs):
+    def declare(self, parameters, inputs, outputs, ranges=None):
         """Register the variables from the model package's tables.
 
-        ``parameters`` holds ``(name, default, unit, description, kind)``;
+        ``parameters`` holds ``(name, default, unit, description, kind)``,
+        ``ranges`` ``{name: (min, max)}`` of the parameters that have bounds;
         ``inputs`` holds ``(name, unit, description)`` (Real inputs);
         ``outputs`` holds ``(name, unit, description)`` for a Real output, or
         ``(name, unit, description, kind)`` (:meth:`add_output`).
         """
         for name, default, unit, description, kind in parameters:
-            self.add_parameter(name, default, unit, description, kind)
+            self.add_parameter(name, default, unit, description, kind, (ranges or {}).get(name))
         for name, unit, description in inputs:
             self.add_input(name, 0.0, unit, description)
         for name, unit, description, *kind in outputs:

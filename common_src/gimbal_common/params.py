@@ -64,12 +64,16 @@ def merge(parameters, params):
     return out, problems
 
 
-def fmi_description(description, default, kind):
-    """A parameter's description in an FMU: the table's text, an Enumeration's items, the default.
+def fmi_description(description, default, kind, bounds=None):
+    """A parameter's description in an FMU: the table's text, an Enumeration's items, the
+    default, and its declared range (``bounds = (min, max)``, either None).
 
     The pythonfmu slave and the native FMU writer both call this, so a block
     and its native stand-in describe a shared parameter alike.
     """
     if isinstance(kind, Enumeration):
         return f"{description}: {kind.listing()} [default {default} = {kind.value(default)}]"
-    return f"{description} [default {default!r}]"
+    lo, hi = bounds or (None, None)
+    span = ("" if lo is None and hi is None else f"; {lo} to {hi}" if lo is not None and hi is not None
+            else f"; >= {lo}" if lo is not None else f"; <= {hi}")
+    return f"{description} [default {default!r}{span}]"

@@ -1,6 +1,7 @@
 """pythonfmu script of the Actuators FMU: registration only, physics in gimbal_actuators."""
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_actuators import INPUTS, OUTPUTS, PARAMETERS, ActuatorModel
+from gimbal_actuators.params import RANGES
 
 
 class Actuators(GimbalSlave):
@@ -12,7 +13,7 @@ class Actuators(GimbalSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.declare(PARAMETERS, INPUTS, OUTPUTS)
+        self.declare(PARAMETERS, INPUTS, OUTPUTS, ranges=RANGES)
 
     def build_model(self, params):
         return ActuatorModel(params)

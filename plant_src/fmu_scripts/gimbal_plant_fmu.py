@@ -1,6 +1,7 @@
 """pythonfmu script of the GimbalPlant FMU: registration only, physics in gimbal_plant."""
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_plant import INPUTS, OUTPUTS, PARAMETERS, PlantModel
+from gimbal_plant.params import RANGES
 from gimbal_plant.model import N_STEP_OUTPUTS
 
 
@@ -17,7 +18,7 @@ class GimbalPlant(GimbalSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.declare(PARAMETERS, INPUTS, OUTPUTS)
+        self.declare(PARAMETERS, INPUTS, OUTPUTS, ranges=RANGES)
 
     def build_model(self, params):
         return PlantModel(params)

@@ -115,6 +115,11 @@ PARAMETERS = _build_parameters()
 DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
 
 
+#: ``{name: (min, max)}``, declared in the FMU's model description too. A communication
+#: step h takes ceil(h * current_loop_hz) current-loop substeps: at most 1 MHz keeps that
+#: to 1000 a millisecond, where a larger rate would hang the run.
+RANGES = {"current_loop_hz": (None, 1e6)}
+
 _POSITIVE = ("R", "L", "Km", "Kb", "T_peak", "Tc", "sigma0", "sigma0_motor", "vs", "delta")
 _NON_NEGATIVE = ("T_fric_motor", "sigma1", "sigma2", "ripple_pct", "ripple_cycles", "Ts")
 _POSITIVE_SHARED = ("V_supply", "current_loop_hz", "current_bw_hz")
@@ -154,6 +159,8 @@ def validate(params=None):
             check(f"{base}_{axis}", lambda x: x >= 0.0, "must be >= 0")
     for name in _POSITIVE_SHARED:
         check(name, lambda x: x > 0.0, "must be > 0")
+    for name, (_low, high) in RANGES.items():
+        check(name, lambda x, high=high: x <= high, f"must be <= {high!r}")
 
     model = out["friction_model"]  # None when merge found no item
     if model == "lugre":

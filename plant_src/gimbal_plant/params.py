@@ -64,6 +64,11 @@ PARAMETERS = (
 
 DEFAULTS = {name: default for name, default, *_ in PARAMETERS}
 
+#: ``{name: (min, max)}``, declared in the FMU's model description too. A communication
+#: step h takes ceil(h / max_step) RK4 substeps: at least 1 us keeps that to 1000 a
+#: millisecond (a 1 ms step in about 20 ms), where a smaller one would hang the run.
+RANGES = {"max_step": (1e-6, None)}
+
 _POSITIVE = ("Ixx_outer", "Iyy_outer", "Izz_outer", "Ixx_inner", "Iyy_inner", "Izz_inner",
              "m_outer", "m_inner", "max_step", "k_stop")
 _NON_NEGATIVE = ("I_rotor_outer", "I_rotor_inner", "g", "gyro_arw", "c_stop")
@@ -126,6 +131,9 @@ def validate(params=None, where="GimbalPlant"):
     for name in _NON_NEGATIVE:
         if name in p and p[name] < 0.0:
             problems.append((name, f"must be >= 0, got {p[name]!r}"))
+    for name, (low, _high) in RANGES.items():
+        if name in p and p[name] > 0.0 and p[name] < low:
+            problems.append((name, f"must be >= {low!r}, got {p[name]!r}"))
     if "seed" in p and p["seed"] < 0:
         problems.append(("seed", f"must be >= 0, got {p['seed']!r}"))
     if "eps_min" in p and "eps_max" in p and not p["eps_min"] < p["eps_max"]:

@@ -3,7 +3,7 @@ import cv2
 
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_tracker.model import INPUTS, OUTPUTS, TrackerModel
-from gimbal_tracker.params import PARAMETERS
+from gimbal_tracker.params import PARAMETERS, RANGES
 from gimbal_tracker.recording import FrameRecorder
 
 
@@ -25,7 +25,7 @@ class Tracker(GimbalSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.declare(PARAMETERS, INPUTS, OUTPUTS)
+        self.declare(PARAMETERS, INPUTS, OUTPUTS, ranges=RANGES)
         self._video = None
 
     def build_model(self, params):

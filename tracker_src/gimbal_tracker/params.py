@@ -10,6 +10,18 @@ noise and target contrast are parameters here.
 Track logic (:mod:`.model`): a detection starts the track; ``coast_frames``
 consecutive misses lose it (the filter coasts on its prediction meanwhile);
 a lost track is searched for in the whole frame again.
+
+Sizes are bounded by what a machine holds (:data:`RANGES`, declared in the
+FMU's model description too, so a scenario check refuses a value outside
+them before anything runs). Measured peak memory of the model: about 70 bytes
+a pixel (the sensor-noise bank of four frames, drawn in float64, is most of
+it), so a frame is at most :data:`MAX_FRAME_PX` = 2**23 px (4K UHD, 3840 x
+2160, fits: about 600 MB) and a side at most 8192 px; a gate larger than the
+frame is clipped to it, so 8192 px too. A cloud is a sprite of about 16 kB at
+1080 x 800 and 120 kB at 4K, rendered every frame: 1000 clouds (125 times the
+default) add at most about 120 MB and 6 s of start-up. A building is eight
+corners projected every frame (about 1 kB): 10000 (500 times the default)
+add a few MB and a few ms a frame.
 """
 from gimbal_common.errors import ParameterError
 from gimbal_common.params import merge
@@ -46,9 +58,17 @@ PARAMETERS = (
 
 DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
 
+#: Pixels a frame may have (width x height): the model holds about 70 bytes a pixel.
+MAX_FRAME_PX = 1 << 23
+#: Pixels a side (and the gate) may have.
+MAX_SIDE_PX = 8192
+
+#: ``{name: (min, max)}`` of the sizes and counts; declared in the FMU's model description.
+RANGES = {"width": (16, MAX_SIDE_PX), "height": (16, MAX_SIDE_PX), "gate_size": (3, MAX_SIDE_PX),
+          "n_clouds": (0, 1000), "n_buildings": (0, 10000)}
+
 _POSITIVE = ("plane_range", "P0_pos", "P0_vel", "Q_pos", "Q_vel", "R_pos")
-_AT_LEAST = {"width": 16, "height": 16, "gate_size": 3, "coast_frames": 1, "video_every": 1,
-             "seed": 0, "n_clouds": 0, "n_buildings": 0}
+_AT_LEAST = {"coast_frames": 1, "video_every": 1, "seed": 0}
 
 
 def validate(params=None, where="Tracker"):
@@ -74,6 +94,15 @@ def validate(params=None, where="Tracker"):
     for name, low in _AT_LEAST.items():
         if p[name] is not None and p[name] < low:
             problems.append((name, f"must be >= {low}, got {p[name]!r}"))
+    for name, (low, high) in RANGES.items():
+        if p[name] is not None and p[name] < low:
+            problems.append((name, f"must be >= {low}, got {p[name]!r}"))
+        elif p[name] is not None and p[name] > high:
+            problems.append((name, f"must be <= {high}, got {p[name]!r}"))
+    w, h = p["width"], p["height"]
+    if w is not None and h is not None and 0 < w <= MAX_SIDE_PX and 0 < h <= MAX_SIDE_PX and w * h > MAX_FRAME_PX:
+        problems.append(("width", f"width x height = {w} x {h} = {w * h} px is more than {MAX_FRAME_PX} px "
+                                  "(2**23; the model holds about 70 bytes a pixel)"))
     if p["fov_deg"] is not None and not 0.0 < p["fov_deg"] < 180.0:
         problems.append(("fov_deg", f"must be in (0, 180) deg, got {p['fov_deg']!r}"))
     if p["ref_lead"] is not None and p["ref_lead"] < 0.0:

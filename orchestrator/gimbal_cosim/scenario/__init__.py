@@ -5,9 +5,10 @@ checks of :mod:`.fields`) called by :func:`load_scenario` (:mod:`.loader`), the
 specs they give (:mod:`.specs`), the checks against the FMUs' model
 descriptions that give a runnable system (:mod:`.system`), and the problems
 found on the way, all reported at once (:mod:`.problems`, over the marked YAML
-of :mod:`.yamlmarks`).
+of :mod:`.yamlmarks`), within the limits on what a file may hold (:mod:`.limits`).
 """
 from .fields import parse_connection, parse_signal
+from .limits import Limits, set_limits
 from .loader import load_scenario
 from .overrides import OverrideError, Overrides
 from .problems import Problem, Problems, ScenarioError
@@ -15,4 +16,4 @@ from .specs import Scenario
 from .system import ResolvedInstance, System, resolve
 
 __all__ = ["load_scenario", "Overrides", "OverrideError", "parse_signal", "parse_connection", "Problem", "Problems",
-           "ScenarioError", "Scenario", "System", "ResolvedInstance", "resolve"]
+           "ScenarioError", "Scenario", "System", "ResolvedInstance", "resolve", "Limits", "set_limits"]

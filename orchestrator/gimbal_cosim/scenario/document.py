@@ -5,29 +5,42 @@ key by key, recursively; ``connections`` lists are concatenated; every other
 value is replaced (``disconnect`` is applied by the connections' parser).
 Every key and item keeps the ``(file, line)`` it was written at.
 
+A document and its includes share one budget of YAML nodes (:mod:`.limits`):
+each file's nodes are counted as it is composed (within the budget on its
+own), the document adds them up, and a file included twice (by two system
+files) is read once and counted twice, so that merging, which walks what both
+sides hold, stays within the budget. Includes nest to
+``include_depth``; a cycle is reported at the include that closes it.
+
+A document that cannot be read whole (a file missing or unreadable, a YAML
+error, a limit passed, a malformed ``include``, an include cycle) is unusable: its problems are
+reported and nothing else is checked, since every further problem would only
+follow from what is missing.
+
 A document is read once per process: :func:`read_document` keeps it, with the
 problems found reading it, under the file's path, and reads it again only when
-the file or one of its includes changed (modification time or size). A sweep
-loads its base scenario with each variant's overrides; only the first load
-reads files. Nothing changes a document once read: the overrides and the
-parsers build new containers (:func:`merge` shares what it does not change).
+the file or one of its includes changed (modification time or size) or the
+limits did. A sweep loads its base scenario with each variant's overrides;
+only the first load reads files. Nothing changes a document once read: the
+overrides and the parsers build new containers (:func:`merge` shares what it
+does not change).
 """
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
+from .limits import Budget, Limits, limits, raise_hint
 from .problems import Problem, Problems
-from .yamlmarks import MarkedDict, MarkedList, load_marked
+from .yamlmarks import MarkedDict, MarkedList, load_marked, read_marked, resolved
 
 
 @dataclass(frozen=True)
 class _Read:
-    """A document as read: the merged mapping, its problems, and the files it came from."""
+    """A document as read: the merged mapping (None if unusable), its problems, and the files it came from."""
 
-    doc: MarkedDict
+    doc: MarkedDict | None
     problems: tuple[Problem, ...]
     files: tuple[tuple[str, tuple | None], ...]   # (path, (mtime_ns, size) or None if unreadable)
+    limits: Limits
 
 
 _cache: dict[Path, _Read] = {}
@@ -36,12 +49,12 @@ _cache: dict[Path, _Read] = {}
 def _stamp(path: Path) -> tuple | None:
     try:
         st = path.stat()
-    except OSError:
+    except (OSError, ValueError):
         return None
     return (st.st_mtime_ns, st.st_size)
 
 
-def read_document(path: str | Path, problems: Problems) -> MarkedDict:
+def read_document(path: str | Path, problems: Problems) -> MarkedDict | None:
     """The merged document of the scenario file ``path``; its problems are added to ``problems``.
 
     Parameters
@@ -50,74 +63,113 @@ def read_document(path: str | Path, problems: Problems) -> MarkedDict:
         The scenario file (resolved to an absolute path).
     problems : Problems
         Receives every problem found reading and merging the files (syntax
-        errors, duplicate keys, include cycles, unreadable files).
+        errors, duplicate keys, include cycles, unreadable files, limits).
 
     Returns
     -------
-    MarkedDict
-        The merged document without ``include``; shared between calls, not to be changed.
+    MarkedDict or None
+        The merged document without ``include``, shared between calls, not to
+        be changed; None when it cannot be used (its problems say why).
     """
-    path = Path(path).resolve()
+    path = resolved(path)
     read = _cache.get(path)
-    if read is None or any(_stamp(Path(f)) != stamp for f, stamp in read.files):
-        own, files = Problems(), []
-        doc = _load_file(path, own, [], files)
-        read = _Read(doc, tuple(own.items), tuple((str(f), _stamp(f)) for f in files))
+    lim = limits()
+    if read is None or read.limits != lim or any(_stamp(Path(f)) != stamp for f, stamp in read.files):
+        reader = _Reader(lim)
+        doc = reader.file(path, (), None)
+        read = _Read(None if reader.unusable else doc, tuple(reader.problems.items),
+                     tuple((str(f), _stamp(f)) for f in reader.files), lim)
         _cache[path] = read
     problems.items += read.problems
     return read.doc
 
 
-def _load_file(path: Path, problems: Problems, stack: list, files: list) -> MarkedDict:
-    """One file with its includes merged under it; ``files`` collects every file read."""
-    path = Path(path).resolve()
-    if path in stack:
-        problems.add(None, "include", f"include cycle: {' -> '.join(str(p) for p in stack + [path])}")
-        return MarkedDict(where=(str(path), 1))
-    files.append(path)
-    data = _parse(path, problems)
-    if data is None:
-        return MarkedDict(where=(str(path), 0))
-    includes = data.get("include", [])
-    if isinstance(includes, str):
-        includes = [includes]
-    merged = MarkedDict(where=data.where)
-    if not isinstance(includes, list):
-        problems.add(data.at("include"), "include", "must be a file name or a list of them")
-        includes = []
-    for inc in includes:
-        if not isinstance(inc, str):
-            problems.add(data.at("include"), "include", f"not a file name: {inc!r}")
-            continue
-        merged = merge(merged, _load_file(path.parent / inc, problems, stack + [path], files))
-    own = MarkedDict(where=data.where)
-    for k, v in data.items():
-        if k != "include":
-            own[k] = v
-            own.key_where[k] = data.at(k)
-    return merge(merged, own)
+class _Reader:
+    """Reads one document: the files, their shared node budget, the problems."""
 
+    def __init__(self, lim: Limits):
+        self.budget = Budget(lim)
+        self.problems = Problems()
+        self.files: list[Path] = []
+        self.unusable = False
+        self.done: dict[Path, tuple] = {}   # path -> (its merged mapping, the nodes it cost)
 
-def _parse(path: Path, problems: Problems) -> MarkedDict | None:
-    """The file's top-level mapping, or None (the problem reported) if it cannot be used."""
-    try:
-        data, dups = load_marked(path)
-    except OSError as exc:
-        problems.add((str(path), 0), "file", f"cannot read: {exc.strerror or exc}")
-        return None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else 0
-        problems.add((str(path), line), "yaml", f"syntax error: {getattr(exc, 'problem', exc)}")
-        return MarkedDict(where=(str(path), line))
-    for where, key in dups:
-        problems.add(where, str(key), "duplicate key")
-    if data is None:
-        return MarkedDict(where=(str(path), 1))
-    if not isinstance(data, MarkedDict):
-        problems.add((str(path), 1), "(top level)", "must be a mapping")
-        return MarkedDict(where=(str(path), 1))
-    return data
+    def file(self, path: Path, stack: tuple, named_at: tuple | None) -> MarkedDict:
+        """One file with its includes merged under it; ``stack``: the files including it.
+
+        A file included again (by two system files) is read once and its
+        nodes are counted again: the merges walk them again.
+        """
+        lim = self.budget.limits
+        if path in stack:
+            self._fail(named_at, "include", f"include cycle: {' -> '.join(str(p) for p in stack + (path,))}")
+            return MarkedDict(where=(str(path), 1))
+        if len(stack) > lim.include_depth:
+            self._fail(named_at, "include", f"includes nested deeper than {lim.include_depth} files: the limit "
+                       f"on include_depth; {raise_hint('include_depth')}")
+            return MarkedDict(where=(str(path), 1))
+        if path in self.done:
+            doc, cost = self.done[path]
+            if not self.budget.charge(cost):
+                self._fail(named_at, "include", f"{path}: {self.budget.message('this document and its includes')}")
+            return doc
+        used = self.budget.used
+        self.files.append(path)
+        data = self._parse(path, named_at)
+        if data is None:
+            return MarkedDict(where=(str(path), 1))
+        merged = MarkedDict(where=data.where)
+        for inc, where in self._includes(data):
+            if self.unusable:
+                break
+            merged = merge(merged, self.file(resolved(path.parent / inc), stack + (path,), where))
+        own = MarkedDict(where=data.where)
+        for k, v in data.items():
+            if k != "include":
+                own[k] = v
+                own.key_where[k] = data.at(k)
+        doc = merge(merged, own)
+        self.done[path] = (doc, self.budget.used - used)
+        return doc
+
+    def _includes(self, data: MarkedDict) -> list:
+        """``[(file name, where it is written)]`` of the file's ``include``."""
+        if "include" not in data:
+            return []
+        includes, where = data["include"], data.at("include")
+        if isinstance(includes, str):
+            return [(includes, where)]
+        if not isinstance(includes, MarkedList):
+            self._fail(where, "include", "must be a file name or a list of them")
+            return []
+        out = []
+        for i, inc in enumerate(includes):
+            if isinstance(inc, str):
+                out.append((inc, includes.at(i)))
+            else:
+                self._fail(includes.at(i), f"include[{i}]", f"not a file name: {inc!r}")
+        return out
+
+    def _parse(self, path: Path, named_at: tuple | None) -> MarkedDict | None:
+        """The file's top-level mapping, or None (the problem reported) if it cannot be used."""
+        loaded = read_marked(path, self.problems, named_at, load_marked)
+        if loaded is None:
+            self.unusable = True
+            return None
+        if not self.budget.charge(loaded.nodes):
+            self._fail(named_at, "include", f"{path}: {self.budget.message('this document and its includes')}")
+            return None
+        data = loaded.data
+        if data is None:
+            return MarkedDict(where=(str(path), 1))
+        if not isinstance(data, MarkedDict):
+            self._fail((str(path), 1), "(top level)", "must be a mapping")
+            return None
+        return data
+
+    def _fail(self, where: tuple | None, fld: str, message: str) -> None:
+        self.problems.add(where, fld, message)
+        self.unusable = True
 
 
 def merge(base: MarkedDict, top: MarkedDict, path: str = "") -> MarkedDict:

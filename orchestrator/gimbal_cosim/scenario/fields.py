@@ -8,8 +8,19 @@ import math
 from collections.abc import Collection, Iterator
 from pathlib import Path
 
+from ..timebase import NS_PER_SECOND
 from .problems import Problems
-from .yamlmarks import MarkedDict, MarkedList
+from .yamlmarks import MarkedDict, MarkedList, file_problem, resolved
+
+
+def finite_number(v: object) -> bool:
+    """A number (not a boolean) that a double holds finitely: an integer too large for one is not."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:   # an int beyond 1.8e308 (given in memory: files hold 64 bits)
+        return False
 
 
 def number(d: MarkedDict, key: str, problems: Problems, fld: str, required: bool = False,
@@ -20,7 +31,7 @@ def number(d: MarkedDict, key: str, problems: Problems, fld: str, required: bool
             problems.add(d.where, fld, "missing")
         return default
     v = d[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    if not finite_number(v):
         problems.add(d.at(key), fld, f"must be a finite number, got {v!r}")
         return default
     if positive and not v > 0:
@@ -30,6 +41,29 @@ def number(d: MarkedDict, key: str, problems: Problems, fld: str, required: bool
         problems.add(d.at(key), fld, f"must be >= 0, got {v!r}")
         return default
     return float(v)
+
+
+#: The largest time (s) the master's clock holds: integer nanoseconds in 64 bits
+#: (libcosim's and the exports' too), 292 years.
+MAX_SECONDS = ((1 << 63) - 1) / NS_PER_SECOND
+
+
+def time_s(d: MarkedDict, key: str, problems: Problems, fld: str, required: bool = False,
+           positive: bool = False, non_negative: bool = False, default: float | None = None) -> float | None:
+    """``d[key]`` as a time or step (s) the master's clock can hold: a finite number
+    (:func:`number`), at most :data:`MAX_SECONDS` in size and 0 or at least 1 ns
+    (a smaller one would round to 0 ns: a step that never advances, a run of no steps)."""
+    v = number(d, key, problems, fld, required, positive, non_negative, default=None)
+    if v is None:
+        return default
+    if abs(v) > MAX_SECONDS:
+        problems.add(d.at(key), fld, f"{d[key]!r} s is beyond the master's clock: times are integer "
+                     f"nanoseconds in 64 bits, at most {MAX_SECONDS:.4g} s (292 years)")
+        return default
+    if 0 < abs(v) < 1e-9:
+        problems.add(d.at(key), fld, f"{d[key]!r} s is less than 1 ns, the master's time resolution")
+        return default
+    return v
 
 
 def unknown_keys(d: MarkedDict, allowed: Collection[str], problems: Problems, prefix: str) -> None:
@@ -104,10 +138,11 @@ def fmu_path(spec: MarkedDict, fmu_dir: str | Path | None = None) -> Path | None
     fmu = spec.get("fmu")
     if not isinstance(fmu, str):
         return None
-    path = (Path(spec.at("fmu")[0]).parent / fmu).resolve()
-    if fmu_dir is not None and (Path(fmu_dir) / path.name).is_file():
+    path = resolved(Path(spec.at("fmu")[0]).parent / fmu)
+    if fmu_dir is not None and file_problem(Path(fmu_dir) / path.name) is None:
         path = Path(fmu_dir) / path.name
     return path
 
 
-__all__ = ["number", "unknown_keys", "mapping", "sequence", "entries", "parse_connection", "parse_signal", "fmu_path"]
+__all__ = ["number", "finite_number", "time_s", "MAX_SECONDS", "file_problem", "resolved", "unknown_keys", "mapping",
+           "sequence", "entries", "parse_connection", "parse_signal", "fmu_path"]

@@ -12,12 +12,14 @@ at once as a :class:`ScenarioError`.
 """
 from pathlib import Path
 
+from ..timebase import round_ns, to_ns
 from . import sections
 from .document import read_document
 from .fields import parse_connection, parse_signal
 from .overrides import Overrides, apply
 from .problems import Problems, ScenarioError
 from .specs import Scenario
+from .yamlmarks import MISSING, MarkedDict, file_problem, resolved
 
 
 def load_scenario(path: str | Path, metric_arguments: dict | None = None, problems: Problems | None = None,
@@ -52,13 +54,16 @@ def load_scenario(path: str | Path, metric_arguments: dict | None = None, proble
     ScenarioError
         With every problem found (unless ``problems`` is given).
     """
-    path = Path(path).resolve()
+    path = resolved(path)
     collect = problems is not None
     problems = problems if collect else Problems()
-    if not path.is_file():
-        problems.add((str(path), 0), "file", "no such scenario file")
+    why = file_problem(path)
+    if why is not None:
+        problems.add((str(path), 0), "file", "no such scenario file" if why == MISSING else why)
         raise ScenarioError(problems.items)
     d = read_document(path, problems)
+    if d is None:   # unreadable: every further problem would follow from what is missing
+        raise ScenarioError(problems.items)
     if overrides:
         d = apply(d, overrides, problems, fmu_dir)
     description, start_time, stop_time = sections.parse_top(d, problems)
@@ -70,11 +75,45 @@ def load_scenario(path: str | Path, metric_arguments: dict | None = None, proble
     derived = sections.parse_derived(d, problems)
     metrics, reference = sections.parse_expect(d, problems, metric_arguments)
     plots = sections.parse_plots(d, problems)
+    _check_run_span(d, problems, instances, start_time, stop_time, interval, timing)
+    _check_reference_file(d, problems, reference)
     if not collect:
         problems.raise_if_any()
     return Scenario(path, description, start_time, stop_time, instances, connections, timing.coupling,
                     timing.order, timing.base_step, events, interval, signals, metrics, reference, plots,
                     derived=derived, data=d)
+
+
+def _check_run_span(d: MarkedDict, problems: Problems, instances: dict, start_time, stop_time, interval,
+                    timing) -> None:
+    """A step or record interval longer than the run is a problem: the instance
+    would never step, the record hold only the initial state. (A run that is
+    no whole number of base steps is reported already.)"""
+    if start_time is None or stop_time is None or stop_time <= start_time or not timing.base_ns:
+        return
+    span_ns = round_ns(stop_time) - round_ns(start_time)
+    if span_ns % timing.base_ns:
+        return
+    run = f"the run ({stop_time - start_time:g} s, start_time {start_time:g} to stop_time {stop_time:g})"
+    for name, spec in instances.items():
+        if spec.step_ns is not None and spec.step_ns > span_ns:
+            problems.add(spec.step_where, f"instances.{name}.step",
+                         f"{spec.step:g} s is longer than {run}: {name} would never step")
+    rec = d.get("record")
+    if (isinstance(rec, MarkedDict) and "interval" in rec and interval is not None
+            and to_ns(interval) is not None and to_ns(interval) > span_ns):
+        problems.add(rec.at("interval"), "record.interval",
+                     f"{interval:g} s is longer than {run}: only the initial state would be recorded")
+
+
+def _check_reference_file(d: MarkedDict, problems: Problems, reference) -> None:
+    """A reference file must be a file: a missing one is a failed check of the run (or
+    ``--update-reference`` writes it); a directory or a device is a problem now."""
+    if reference is None or reference.file is None:
+        return
+    why = file_problem(reference.file)
+    if why is not None and why != MISSING:
+        problems.add(d["expect"]["reference"].at("file"), "expect.reference.file", f"{reference.file} {why}")
 
 
 __all__ = ["load_scenario", "parse_connection", "parse_signal"]

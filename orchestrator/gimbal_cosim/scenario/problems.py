@@ -14,6 +14,16 @@ from gimbal_common.errors import GimbalCosimError
 Where = tuple
 
 
+#: Characters of a problem's message (or field) beyond which it is cut.
+MAX_MESSAGE = 1000
+
+
+def _cut(text: str) -> str:
+    if len(text) <= MAX_MESSAGE:
+        return text
+    return f"{text[:MAX_MESSAGE - 100]} ... ({len(text)} characters in all)"
+
+
 class ScenarioError(GimbalCosimError, ValueError):
     """One or more problems in a scenario; ``problems`` lists them all."""
 
@@ -44,10 +54,14 @@ class Problems:
         self.items: list[Problem] = []
 
     def add(self, where: Where | None, fld: str, message: str) -> None:
-        """Add a problem; an override's place (three items) names the override's label as the field."""
+        """Add a problem; an override's place (three items) names the override's label as the field.
+
+        A message or field longer than :data:`MAX_MESSAGE` characters (one
+        quoting a huge value) is cut there, saying how long it was.
+        """
         if where is not None and len(where) > 2:
             where, fld = tuple(where[:2]), where[2]
-        self.items.append(Problem(where, fld, message))
+        self.items.append(Problem(where, _cut(str(fld)), _cut(message)))
 
     def raise_if_any(self) -> None:
         """Raise :class:`ScenarioError` with every problem collected, if there is one."""

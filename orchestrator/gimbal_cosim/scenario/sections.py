@@ -14,11 +14,12 @@ from ..master.algorithms import COUPLINGS
 from ..master.manipulators import ACTIONS
 from ..results import derived as derived_mod
 from ..timebase import seconds, to_ns
-from .fields import entries, fmu_path, mapping, number, parse_connection, parse_signal, sequence, unknown_keys
+from .fields import (entries, file_problem, finite_number, fmu_path, mapping, number, parse_connection, parse_signal,
+                     resolved, sequence, time_s, unknown_keys)
 from .problems import Problems
 from .specs import (ConnectionSpec, DerivedSpec, EventSpec, InstanceSpec, MetricSpec, PlotSpec, ReferenceSpec,
                     Timing)
-from .yamlmarks import MarkedDict, MarkedList
+from .yamlmarks import MISSING, MarkedDict, MarkedList
 
 TOP_KEYS = ("include", "description", "start_time", "stop_time", "instances", "connections",
             "disconnect", "algorithm", "events", "record", "derived", "expect", "plots")
@@ -42,8 +43,8 @@ def parse_top(d: MarkedDict, problems: Problems) -> tuple:
         The times are None where invalid.
     """
     unknown_keys(d, TOP_KEYS, problems, "")
-    start_time = number(d, "start_time", problems, "start_time", non_negative=True, default=0.0)
-    stop_time = number(d, "stop_time", problems, "stop_time", required=True, positive=True)
+    start_time = time_s(d, "start_time", problems, "start_time", non_negative=True, default=0.0)
+    stop_time = time_s(d, "stop_time", problems, "stop_time", required=True, positive=True)
     if stop_time is not None and start_time is not None and stop_time <= start_time:
         problems.add(d.at("stop_time"), "stop_time", f"must be after start_time ({start_time})")
     description = d.get("description", "")
@@ -84,10 +85,10 @@ def _instance(name: str, spec: MarkedDict, where: tuple, problems: Problems, fmu
     path = fmu_path(spec, fmu_dir)
     if path is None:
         problems.add(spec.at("fmu") if "fmu" in spec else spec.where, f"{fld}.fmu", "missing FMU path")
-    elif not path.is_file():
-        problems.add(spec.at("fmu"), f"{fld}.fmu", f"FMU not found: {path}"
+    elif (why := file_problem(path)) is not None:
+        problems.add(spec.at("fmu"), f"{fld}.fmu", f"FMU {'not found' if why == MISSING else why}: {path}"
                      + (" (run `make fmus`)" if "fmus" in path.parts else ""))
-    step = number(spec, "step", problems, f"{fld}.step", required=True, positive=True)
+    step = time_s(spec, "step", problems, f"{fld}.step", required=True, positive=True)
     step_ns = None
     if step is not None:
         step_ns = to_ns(step)
@@ -146,7 +147,7 @@ def parse_algorithm(d: MarkedDict, problems: Problems, instances: dict, start_ti
     if coupling not in COUPLINGS:
         problems.add(alg.at("coupling"), "algorithm.coupling", f"must be one of {', '.join(COUPLINGS)}, got {coupling!r}")
     order = _order(alg, problems, instances)
-    base_step = number(alg, "base_step", problems, "algorithm.base_step", positive=True)
+    base_step = time_s(alg, "base_step", problems, "algorithm.base_step", positive=True)
     steps = {n: s.step_ns for n, s in instances.items() if s.step_ns}
     if base_step is not None:
         base_ns = to_ns(base_step)
@@ -192,7 +193,7 @@ def parse_events(d: MarkedDict, problems: Problems, instances: dict, start_time:
     events = []
     for _i, fld, e, where in entries(d, "events", problems, "events", "time, instance, variable, action, value",
                                      EVENT_KEYS):
-        t = number(e, "time", problems, f"{fld}.time", required=True, non_negative=True)
+        t = time_s(e, "time", problems, f"{fld}.time", required=True, non_negative=True)
         action = e.get("action", "override")
         if action not in ACTIONS:
             problems.add(e.at("action"), f"{fld}.action", f"must be one of {', '.join(ACTIONS)}, got {action!r}")
@@ -231,7 +232,7 @@ def parse_record(d: MarkedDict, problems: Problems, timing: Timing) -> tuple:
     """``record:``: ``(interval s, signals)``; signals None records every Real output."""
     rec = mapping(d, "record", problems, "record")
     unknown_keys(rec, RECORD_KEYS, problems, "record.")
-    interval = number(rec, "interval", problems, "record.interval", positive=True, default=timing.base_step)
+    interval = time_s(rec, "interval", problems, "record.interval", positive=True, default=timing.base_step)
     if interval is not None and timing.base_ns:
         it = to_ns(interval)
         if it is None or it % timing.base_ns:
@@ -354,8 +355,8 @@ def _metric(m: MarkedDict, where: tuple, problems: Problems, fld: str, metric_ar
                          f"(it takes: {', '.join(sorted(metric_arguments[name])) or 'none'})")
         elif isinstance(v, str) and parse_signal(v) is None:
             problems.add(m.at(k), f"{fld}.{k}", f"must be a number or 'instance.variable', got {v!r}")
-        elif not isinstance(v, (int, float, str)) or isinstance(v, bool):
-            problems.add(m.at(k), f"{fld}.{k}", f"must be a number or a signal, got {v!r}")
+        elif not isinstance(v, str) and not finite_number(v):
+            problems.add(m.at(k), f"{fld}.{k}", f"must be a finite number or a signal, got {v!r}")
         else:
             kwargs[k] = v
     return MetricSpec(name, sig, minus, kwargs, lo, hi, where)
@@ -374,7 +375,7 @@ def _reference(exp: MarkedDict, problems: Problems) -> ReferenceSpec | None:
     if not isinstance(rfile, str):
         problems.add(ref.where, "expect.reference.file", "missing file name")
     else:
-        rpath = (Path(ref.at("file")[0]).parent / rfile).resolve()
+        rpath = resolved(Path(ref.at("file")[0]).parent / rfile)
     rsig = ref.get("signals")
     if not isinstance(rsig, list) or not rsig or not all(parse_signal(s) for s in rsig):
         problems.add(ref.at("signals") if "signals" in ref else ref.where, "expect.reference.signals",

@@ -31,6 +31,7 @@ from ..timebase import round_ns
 from .fields import parse_signal
 from .problems import Problems
 from .specs import Scenario
+from .yamlmarks import file_problem
 
 
 
@@ -188,7 +189,7 @@ def _resolve_instances(scenario, problems: Problems) -> dict:
     FMU; their parameters and start values checked against it."""
     instances = {}
     for name, spec in scenario.instances.items():
-        if spec.fmu is None or not spec.fmu.is_file():
+        if spec.fmu is None or file_problem(spec.fmu) is not None:
             continue  # already reported by load_scenario
         try:
             md = model_description(spec.fmu)

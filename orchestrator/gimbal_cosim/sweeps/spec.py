@@ -29,7 +29,7 @@ from ..scenario.loader import load_scenario
 from ..scenario.overrides import OverrideError, Overrides, Target, target
 from ..scenario.problems import Problem, Problems, ScenarioError
 from ..scenario.system import file_sha256, resolve
-from ..scenario.yamlmarks import MarkedDict
+from ..scenario.yamlmarks import MISSING, MarkedDict, file_problem, resolved
 from .variants import read_sweep, scalar_ok
 from .cache import variant_hash
 
@@ -244,7 +244,7 @@ def _resolve_variants(variants: list, base: Path, fmu_dir, fixed: dict, override
         problems.add(p.where, p.field, f"{p.message} [{which}]")
 
 
-def load_sweep(path: str | Path, fmu_dir: str | Path | None = None) -> Sweep:
+def load_sweep(path: str | Path, fmu_dir: str | Path | None = None, max_variants: int | None = None) -> Sweep:
     """Read, check and expand a sweep file.
 
     Parameters
@@ -252,6 +252,10 @@ def load_sweep(path: str | Path, fmu_dir: str | Path | None = None) -> Sweep:
     path : str or Path
     fmu_dir : Path, optional
         Take the FMUs from this directory (as :func:`gimbal_cosim.runner.run_scenario`).
+    max_variants : int, optional
+        The most variants the sweep may have (counted before any is expanded);
+        None: the sweep file's ``max_variants``, else
+        :data:`gimbal_cosim.sweeps.variants.MAX_VARIANTS`.
 
     Returns
     -------
@@ -264,11 +268,12 @@ def load_sweep(path: str | Path, fmu_dir: str | Path | None = None) -> Sweep:
         With every problem of the sweep file, of the base scenario and of each
         variant (a problem common to several variants once, naming them).
     """
-    path = Path(path).resolve()
+    path = resolved(path)
     problems = Problems()
-    if not path.is_file():
-        raise SweepError([Problem((str(path), 0), "file", "no such sweep file")])
-    doc, blocks = read_sweep(path, problems)
+    why = file_problem(path)
+    if why is not None:
+        raise SweepError([Problem((str(path), 0), "file", "no such sweep file" if why == MISSING else why)])
+    doc, blocks = read_sweep(path, problems, max_variants)
     if doc is None:
         raise SweepError(problems.items)
     description = doc.get("description", "")
@@ -280,10 +285,11 @@ def load_sweep(path: str | Path, fmu_dir: str | Path | None = None) -> Sweep:
     if not isinstance(sc, str):
         problems.add(doc.at("scenario") if "scenario" in doc else doc.where, "scenario",
                      "missing: the base scenario file (relative to this file)")
-    elif not (path.parent / sc).resolve().is_file():
-        problems.add(doc.at("scenario"), "scenario", f"no such scenario file: {(path.parent / sc).resolve()}")
+    elif (why := file_problem(resolved(path.parent / sc))) is not None:
+        problems.add(doc.at("scenario"), "scenario", f"no such scenario file: {resolved(path.parent / sc)}"
+                     if why == MISSING else f"{resolved(path.parent / sc)} {why}")
     else:
-        base = (path.parent / sc).resolve()
+        base = resolved(path.parent / sc)
         system = _base_system(base, fmu_dir, problems)
     fixed = _shared_overrides(doc, problems)
     overrides = _override_keys(fixed, blocks, system, problems)

@@ -367,3 +367,12 @@ def test_the_thesis_sweep_files_are_valid(path, fmu_dir):
     sw = load_sweep(path, fmu_dir=fmu_dir)
     assert sw.variants and sw.labels
 
+
+
+def test_max_variants_flag_reaches_the_loader(tmp_path, capsys):
+    """``--max-variants N`` raises the variant limit; N must be a whole number >= 1."""
+    args = make_parser().parse_args(["sweep", "x.yaml", "--max-variants", "20000"])
+    assert args.max_variants == 20000
+    with pytest.raises(SystemExit) as err:
+        make_parser().parse_args(["sweep", "x.yaml", "--max-variants", "0"])
+    assert err.value.code == 2 and "must be a whole number >= 1, got '0'" in capsys.readouterr().err

@@ -211,7 +211,7 @@ def cmd_sweep(args):
     sweeps, problems = [], []
     for p in args.sweeps:  # check every file before running any
         try:
-            sweeps.append(load_sweep(p, fmu_dir=args.fmu_dir))
+            sweeps.append(load_sweep(p, fmu_dir=args.fmu_dir, max_variants=args.max_variants))
         except SweepError as exc:
             problems += exc.problems
     if problems:
@@ -317,8 +317,21 @@ def _add_sweep(sub):
     p.add_argument("--fmu-dir", default=None, help="take the FMUs from this directory instead of fmus/")
     p.add_argument("--report", nargs="?", const=str(DOCS / "SWEEPS.md"), default=None, metavar="FILE",
                    help="run the thesis sweeps (scenarios/sweeps/) and write the comparison (default docs/SWEEPS.md)")
+    p.add_argument("--max-variants", type=positive_int, default=None, metavar="N",
+                   help="allow up to N variants per sweep (default: the sweep file's max_variants, else 10000)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1 (argparse type)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+    return n
 
 
 def make_parser():

@@ -29,6 +29,7 @@ from .results.files import (PARTIAL_CSV, RowStream, prepare_out_dir, read_result
                             results_text, run_info, write_json, write_results_csv)
 from .results.plots import Judged, plot_results
 from .scenario.loader import load_scenario
+from .scenario.yamlmarks import load_marked
 from .scenario.overrides import Overrides
 from .scenario.problems import Problems
 from .scenario.system import System, resolve, unit_of
@@ -374,8 +375,8 @@ def scenarios_with_expectations(root: str | Path) -> list[Path]:
     its own or one it includes."""
     def has_expect(path, depth=0):
         try:
-            doc = yaml.safe_load(Path(path).read_text()) or {}
-        except (OSError, yaml.YAMLError):
+            doc = load_marked(path).data or {}
+        except (GimbalCosimError, OSError, yaml.YAMLError, RecursionError):
             return True  # let the checker report the problem
         if not isinstance(doc, dict):
             return False

@@ -33,9 +33,9 @@ class calls the model's ``observe(t, u)`` at initialisation and
 ``step(t, h, u)`` at every ``doStep``, with the inputs in declaration order.
 """
 import copy
+import logging
 import operator
 import pickle
-import sys
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Slave
@@ -44,6 +44,12 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 
 from .enumerations import Enumeration, type_definitions
 from .errors import GimbalCosimError
+
+#: The second copy of a failure, for hosts whose FMI logger drops it (pythonfmu forwards
+#: nothing when the host instantiates with loggingOn false, as fmpy's simulate_fmu does by
+#: default). Unconfigured, Python's last-resort handler writes it to stderr; a Python host
+#: that takes the messages through the FMI logger (gimbal-cosim's command line) turns it off.
+stderr_copy = logging.getLogger(__name__)
 from .host_exit import finalize_before_exit
 from .params import fmi_description
 from .units import UNIT_BASES
@@ -323,13 +329,13 @@ class GimbalSlave(Fmi2Slave):
         into ``fmi2Fatal`` but skips ``PyGILState_Release`` on that path, which
         corrupts the host interpreter (a Python importer such as fmpy then
         crashes at its next garbage collection). So a failure is reported
-        through the FMI logger with status ``fmi2Error`` (and on stderr, for
-        importers that drop log messages), and every later ``doStep`` is
+        through the FMI logger with status ``fmi2Error`` (and to :data:`stderr_copy`,
+        for importers that drop log messages), and every later ``doStep`` is
         refused (pythonfmu returns ``fmi2Discard``).
         """
         self.failure = message
         self.log(message, Fmi2Status.error)
-        print(f"[instance {self.instance_name}] {message}", file=sys.stderr, flush=True)
+        stderr_copy.error("[instance %s] %s", self.instance_name, message)
 
     failure = None
 

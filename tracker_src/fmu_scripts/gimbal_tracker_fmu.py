@@ -45,7 +45,7 @@ class Tracker(GimbalSlave):
         if self._video is not None:
             try:
                 path = self._video.close()
-                print(f"[instance {self.instance_name}] wrote {path}", flush=True)
+                self.log(f"wrote {path}")   # information (fmi2OK): the host decides whether to show it
             except Exception as exc:
                 self.fail(f"video_file: {exc}")
             self._video = None

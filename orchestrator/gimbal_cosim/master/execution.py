@@ -87,6 +87,7 @@ class Execution:
         self.algorithm: Algorithm = COUPLINGS[sc.coupling]()
         self.observers: list[Observer] = []
         self.manipulators: list[Manipulator] = []
+        self._fmu_log = _FmuLog()
 
     # ----------------------------------------------------------- the clock
     @property
@@ -136,9 +137,9 @@ class Execution:
         for name in sorted(sys_.order, key=lambda n: n not in remote):
             r = sys_.instances[name]
             if name in remote:
-                slaves[name] = RemoteSlave(r.spec.fmu, name, logger=_fmu_logger, reuse_key=r.sha256)
+                slaves[name] = RemoteSlave(r.spec.fmu, name, logger=self._fmu_log, reuse_key=r.sha256)
             else:
-                slaves[name] = Slave(r.spec.fmu, name, logger=_fmu_logger)
+                slaves[name] = Slave(r.spec.fmu, name, logger=self._fmu_log)
             self.slaves.append(slaves[name])
         manipulated = [(i, v) for m in self.manipulators for i, v in m.manipulated()]
         live = {n: set() for n in sys_.order}   # outputs others need at every step
@@ -223,6 +224,7 @@ class Execution:
         result.simulated_time = self.tick * self.base_step
         for slave in self.slaves:
             slave.close()
+        self._fmu_log.flush(result.message)
         if wall0 is not None:
             result.wall_time = time.perf_counter() - wall0
         for obs in self.observers:
@@ -295,11 +297,37 @@ class ExecutionState:
         self.algorithm = algorithm
 
 
-_LEVELS = {0: logging.DEBUG, 1: logging.WARNING, 2: logging.WARNING, 3: logging.ERROR, 4: logging.CRITICAL}
+#: The logging level of an FMU log message of each FMI status (ok, warning, discard, error, fatal).
+_LEVELS = {0: logging.INFO, 1: logging.WARNING, 2: logging.WARNING, 3: logging.ERROR, 4: logging.CRITICAL}
 
 
-def _fmu_logger(instance, status, category, message):
-    log.log(_LEVELS.get(status, logging.INFO), "[%s] %s: %s", instance, category, message)
+class _FmuLog:
+    """The FMUs' log messages of one execution, to the ``gimbal_cosim`` logger at their
+    status's level (fmi2OK as information: a quiet command line shows none).
+
+    An error or fatal message is held until the run ends. The failure it
+    causes quotes it in the run's message (the slave's error names the
+    instance, the FMI function and the time), which the caller reports anyway;
+    so it is logged then only if that message does not hold it: an FMU that
+    reported an error and went on, or more messages than the failure quotes.
+    """
+
+    def __init__(self):
+        self.held = []
+
+    def __call__(self, instance, status, category, message):
+        level = _LEVELS.get(status, logging.INFO)
+        if level >= logging.ERROR:
+            self.held.append((level, instance, category, message))
+        else:
+            log.log(level, "[%s] %s: %s", instance, category, message)
+
+    def flush(self, quoted):
+        """Log the held messages that ``quoted`` (the run's message) does not contain."""
+        held, self.held = self.held, []
+        for level, instance, category, message in held:
+            if message not in (quoted or ""):
+                log.log(level, "[%s] %s: %s", instance, category, message)
 
 
 __all__ = ["Execution", "ExecutionState", "RunResult"]

@@ -148,8 +148,16 @@ def step_run(doc, p, mode, axis, step, t_end=4.0, law="direct"):
 STEPS = {"eta": (0.1, 0.5, 1.0, 2.0), "eps": (0.1, 0.5, 1.0)}  # eps: inside -20..80 deg
 
 
-def nonlinear_steps(doc, p, steps=STEPS, t_end=4.0, modes=("global", "local"), laws=LAWS):
-    """Metrics of every (law, mode, axis, step) run: a list of dicts."""
+def runs(steps=STEPS, modes=("global", "local"), laws=LAWS):
+    """How many step runs :func:`nonlinear_steps` makes with these arguments."""
+    return len(laws) * len(modes) * sum(len(steps[axis]) for axis in ("eta", "eps"))
+
+
+def nonlinear_steps(doc, p, steps=STEPS, t_end=4.0, modes=("global", "local"), laws=LAWS, on_run=None):
+    """Metrics of every (law, mode, axis, step) run: a list of dicts.
+
+    ``on_run`` is called with no argument after each run (a progress bar's ``update``).
+    """
     out = []
     for law in laws:
         for mode in modes:
@@ -166,4 +174,6 @@ def nonlinear_steps(doc, p, steps=STEPS, t_end=4.0, modes=("global", "local"), l
                              unstable=bool(not np.isfinite(m["settling_s"])
                                            or np.abs(y).max() > 5 * abs(a)))
                     out.append(m)
+                    if on_run is not None:
+                        on_run()
     return out

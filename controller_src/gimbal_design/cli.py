@@ -26,8 +26,12 @@ def _check_writable(path, error):
         raise error(f"{path}: cannot be written ({exc.strerror or exc})") from None
 
 
-def run_command(args):
-    """Run the pipeline for parsed ``args``; returns 0."""
+def run_command(args, progress=None):
+    """Run the pipeline for parsed ``args``; returns 0.
+
+    ``progress``: the pipeline's progress-bar factory (:func:`gimbal_design.pipeline.run`),
+    unused with ``--quiet``.
+    """
     from . import pipeline, report
     from .gains import write
 
@@ -38,7 +42,8 @@ def run_command(args):
         raise DesignError(f"--k must be >= 1, got {args.k}")
     for path in (args.out, args.report):   # before the minutes of computing, not after
         _check_writable(Path(path), DesignError)
-    result = pipeline.run(quick=args.quick, scaling=args.scaling, k=args.k, log=log)
+    result = pipeline.run(quick=args.quick, scaling=args.scaling, k=args.k, log=log,
+                          progress=None if args.quiet else progress)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     write(result.doc, args.out)
     args.report.parent.mkdir(parents=True, exist_ok=True)

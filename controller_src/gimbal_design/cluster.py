@@ -23,6 +23,8 @@ import numpy as np
 from .errors import DesignError
 
 SCALINGS = ("standardised", "raw")
+#: The numbers of clusters the Calinski-Harabasz sweep tries (thesis 2.8.3.2).
+KS = range(2, 11)
 
 
 def feature_scaling(gamma, scaling):
@@ -36,7 +38,7 @@ def feature_scaling(gamma, scaling):
     raise DesignError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
 
 
-def ch_sweep(features, ks=range(2, 11), random_state=0, n_init=4, sample=None):
+def ch_sweep(features, ks=KS, random_state=0, n_init=4, sample=None, on_fit=None):
     """Calinski-Harabasz index for each k: ``{k: CH_k}``.
 
     Parameters
@@ -50,6 +52,8 @@ def ch_sweep(features, ks=range(2, 11), random_state=0, n_init=4, sample=None):
     sample : int or None
         Evaluate the sweep on this many points drawn without replacement
         (speed); None uses every point.
+    on_fit : callable or None
+        Called with no argument after each k's K-means (a progress bar's ``update``).
     """
     from sklearn.cluster import KMeans
     from sklearn.metrics import calinski_harabasz_score
@@ -61,6 +65,8 @@ def ch_sweep(features, ks=range(2, 11), random_state=0, n_init=4, sample=None):
     for k in ks:
         km = KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(features)
         table[int(k)] = float(calinski_harabasz_score(features, km.labels_))
+        if on_fit is not None:
+            on_fit()
     return table
 
 

@@ -146,8 +146,9 @@ def _steps(d, model, friction_states, t_end=6.0, dt=1e-3):
     return out
 
 
-def _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample):
-    """The Calinski-Harabasz sweep of every model in both feature scalings.
+def _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample, on_fit=None):
+    """The Calinski-Harabasz sweep of every model in both feature scalings
+    (``on_fit`` called after each K-means fit).
 
     Returns
     -------
@@ -166,7 +167,7 @@ def _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample):
             if sc == scaling:
                 features[name] = f
             ch[name][sc] = clustering.ch_sweep(f, random_state=random_state, n_init=n_init,
-                                               sample=sweep_sample)
+                                               sample=sweep_sample, on_fit=on_fit)
     return ch, features
 
 
@@ -206,7 +207,7 @@ def _design_model(name, ts, cl, p, bryson, anchor_gain, residual, ch):
 
 def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=BRYSON,
         sweep_sample=100_000, n_init=4, random_state=0, anchor_gain="compensate",
-        nonlinear=True, k=None, log=None):
+        nonlinear=True, k=None, log=None, progress=None):
     """Run every stage; returns a :class:`DesignResult` (the gains document in ``.doc``).
 
     Parameters
@@ -227,8 +228,14 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
         scheduled laws); on the quick grid only 0.5 rad steps.
     log : callable or None
         Called with a line of progress text per stage.
+    progress : callable or None
+        ``progress(total=n, desc=stage)`` gives a progress bar (tqdm's
+        signature: a context manager with ``update()``) for each stage that
+        takes seconds: the Calinski-Harabasz sweep (one step per K-means fit)
+        and the nonlinear check (one per step run). It only watches.
     """
     say = log or (lambda s: None)
+    bar = progress or _NoBar
     timings = {}
     t0 = time.perf_counter()
 
@@ -246,7 +253,8 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
     residuals = {name: trim.residual(_instance(name, p, ts), ts) for name, ts in trims.items()}
     t = stage("trim residual", t)
 
-    ch, features = _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample)
+    with bar(total=len(trims) * len(clustering.SCALINGS) * len(clustering.KS), desc="CH sweep") as b:
+        ch, features = _ch_sweeps(trims, scaling, random_state, n_init, sweep_sample, on_fit=b.update)
     t = stage("CH sweep", t)
 
     clusters = {name: clustering.cluster(features[name],
@@ -274,10 +282,27 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
     if nonlinear:
         from . import check
         steps = {"eta": (0.5,), "eps": (0.5,)} if quick else check.STEPS
-        result.nonlinear = check.nonlinear_steps(result.doc, p, steps=steps)
+        with bar(total=check.runs(steps), desc="nonlinear check") as b:
+            result.nonlinear = check.nonlinear_steps(result.doc, p, steps=steps, on_run=b.update)
         stage("nonlinear check", t)
     timings["total"] = time.perf_counter() - t0
     return result
+
+
+class _NoBar:
+    """The progress bar of a run given none: shows nothing."""
+
+    def __init__(self, total=None, desc=None):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def update(self, n=1):
+        pass
 
 
 def gains_document(result, bryson=BRYSON):

@@ -22,9 +22,10 @@ scenario with the row's values as overrides, are :mod:`.runs`; this module
 writes the report.
 """
 import math
+from functools import partial
 from pathlib import Path
 
-from .runs import STOP_TIME, direct_form_rows, error_rows, lqi_rows, motor_rows, rows, stabilisation_rows
+from .runs import STOP_TIME, count, direct_form_rows, error_rows, lqi_rows, motor_rows, rows, stabilisation_rows
 from .tables import (ERROR_WINDOW, TABLE_3_5, TABLE_3_10, TABLE_3_11, TABLE_3_12, TABLE_3_13, TABLE_3_14, TABLE_3_15,
                      meets_criteria)
 
@@ -322,26 +323,68 @@ def extra_markdown(err14=(), err15=(), direct=(), motors=(), stab=()):
     return lines
 
 
-def report(out, fmu_dir=None, quick=False):
-    """Run the tables and write the Markdown report to ``out``; returns its text."""
+def _sections(quick):
+    """The report's runs: ``{section: (its row function with its arguments, how many runs it makes)}``."""
     select = {0} if quick else None
-    inner = rows(TABLE_3_5, "inner", fmu_dir, select=select)
-    outer = rows(TABLE_3_10, "outer", fmu_dir, select={0, 3} if quick else None)
-    lqi = (("Table 3.11: global LQI", lqi_rows(TABLE_3_11, "global_lqi", fmu_dir, select)),
-           ("Table 3.12: local LQI, inner gimbal", lqi_rows(TABLE_3_12, "local_lqi", fmu_dir, select)),
-           ("Table 3.13: local LQI, outer gimbal", lqi_rows(TABLE_3_13, "local_lqi", fmu_dir, select)))
-    if quick:
-        err14 = error_rows("3.14", TABLE_3_14[:2], fmu_dir=fmu_dir)
-        err15, direct, motors, stab = (), (), (), ()
-    else:
-        err14 = error_rows("3.14", TABLE_3_14, fmu_dir=fmu_dir)
-        err15 = error_rows("3.15", TABLE_3_15, fmu_dir=fmu_dir)
-        direct, motors, stab = direct_form_rows(fmu_dir), motor_rows(fmu_dir), stabilisation_rows(fmu_dir)
-    text = (markdown(inner, outer, lqi) + "\n".join(extra_markdown(err14, err15, direct, motors, stab))).rstrip("\n") + "\n"
+    outer = {0, 3} if quick else None
+    t14 = TABLE_3_14[:2] if quick else TABLE_3_14
+    sections = {
+        "Table 3.5": (partial(rows, TABLE_3_5, "inner", select=select), count(rows, TABLE_3_5, select)),
+        "Table 3.10": (partial(rows, TABLE_3_10, "outer", select=outer), count(rows, TABLE_3_10, outer)),
+        "Table 3.11": (partial(lqi_rows, TABLE_3_11, "global_lqi", select=select), count(lqi_rows, TABLE_3_11, select)),
+        "Table 3.12": (partial(lqi_rows, TABLE_3_12, "local_lqi", select=select), count(lqi_rows, TABLE_3_12, select)),
+        "Table 3.13": (partial(lqi_rows, TABLE_3_13, "local_lqi", select=select), count(lqi_rows, TABLE_3_13, select)),
+        "Table 3.14": (partial(error_rows, "3.14", t14), count(error_rows, t14)),
+    }
+    if not quick:
+        sections.update({"Table 3.15": (partial(error_rows, "3.15", TABLE_3_15), count(error_rows, TABLE_3_15)),
+                         "direct form": (direct_form_rows, count(direct_form_rows)),
+                         "motors": (motor_rows, count(motor_rows)),
+                         "stabilisation": (stabilisation_rows, count(stabilisation_rows))})
+    return sections
+
+
+def report(out, fmu_dir=None, quick=False, progress=None):
+    """Run the tables and write the Markdown report to ``out``; returns its text.
+
+    ``progress(total=runs, desc=...)`` gives a progress bar (tqdm's signature:
+    a context manager with ``update()`` and ``set_description()``), advanced
+    after each run.
+    """
+    sections = _sections(quick)
+    done = {}
+    with (progress or _NoBar)(total=sum(n for _f, n in sections.values()), desc="report thesis") as bar:
+        for name, (function, _n) in sections.items():
+            bar.set_description(name)
+            done[name] = function(fmu_dir=fmu_dir, on_run=bar.update)
+    lqi = (("Table 3.11: global LQI", done["Table 3.11"]), ("Table 3.12: local LQI, inner gimbal", done["Table 3.12"]),
+           ("Table 3.13: local LQI, outer gimbal", done["Table 3.13"]))
+    extra = extra_markdown(*(done.get(k, ()) for k in ("Table 3.14", "Table 3.15", "direct form", "motors",
+                                                        "stabilisation")))
+    text = (markdown(done["Table 3.5"], done["Table 3.10"], lqi) + "\n".join(extra)).rstrip("\n") + "\n"
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     return text
+
+
+class _NoBar:
+    """The progress bar of a report given none: shows nothing."""
+
+    def __init__(self, total=None, desc=None):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def update(self, n=1):
+        pass
+
+    def set_description(self, desc):
+        pass
 
 
 __all__ = ["error_markdown", "lqi_markdown", "markdown", "extra_markdown", "report"]

@@ -4,7 +4,9 @@ Every run is a base scenario (scenarios/thesis/ for the steps and the error
 integrals) loaded with the row's values as
 :class:`~gimbal_cosim.scenario.overrides.Overrides` (:func:`step_overrides`,
 :func:`error_overrides`); nothing is written to disk.
-Each function returns rows that set the thesis's figures (:mod:`.tables`) beside ours.
+Each function returns rows that set the thesis's figures (:mod:`.tables`) beside ours,
+and calls its ``on_run`` (a progress bar's ``update``) after each run; :func:`count`
+says how many runs a function makes.
 """
 from pathlib import Path
 
@@ -71,11 +73,12 @@ def step_overrides(axis: str, ref: float, cutoff_hz: float, anti_windup: str = "
 
 
 def run_step(axis: str, ref: float, cutoff_hz: float, anti_windup: str = "none", fmu_dir: Path | None = None,
-             mode: str = "cascade_pi", controller: dict | None = None, instances: dict | None = None) -> tuple:
+             mode: str = "cascade_pi", controller: dict | None = None, instances: dict | None = None,
+             on_run=None) -> tuple:
     """``(overshoot %, settling s)`` of one step run by the master (:func:`step_overrides`);
     ``(None, None)`` when the run diverges (a non-finite output stops it)."""
     outcome = run(*step_overrides(axis, ref, cutoff_hz, anti_windup, mode=mode, controller=controller,
-                                  instances=instances), fmu_dir)
+                                  instances=instances), fmu_dir, on_run)
     if not outcome.result.ok:
         if "NaN" in outcome.result.message or "nan" in outcome.result.message or "inf" in outcome.result.message:
             return None, None
@@ -84,9 +87,13 @@ def run_step(axis: str, ref: float, cutoff_hz: float, anti_windup: str = "none",
     return overshoot, settling
 
 
-def run(base: Path, overrides: Overrides, fmu_dir: Path | None = None) -> Outcome:
-    """Run the scenario ``base`` with ``overrides``; the :class:`~gimbal_cosim.runner.Outcome`."""
-    return run_scenario(base, fmu_dir=fmu_dir, overrides=overrides)
+def run(base: Path, overrides: Overrides, fmu_dir: Path | None = None, on_run=None) -> Outcome:
+    """Run the scenario ``base`` with ``overrides``; the :class:`~gimbal_cosim.runner.Outcome`.
+    ``on_run`` is called with no argument when it has run."""
+    outcome = run_scenario(base, fmu_dir=fmu_dir, overrides=overrides)
+    if on_run is not None:
+        on_run()
+    return outcome
 
 
 def error_overrides(axis: str, mode: str, ref: float, cutoff_hz: float, preset: str = "rough") -> tuple:
@@ -117,13 +124,13 @@ def error_overrides(axis: str, mode: str, ref: float, cutoff_hz: float, preset: 
     return ERROR_BASE[axis], _overrides(values, "error_overrides")
 
 
-def error_rows(table_name, table, preset="rough", fmu_dir=None):
+def error_rows(table_name, table, preset="rough", fmu_dir=None, on_run=None):
     """Run a table's rows: dicts with the thesis's and our (position, rate) integrals."""
     out = []
     for axis, mode, pos_t, rate_t in table:
         ref = ERROR_STEPS[(table_name, axis)]
         fc = ERROR_PREFILTER[(mode, axis)]
-        o = run(*error_overrides(axis, mode, ref, fc, preset), fmu_dir)
+        o = run(*error_overrides(axis, mode, ref, fc, preset), fmu_dir, on_run)
         if not o.result.ok:
             raise o.result.error
         v = [c.value for c in o.checks]
@@ -132,12 +139,17 @@ def error_rows(table_name, table, preset="rough", fmu_dir=None):
     return out
 
 
-def direct_form_rows(fmu_dir=None):
+#: The outer steps (rad, pre-filter Hz) of :func:`direct_form_rows`.
+DIRECT_FORM_STEPS = ((0.5, 1), (2.0, 2), (2.5, 2), (3.0, 10))
+
+
+def direct_form_rows(fmu_dir=None, on_run=None):
     """Global LQI outer steps, velocity form (ours) against the direct form of eqs 3.8/3.11."""
     out = []
-    for ref, fc in ((0.5, 1), (2.0, 2), (2.5, 2), (3.0, 10)):
-        v = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi")
-        d = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi", controller={"lqi_form": "direct"})
+    for ref, fc in DIRECT_FORM_STEPS:
+        v = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi", on_run=on_run)
+        d = run_step("outer", ref, fc, fmu_dir=fmu_dir, mode="global_lqi", controller={"lqi_form": "direct"},
+                     on_run=on_run)
         thesis = next((os_, ts) for ax, r, f, os_, ts in TABLE_3_11 if ax == "outer" and r == ref and f == fc)
         out.append({"ref": ref, "cutoff": fc, "thesis": thesis, "velocity": v, "direct": d})
     return out
@@ -153,12 +165,16 @@ AS_LABELLED = {
 }
 
 
-def motor_rows(fmu_dir=None):
+#: The outer steps (rad) of :func:`motor_rows`.
+MOTOR_STEPS = (0.5, 1.0)
+
+
+def motor_rows(fmu_dir=None, on_run=None):
     """Outer PI steps (1 Hz) with our motor assignment and with Table 2.3 as labelled."""
     out = []
-    for ref in (0.5, 1.0):
-        ours = run_step("outer", ref, 1, fmu_dir=fmu_dir)
-        lab = run_step("outer", ref, 1, fmu_dir=fmu_dir, instances=AS_LABELLED)
+    for ref in MOTOR_STEPS:
+        ours = run_step("outer", ref, 1, fmu_dir=fmu_dir, on_run=on_run)
+        lab = run_step("outer", ref, 1, fmu_dir=fmu_dir, instances=AS_LABELLED, on_run=on_run)
         thesis = next((os_, ts) for r, f, os_, ts in TABLE_3_10 if r == ref and f == 1)
         out.append({"ref": ref, "thesis": thesis, "ours": ours, "labelled": lab})
     return out
@@ -176,42 +192,55 @@ STAB_VARIANTS = (
 )
 
 
-def stabilisation_rows(fmu_dir=None):
+def stabilisation_rows(fmu_dir=None, on_run=None):
     """Metrics of the stabilisation scenario and its variants."""
     out = []
     for name, inst in STAB_VARIANTS:
-        o = run(STABILISATION_BASE, _overrides(_parameters(inst), "stabilisation_rows"), fmu_dir)
+        o = run(STABILISATION_BASE, _overrides(_parameters(inst), "stabilisation_rows"), fmu_dir, on_run)
         if not o.result.ok:
             raise o.result.error
         out.append({"variant": name, "metrics": {c.label: c.value for c in o.checks}})
     return out
 
 
-def lqi_rows(table, mode, fmu_dir=None, select=None):
+def lqi_rows(table, mode, fmu_dir=None, select=None, on_run=None):
     """Run LQI table rows (``mode`` global_lqi or local_lqi)."""
     out = []
     for i, (axis, ref, fc, os_t, st_t) in enumerate(table):
         if select is not None and i not in select:
             continue
-        os_o, st_o = run_step(axis, ref, fc, fmu_dir=fmu_dir, mode=mode)
+        os_o, st_o = run_step(axis, ref, fc, fmu_dir=fmu_dir, mode=mode, on_run=on_run)
         out.append({"axis": axis, "ref": ref, "cutoff": fc, "thesis": (os_t, st_t), "ours": (os_o, st_o)})
     return out
 
 
-def rows(table, axis, fmu_dir=None, isolate=True, select=None):
+def rows(table, axis, fmu_dir=None, isolate=True, select=None, on_run=None):
     """Run a table's rows; list of dicts with the thesis's and our figures."""
     out = []
     for i, (ref, fc, os_t, st_t) in enumerate(table):
         if select is not None and i not in select:
             continue
-        os_o, st_o = run_step(axis, ref, fc, fmu_dir=fmu_dir)
+        os_o, st_o = run_step(axis, ref, fc, fmu_dir=fmu_dir, on_run=on_run)
         row = {"ref": ref, "cutoff": fc, "thesis": (os_t, st_t), "ours": (os_o, st_o)}
         if isolate:
-            row["clamp"] = run_step(axis, ref, fc, anti_windup="clamp", fmu_dir=fmu_dir)
+            row["clamp"] = run_step(axis, ref, fc, anti_windup="clamp", fmu_dir=fmu_dir, on_run=on_run)
         out.append(row)
     return out
 
 
+def count(function, table=(), select=None, isolate=True) -> int:
+    """How many runs ``function`` (one of this module's row functions) makes for ``table``,
+    ``select`` and ``isolate`` (the functions without a table: their fixed rows)."""
+    if function is direct_form_rows:
+        return 2 * len(DIRECT_FORM_STEPS)
+    if function is motor_rows:
+        return 2 * len(MOTOR_STEPS)
+    if function is stabilisation_rows:
+        return len(STAB_VARIANTS)
+    n = len(table) if select is None else len([i for i in range(len(table)) if i in select])
+    return 2 * n if function is rows and isolate else n
+
+
 __all__ = ["STOP_TIME", "STEP_BASE", "ERROR_BASE", "STABILISATION_BASE", "step_overrides", "run_step", "run",
-           "error_overrides", "error_rows", "direct_form_rows", "AS_LABELLED", "motor_rows", "STAB_VARIANTS",
-           "stabilisation_rows", "lqi_rows", "rows"]
+           "error_overrides", "error_rows", "DIRECT_FORM_STEPS", "direct_form_rows", "AS_LABELLED", "MOTOR_STEPS",
+           "motor_rows", "STAB_VARIANTS", "stabilisation_rows", "lqi_rows", "rows", "count"]

@@ -22,6 +22,7 @@ LAYERS = {
     "timebase": 0,
     "master": 1,
     "results": 2,
+    "fmu_info": 2,
     "scenario": 3,
     "runner": 4,
     "interop": 5,

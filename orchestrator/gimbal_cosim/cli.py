@@ -20,7 +20,15 @@ SWEEP_CACHE = REPO_ROOT / "results/sweeps/cache"
 
 
 def _setup_logging(quiet):
+    """Warnings and errors on stderr (errors only when ``quiet``).
+
+    The master takes every FMU's messages through the FMI logger and quotes an
+    FMU's error in the failure it causes, so the stderr copy our Python FMUs
+    make of a failure for hosts that drop log messages (gimbal_common.fmu_slave,
+    the same logger in an FMU loaded here) is turned off.
+    """
     logging.basicConfig(level=logging.ERROR if quiet else logging.WARNING, format="%(levelname)s %(message)s")
+    logging.getLogger("gimbal_common.fmu_slave").setLevel(logging.CRITICAL + 1)
 
 
 def _fmt(x):
@@ -81,9 +89,10 @@ def cmd_run(args):
     res = outcome.result
     out = Path(args.out)
     if not args.quiet or not res.ok:
+        wrote = [str(out / "results.csv"), "metrics.json", "run.json", "plots"] + _instance_files(out)
         print(f"{Path(args.scenario).name}: {res.status}, {res.simulated_time:.3f} s simulated in "
               f"{res.wall_time:.2f} s (real-time factor {res.real_time_factor:.1f}); wrote "
-              f"{out / 'results.csv'}, metrics.json, run.json and plots", file=sys.stderr)
+              f"{', '.join(wrote[:-1])} and {wrote[-1]}", file=sys.stderr)
     if not res.ok:
         print(f"gimbal-cosim: run {res.status}: {res.message}", file=sys.stderr)
         return run_exit_status(res)
@@ -93,6 +102,17 @@ def cmd_run(args):
     if failed:
         print(f"{len(failed)} expectation(s) not met (also in metrics.json)", file=sys.stderr)
     return run_exit_status(res, not failed)
+
+
+def _instance_files(out):
+    """The files the instances wrote (run.json's ``output_files``: a tracker's video), for the summary line."""
+    import json
+
+    try:
+        entries = json.loads((out / "run.json").read_text()).get("output_files", [])
+    except (OSError, ValueError):
+        return []
+    return [e["path"] + ("" if e.get("complete", True) else " (incomplete)") for e in entries if e.get("exists")]
 
 
 def cmd_check(args):
@@ -108,7 +128,7 @@ def cmd_check(args):
     statuses = []
     for p in paths:
         out = Path(args.out) / p.stem if args.out else None
-        outcome = run_scenario(p, out_dir=out, quiet=True, plots=bool(args.out))
+        outcome = run_scenario(p, out_dir=out, quiet=args.quiet, plots=bool(args.out))
         print_table(p.name, outcome)
         statuses.append(run_exit_status(outcome.result, outcome.passed))
         if outcome.result.status == "interrupted":
@@ -136,10 +156,20 @@ def cmd_report(args):
     else:
         from .thesis.report import report
 
+        _setup_logging(args.quiet)
         out = args.out or str(DOCS / "THESIS-COMPARISON.md")
-        report(out, quick=args.quick)
+        report(out, quick=args.quick, progress=_progress(args.quiet, unit="run"))
     print(f"wrote {out}")
     return 0
+
+
+def _progress(quiet, **options):
+    """A tqdm bar factory on stderr (``progress(total=..., desc=...)``); bars that show nothing when ``quiet``."""
+    from functools import partial
+
+    from tqdm import tqdm
+
+    return partial(tqdm, file=sys.stderr, disable=quiet, dynamic_ncols=True, **options)
 
 
 def cmd_design(args):
@@ -147,7 +177,42 @@ def cmd_design(args):
 
     args.out = args.out or DEFAULT_GAINS
     args.report = args.report or DEFAULT_REPORT
-    return run_command(args)
+    return run_command(args, progress=_progress(args.quiet, leave=False))
+
+
+# ------------------------------------------------------------ info, --version
+def cmd_info(args):
+    """Print an FMU's model description: the model, its capabilities, every variable."""
+    import json
+
+    from gimbal_build.discovery import discover
+
+    from .fmu_info import describe, locate, text
+
+    blocks = [b.name for b in discover()]
+    info = describe(locate(args.fmu, Path(args.fmu_dir), blocks))
+    sys.stdout.write(json.dumps(info, indent=2) + "\n" if args.json else text(info))
+    return 0
+
+
+class _Version(argparse.Action):
+    """``--version``: the package's version and those of the FMI libraries, read when asked."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib.metadata import PackageNotFoundError, version
+
+        def of(dist):
+            try:
+                return version(dist)
+            except PackageNotFoundError:
+                return "not installed"
+
+        print(f"gimbal-cosim {of('gimbal-cosim')} (fmpy {of('fmpy')}, pythonfmu {of('pythonfmu')}, "
+              f"Python {sys.version.split()[0]})")
+        parser.exit()
 
 
 # ------------------------------------------------------------ export-ssp
@@ -187,7 +252,7 @@ def cmd_sweep(args):
     from .sweeps import run as sweep_run
     from .sweeps.spec import SweepError, load_sweep
 
-    logging.basicConfig(level=logging.ERROR, format="%(levelname)s %(message)s")
+    _setup_logging(True)
     if args.report is not None:
         from .thesis import sweeps as thesis_sweeps
 
@@ -243,6 +308,7 @@ def _add_run(sub):
     c.add_argument("--out", help="also write each run's outputs into OUT/<scenario>/")
     c.add_argument("--update-reference", action="store_true",
                    help="rerun and rewrite the reference traces instead of checking them")
+    c.add_argument("--quiet", action="store_true", help="no progress bar (the tables are printed)")
     c.set_defaults(func=cmd_check)
 
 
@@ -261,6 +327,7 @@ def _add_report(sub):
     p.add_argument("--out", default=None, help="Markdown file to write (default: the docs/ file)")
     p.add_argument("--quick", action="store_true", help="thesis: one row per table (for tests)")
     p.add_argument("--fmu-dir", default=str(FMU_DIR), help="blocks: where the built FMUs are")
+    p.add_argument("--quiet", action="store_true", help="thesis: no progress bar")
     p.set_defaults(func=cmd_report)
 
 
@@ -280,8 +347,21 @@ def _add_design(sub):
     p.add_argument("--k", type=int, default=None, metavar="N",
                    help="clusters (subsystems) per model instead of the Calinski-Harabasz "
                         "choice; 1 gives one LTI controller per model")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress bars or stage timings")
     p.set_defaults(func=cmd_design)
+
+
+def _add_info(sub):
+    p = sub.add_parser("info", help="an FMU's variables, capabilities and default experiment",
+                       description="List every variable of an FMU (ours or another tool's) by causality, with "
+                                   "its type, variability, start value, unit, range and description, after the "
+                                   "model's name, description, generation tool, GUID, co-simulation "
+                                   "capabilities and default experiment.")
+    p.add_argument("fmu", help="an FMU (.fmu, extracted directory or modelDescription.xml), or a block's name "
+                               "(GimbalPlant, Actuators, ...: FMU-DIR/<name>.fmu)")
+    p.add_argument("--json", action="store_true", help="print the description as JSON")
+    p.add_argument("--fmu-dir", default=str(FMU_DIR), help="where the blocks' FMUs are (default fmus/)")
+    p.set_defaults(func=cmd_info)
 
 
 def _add_export_ssp(sub):
@@ -324,10 +404,11 @@ def _add_sweep(sub):
 def make_parser():
     """The ``gimbal-cosim`` parser with every subcommand."""
     parser = argparse.ArgumentParser(prog="gimbal-cosim", description="FMI 2.0 co-simulation of a stabilised "
-                                     "two-axis camera gimbal: build the FMUs, run and check scenarios, sweep, "
-                                     "design, export, report.")
+                                     "two-axis camera gimbal: build the FMUs, inspect them, run and check "
+                                     "scenarios, sweep, design, export, report.")
+    parser.add_argument("--version", action=_Version, help="print the versions of gimbal-cosim, fmpy and pythonfmu")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_add_build, _add_run, _add_design, _add_report, _add_export_ssp, _add_sweep):
+    for add in (_add_build, _add_run, _add_info, _add_design, _add_report, _add_export_ssp, _add_sweep):
         add(sub)
     return parser
 

@@ -6,6 +6,7 @@ Packages by role (docs/ARCHITECTURE.md), each importing only those before it:
 * :mod:`.master`: the execution, the coupling algorithms, the FMU instances
   in this process or in workers, observers and manipulators;
 * :mod:`.results`: derived signals, metrics, reference tubes, results files, plots;
+* :mod:`.fmu_info`: what an FMU declares (`gimbal-cosim info`);
 * :mod:`.scenario`: scenario files, their checks, the system they resolve to;
 * :mod:`.runner`: one scenario run end to end, judged;
 * :mod:`.interop`: SSP, libcosim (OSP) and ``fmpy.ssp``;

@@ -13,9 +13,11 @@ import re
 import shutil
 import signal
 import textwrap
+import time
 import zipfile
 
 import numpy as np
+import psutil
 import pytest
 
 from gimbal_cosim.master import remote
@@ -134,9 +136,10 @@ def test_a_worker_that_dies_fails_the_run_naming_the_instance(tmp_path, mt_dir):
     path = write(tmp_path, HOLD_APART, FMUS=mt_dir, MARKER=marker)
 
     def kill(execution):
-        proc = execution.instances["hold"].slave._proc
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
+        pid = execution.instances["hold"].slave.pid
+        os.kill(pid, signal.SIGKILL)
+        while psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:   # dead, not reaped: the master reaps it
+            time.sleep(0.001)
 
     result, names, data, ex = run(path, observers=[_At(30, kill)])
     assert result.status == "failed"
@@ -164,11 +167,12 @@ def test_ctrl_c_frees_the_instance_in_its_worker_and_keeps_the_worker(tmp_path, 
     lines = marker.read_text().split("\n")
     assert "hold terminate" in lines and "hold free" in lines   # written by the worker
     # the released worker waits for the same FMU; the next run reuses it
-    (key, [(proc, _conn)]), = remote._IDLE.items()
+    (key, [worker]), = remote._IDLE.items()
+    proc = worker.proc
     assert key == ex.system.instances["hold"].sha256 and proc.poll() is None
     result2, _n, data2, ex2 = run(path)
-    assert result2.ok and ex2.instances["hold"].slave._proc is None  # closed again ...
-    assert remote._IDLE[key][0][0] is proc                             # ... and given back
+    assert result2.ok and ex2.instances["hold"].slave.pid is None  # closed again ...
+    assert remote._IDLE[key][0].proc is proc                         # ... and given back
     assert np.array_equal(data2[:31], data)
     remote.stop_idle_workers()
     assert proc.poll() is not None and not remote._IDLE
@@ -191,7 +195,8 @@ def test_a_failed_instantiation_in_a_worker_names_the_instance_and_function(tmp_
     here = run(path, separate_processes=False)[0]
     assert apart.status == here.status == "failed"
     assert apart.message.startswith("hold: fmi2Instantiate of NoBinary.fmu failed")
-    tmp = re.compile(r"/tmp/[^/]+/")   # each Slave extracts the FMU into a directory of its own
+    # each Slave extracts the FMU into a directory of its own (a worker's inside its working directory)
+    tmp = re.compile(r"/tmp/(?:gimbal_worker_\w+/)?[^/]+/")
     assert tmp.sub("/tmp/X/", apart.message) == tmp.sub("/tmp/X/", here.message)
 
 

@@ -26,18 +26,20 @@ functions (:mod:`gimbal_cosim.master.slave`).
 from __future__ import annotations
 
 import logging
+import shutil
 import time
 from typing import TYPE_CHECKING, Any
 
 from gimbal_common.errors import GimbalCosimError
 
+from . import signals
 from .algorithms import COUPLINGS
 from .algorithms.algorithm import Algorithm
 from .clock import Clock
 from .errors import RunInterrupted, SlaveError
 from .instance import Instance
 from .parts import RunResult
-from .remote import RemoteSlave
+from .remote import STOP_GRACE, RemoteSlave, close_slaves
 from .slave import AbstractSlave, Slave
 
 if TYPE_CHECKING:
@@ -136,7 +138,8 @@ class Execution:
         for name in sorted(sys_.order, key=lambda n: n not in remote):
             r = sys_.instances[name]
             if name in remote:
-                slaves[name] = RemoteSlave(r.spec.fmu, name, logger=_fmu_logger, reuse_key=r.sha256)
+                slaves[name] = RemoteSlave(r.spec.fmu, name, logger=_fmu_logger, reuse_key=r.sha256,
+                                           timeout=r.spec.timeout)
             else:
                 slaves[name] = Slave(r.spec.fmu, name, logger=_fmu_logger)
             self.slaves.append(slaves[name])
@@ -178,7 +181,10 @@ class Execution:
         """Take macro steps until the current tick is ``tick`` (at most the stop tick), after :meth:`start`."""
         commencing, do_step = self.algorithm.step_commencing, self.algorithm.do_step
         observers, manipulators = self.observers, self.manipulators
+        stop = signals.current()   # a signal held while an FMU computed is raised here, between ticks
         for k in range(self.tick, min(tick, self.clock.stop_tick)):
+            if stop.pending is not None:
+                signals.check()
             self.tick = k
             commencing(k)
             for m in manipulators:
@@ -191,38 +197,58 @@ class Execution:
     def run(self) -> RunResult:
         """Initialise and run to the stop time; always terminates and frees.
 
+        SIGINT (Ctrl-C), SIGTERM and SIGHUP end the run as Ctrl-C does
+        (:func:`gimbal_cosim.master.signals.interrupts`): the instances are
+        freed, the workers ended (given :data:`~gimbal_cosim.master.remote.STOP_GRACE`
+        s to release their instances, then killed), their files removed.
+
         Returns
         -------
         RunResult
             ``status`` is ``completed``, ``failed`` (an FMI error or fatal
-            status, a discarded step, a NaN or Inf output; ``message`` names
-            instance, function or variable and time) or ``interrupted``
-            (Ctrl-C). Observers have seen everything up to the failure.
+            status, a discarded step, a NaN or Inf output, a worker that died
+            or did not answer within its instance's ``timeout``; ``message``
+            names instance, function or variable and time) or ``interrupted``
+            (Ctrl-C or a signal, named in ``message`` and ``signal``; also a
+            run during whose end a signal arrived). Observers have seen
+            everything up to the failure.
         """
         result = RunResult()
         wall0 = time.perf_counter()
-        try:
-            self.start()
-            self.simulate_until(self.clock.stop_tick)
-            result.status = "completed"
-        except KeyboardInterrupt:
-            result.status = "interrupted"
-            result.message = f"interrupted (Ctrl-C) at t = {self.time:.6f} s"
-            result.error = RunInterrupted(result.message)
-        except GimbalCosimError as exc:
-            result.status = "failed"
-            result.message = str(exc)
-            result.error = exc
-        finally:
-            self.finish(result, wall0)
+        with signals.interrupts(on_abandon=self._abandon, watch=True):
+            try:
+                self.start()
+                self.simulate_until(self.clock.stop_tick)
+                result.status = "completed"
+            except KeyboardInterrupt as exc:
+                self._interrupted(result, getattr(exc, "signum", None))
+            except GimbalCosimError as exc:
+                result.status = "failed"
+                result.message = str(exc)
+                result.error = exc
+            finally:
+                with signals.held():   # a second signal must not cut the clean-up short
+                    self.finish(result, wall0)
+                    late = signals.consume()   # one that came while the observers finished
+                    if late is not None and result.status != "interrupted":
+                        self._interrupted(result, late)
         return result
 
     def finish(self, result: RunResult, wall0: float | None = None) -> None:
-        """Free every slave and tell the observers how the run ended (also after a failure)."""
+        """Free every slave and tell the observers how the run ended (also after a failure).
+
+        After a signal the workers get :data:`~gimbal_cosim.master.remote.STOP_GRACE`
+        s together to release their instances; otherwise each gets its
+        instance's ``timeout``. A signal that arrived and was not raised (it
+        waited for an FMU call, or for this clean-up) makes the run interrupted.
+        """
         result.ticks = self.tick
         result.simulated_time = self.tick * self.base_step
-        for slave in self.slaves:
-            slave.close()
+        signalled = result.status == "interrupted" or signals.current().pending is not None
+        close_slaves(self.slaves, grace=STOP_GRACE if signalled else None)
+        late = signals.consume()
+        if late is not None and result.status != "interrupted":
+            self._interrupted(result, late)
         if wall0 is not None:
             result.wall_time = time.perf_counter() - wall0
         for obs in self.observers:
@@ -230,6 +256,38 @@ class Execution:
                 obs.finished(self, result)
             except Exception as exc:  # an observer must not hide the run's own error
                 log.error("observer %s failed: %s", type(obs).__name__, exc)
+
+    def _interrupted(self, result: RunResult, signum: int | None) -> None:
+        failed = result.message if result.status == "failed" else ""
+        result.status = "interrupted"
+        result.signal = signum
+        by = f"by {signals.describe(signum)}" if signum else "(Ctrl-C)"
+        result.message = (f"interrupted {by} at t = {self.time:.6f} s"
+                          + (f"; the run had failed: {failed}" if failed else ""))
+        result.error = RunInterrupted(result.message)
+
+    def _abandon(self, signum: int, why: str) -> None:
+        """The last resort after a signal the main thread cannot take (an FMU call here that
+        never returns; :mod:`gimbal_cosim.master.signals`), from the watchdog thread: nothing
+        that calls into an FMU. Workers are killed, every extracted FMU is removed, the
+        observers are told (the rows streamed so far are written)."""
+        for slave in self.slaves:
+            abandon = getattr(slave, "abandon", None)
+            if abandon is not None:
+                abandon()
+            else:   # an in-process Slave: its FMU cannot be freed; its files can
+                extracted = getattr(slave, "_dir", None)
+                if extracted:
+                    shutil.rmtree(extracted, ignore_errors=True)
+        result = RunResult()
+        result.ticks, result.simulated_time = self.tick, self.tick * self.base_step
+        self._interrupted(result, signum)
+        result.message += f": {why}"
+        for obs in self.observers:
+            try:
+                obs.finished(self, result)
+            except Exception:
+                pass
 
     # ----------------------------------------------------------- state
     def save_state(self) -> ExecutionState:

@@ -61,6 +61,10 @@ class RunResult:
         Simulated time covered, s.
     error : GimbalCosimError or None
         The exception that ended a failed or interrupted run.
+    signal : int or None
+        The number of the signal that ended an interrupted run (2 SIGINT, Ctrl-C;
+        15 SIGTERM; 1 SIGHUP: :mod:`gimbal_cosim.master.signals`); None for any other
+        run, and for a ``KeyboardInterrupt`` raised by no signal.
     """
 
     def __init__(self):
@@ -70,6 +74,7 @@ class RunResult:
         self.wall_time = 0.0
         self.simulated_time = 0.0
         self.error = None
+        self.signal = None
 
     @property
     def ok(self) -> bool:

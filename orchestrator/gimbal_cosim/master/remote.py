@@ -18,7 +18,18 @@ process buys (libcosim's proxy-fmu has the same purpose):
 * **Isolation.** The FMU's own imports and module names stay in its
   process: two pythonfmu FMUs whose scripts share a module name can run
   together, and an FMU that crashes ends its process, which the master
-  reports as a failed run naming the instance.
+  reports as a failed run naming the instance (:class:`WorkerDied`).
+
+What the master bounds: every reply is awaited at most the instance's
+``timeout`` (scenario key, default :data:`DEFAULT_TIMEOUT`); a worker that
+does not answer in time (an FMU that never returns, a stopped process) fails
+the run naming the instance, the call and the time (:class:`WorkerHung`) and
+is killed. After a signal (:mod:`gimbal_cosim.master.signals`) the workers
+get :data:`STOP_GRACE` s together to release their instances
+(:func:`close_slaves`), then they are killed. Each worker works in a
+temporary directory of its own that the master made (its extracted FMU,
+anything the FMU writes to the temporary directory), and whoever ends it
+(the master, or the worker when the master is gone) removes it.
 
 The price is a process start and the FMU's imports (in parallel with the
 master's own set-up), and about 50 us per request and reply; it pays for a
@@ -34,6 +45,8 @@ import shutil
 import socket
 import subprocess
 import sys
+import tempfile
+import time
 from multiprocessing.connection import Connection
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
@@ -43,78 +56,107 @@ from fmpy import read_model_description
 
 from gimbal_common.errors import GimbalCosimError
 
-from .errors import SlaveError
+from .errors import SlaveError, WorkerDied, WorkerHung
 from .slave import AbstractSlave, Port
 
 _PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
 _OWNER = os.getpid()    # a forked child must not take or end its parent's workers
 _DOUBLE = ctypes.sizeof(ctypes.c_double)
 
+#: How long the master waits for any one reply of a worker (s) unless the instance's
+#: ``timeout`` says otherwise: far above the slowest call measured (the tracker's
+#: fmi2Instantiate, which imports OpenCV and SciPy: 1.2 s warm; its first frame 0.09 s),
+#: so that a loaded machine does not fail a sound run, and a hang still ends in a minute.
+DEFAULT_TIMEOUT = 60.0
+#: How long the workers get together, after a signal, to release their instances (s).
+STOP_GRACE = 0.5
+#: How long an idle worker gets to end when told to (s) before it is killed.
+END_WAIT = 5.0
+
 
 # --------------------------------------------------------------- workers
+class _Worker:
+    """A worker process: its ``Popen``, this end of its socket pair, the temporary directory it works in."""
+
+    __slots__ = ("proc", "conn", "dir")
+
+    def __init__(self, proc: subprocess.Popen, conn: Connection, workdir: str):
+        self.proc, self.conn, self.dir = proc, conn, workdir
+
+
 #: Released workers by reuse key (the FMU's SHA-256): a worker that has
 #: imported an FMU's modules starts the same FMU again in milliseconds. Only
 #: the same FMU file: a different one with the same script module name would
 #: find the first one's modules.
-_IDLE = {}
+_IDLE: dict[str, list[_Worker]] = {}
 #: Idle workers kept at most (each holds its FMU's imports in memory).
 MAX_IDLE = 4
 
 
-def _spawn_worker():
-    env = dict(os.environ)
+def _spawn_worker() -> _Worker:
+    workdir = tempfile.mkdtemp(prefix="gimbal_worker_")
+    env = dict(os.environ, TMPDIR=workdir)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (_PACKAGE_PARENT, env.get("PYTHONPATH")) if p)
     ours, theirs = socket.socketpair()
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "gimbal_cosim.master.slave_worker", str(theirs.fileno())],
-                                pass_fds=(theirs.fileno(),), env=env)
+        proc = subprocess.Popen([sys.executable, "-m", "gimbal_cosim.master.slave_worker", str(theirs.fileno()),
+                                 workdir], pass_fds=(theirs.fileno(),), env=env)
+    except BaseException:
+        ours.close()
+        shutil.rmtree(workdir, ignore_errors=True)
+        raise
     finally:
         theirs.close()
-    return proc, Connection(ours.detach())
+    return _Worker(proc, Connection(ours.detach()), workdir)
 
 
-def _take_worker(key):
+def _take_worker(key) -> _Worker:
     idle = _IDLE.get(key) if key is not None and os.getpid() == _OWNER else None
     while idle:
-        proc, conn = idle.pop()
-        if proc.poll() is None:
-            return proc, conn
-        conn.close()
+        worker = idle.pop()
+        if worker.proc.poll() is None:
+            return worker
+        _kill(worker)
     return _spawn_worker()
 
 
-def _give_back(key, proc, conn):
+def _give_back(key, worker):
     if os.getpid() != _OWNER:
-        _stop_worker(proc, conn)
+        _end_worker(worker)
         return
-    _IDLE.setdefault(key, []).append((proc, conn))
+    _IDLE.setdefault(key, []).append(worker)
     while sum(len(v) for v in _IDLE.values()) > MAX_IDLE:
         oldest = next(k for k, v in _IDLE.items() if v)
-        _stop_worker(*_IDLE[oldest].pop(0))
+        _end_worker(_IDLE[oldest].pop(0))
         if not _IDLE[oldest]:
             del _IDLE[oldest]
 
 
-def _stop_worker(proc, conn):
-    """End a worker: ask, then SIGTERM, then SIGKILL."""
+def _end_worker(worker):
+    """End a worker that holds no instance: tell it to, then kill it if it has not ended in :data:`END_WAIT` s."""
     try:
-        if proc.poll() is None:
-            conn.send(("close",))
-            proc.wait(timeout=30)
+        if worker.proc.poll() is None:
+            worker.conn.send(("close",))
+            worker.proc.wait(timeout=END_WAIT)
     except Exception:
         pass
     finally:
-        if proc.poll() is None:
-            proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-        try:
-            conn.close()
-        except OSError:
-            pass
+        _kill(worker)
+
+
+def _kill(worker):
+    """SIGKILL (if it still runs; a stopped process too), and its socket and directory removed. Never raises."""
+    try:
+        if worker.proc.poll() is None:
+            worker.proc.kill()
+        worker.proc.wait(timeout=END_WAIT)
+    except Exception:
+        pass
+    try:
+        worker.conn.close()
+    except OSError:
+        pass
+    shutil.rmtree(worker.dir, ignore_errors=True)
 
 
 @atexit.register
@@ -124,8 +166,29 @@ def stop_idle_workers() -> None:
         _IDLE.clear()
         return
     while _IDLE:
-        for proc, conn in _IDLE.popitem()[1]:
-            _stop_worker(proc, conn)
+        for worker in _IDLE.popitem()[1]:
+            _end_worker(worker)
+
+
+def close_slaves(slaves: Iterable[AbstractSlave], grace: float | None = None) -> None:
+    """Close every slave, the workers together; never raises.
+
+    The workers are asked to release their instances first, so they do it
+    in parallel while the instances here are closed. Each worker then has its
+    instance's ``timeout`` from the request, or with ``grace`` all of them
+    ``grace`` s from now (after a signal), before it is killed and its
+    directory removed.
+    """
+    slaves = list(slaves)
+    apart = [s for s in slaves if isinstance(s, RemoteSlave)]
+    for s in apart:
+        s._ask_release()
+    for s in slaves:
+        if not isinstance(s, RemoteSlave):
+            s.close()
+    deadline = None if grace is None else time.monotonic() + grace
+    for s in apart:
+        s._end(deadline)
 
 
 class _Plan:
@@ -138,6 +201,10 @@ class _Plan:
         self.count = 0         # ... and its number of steps
         self.data = None       # its outputs, step after step (a ctypes array of doubles)
         self.base = 0          # ... and its address
+
+
+def _at(t):
+    return f" at t = {t:.6f} s" if t is not None else ""
 
 
 class RemoteSlave(AbstractSlave):
@@ -154,6 +221,8 @@ class RemoteSlave(AbstractSlave):
         The FMU file's SHA-256: a released worker that ran the same file is
         taken if one waits, and this one is kept for reuse when closed.
         ``None``: a new worker, ended at :meth:`close`.
+    timeout : float, optional
+        The longest wait for any one reply (s; default :data:`DEFAULT_TIMEOUT`).
 
     Attributes
     ----------
@@ -164,49 +233,80 @@ class RemoteSlave(AbstractSlave):
         The FMU's log messages received so far: FMI status and text.
     time : float or None
         The simulation time of the last step requested (s).
+    timeout : float
     """
 
     can_run_ahead = True
     step_returns_outputs = True
 
     def __init__(self, fmu_path: str | Path, instance_name: str,
-                 logger: Callable[[str, int, str, str], None] | None = None, reuse_key: str | None = None):
+                 logger: Callable[[str, int, str, str], None] | None = None, reuse_key: str | None = None,
+                 timeout: float | None = None):
         self.name = instance_name
         self.md = read_model_description(str(fmu_path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.messages = []
         self.time = None
+        self.timeout = DEFAULT_TIMEOUT if timeout is None else float(timeout)
         self._step_outputs = ()    # the ports read after every step: their values come with the reply
         self._step_ids = []
         self._logger = logger
         self._writes = []          # (port id, values) sent with the next request
-        self._owed = []            # replies not yet received, in order: "load", "step"
+        self._owed = []            # replies not yet received, in order: (kind, FMI call, t)
         self._step_values = {}     # outputs of the last step by port id, once received
         self._plan = None          # a _Plan while running ahead
         self._key = reuse_key
         self._dir = None           # where the worker extracted the FMU
-        self._proc, self._conn = _take_worker(reuse_key)
-        self._send(("load", str(fmu_path), instance_name), "fmi2Instantiate")
-        self._owed.append("load")
+        self._broken = False       # a request or reply cut part way (a signal): the stream is lost
+        self._asked = None         # when the release was asked for (time.monotonic), None: not (yet)
+        self._worker = _take_worker(reuse_key)
+        self._pid = self._worker.proc.pid
+        self._send(("load", str(fmu_path), instance_name), "fmi2Instantiate", None)
+        self._owed.append(("load", "fmi2Instantiate", None))
+
+    @property
+    def pid(self) -> int | None:
+        """The worker's process id; None once the slave is closed."""
+        return self._worker.proc.pid if self._worker is not None else None
 
     # ------------------------------------------------------------ transport
-    def _died(self, what):
-        code = self._proc.poll()
+    def _died(self, what, t):
+        code = self._worker.proc.poll()
         state = f"exited with code {code}" if code is not None else "stopped answering"
-        return SlaveError(f"{self.name}: its worker process (pid {self._proc.pid}) {state} during {what}")
+        return WorkerDied(f"{self.name}: its worker process (pid {self._pid}) {state} during {what}{_at(t)}")
 
-    def _send(self, msg, what):
+    def _send(self, msg, what, t):
         try:
-            self._conn.send(msg)
+            self._worker.conn.send(msg)
         except (OSError, EOFError) as exc:
-            raise self._died(what) from exc
+            raise self._died(what, t) from exc
+        except BaseException:   # a signal part way through
+            self._broken = True
+            raise
 
-    def _receive(self, what):
+    def _receive(self, what, t):
+        conn = self._worker.conn
         try:
-            reply = self._conn.recv()
+            ready = conn.poll(self.timeout)
         except (OSError, EOFError) as exc:
-            self._proc.wait(timeout=5)
-            raise self._died(what) from exc
+            raise self._died(what, t) from exc
+        if not ready:
+            worker, self._worker = self._worker, None
+            _kill(worker)
+            self._worker = _Dead(worker)
+            raise WorkerHung(f"{self.name}: no reply from its worker process (pid {self._pid}) within "
+                             f"{self.timeout:g} s during {what}{_at(t)}; it was killed")
+        try:
+            reply = conn.recv()
+        except (OSError, EOFError) as exc:
+            try:
+                self._worker.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                pass
+            raise self._died(what, t) from exc
+        except BaseException:   # a signal part way through
+            self._broken = True
+            raise
         for status, category, text in reply[2]:
             self.messages.append((status, text))
             if self._logger is not None:
@@ -218,8 +318,9 @@ class RemoteSlave(AbstractSlave):
     def _settle(self):
         """Receive what is owed: the load's reply, the step in flight's outputs."""
         while self._owed:
-            kind = self._owed.pop(0)
-            result = self._receive("fmi2Instantiate" if kind == "load" else "fmi2DoStep")[1]
+            kind, what, t = self._owed[0]
+            result = self._receive(what, t)[1]
+            self._owed.pop(0)
             if kind == "step":
                 self._step_values = dict(zip(self._step_ids, result)) if result is not None else {}
             else:
@@ -227,8 +328,8 @@ class RemoteSlave(AbstractSlave):
 
     def _call(self, op, *args, what):
         self._settle()
-        self._send((op,) + args, what)
-        return self._receive(what)[1]
+        self._send((op,) + args, what, self.time)
+        return self._receive(what, self.time)[1]
 
     # ---------------------------------------------------------------- setup
     def port(self, names: Sequence[str], kind: str | None = None) -> Port:
@@ -265,8 +366,8 @@ class RemoteSlave(AbstractSlave):
         else:
             self._settle()
             writes, self._writes = self._writes, []
-            self._send(("step", writes, t, h, self._step_ids or None), "fmi2DoStep")
-            self._owed.append("step")
+            self._send(("step", writes, t, h, self._step_ids or None), "fmi2DoStep", t)
+            self._owed.append(("step", "fmi2DoStep", t))
             self._step_values = {}
         self.time = t + h
 
@@ -277,7 +378,7 @@ class RemoteSlave(AbstractSlave):
                 raise GimbalCosimError(f"{self.name}: runs ahead of the master; only its step outputs can be read")
             return self._planned_read(port)
         pid = port.remote_id
-        if "step" in self._owed:
+        if self._owed:
             self._settle()
         values = self._step_values.pop(pid, None)
         if values is None:
@@ -296,7 +397,7 @@ class RemoteSlave(AbstractSlave):
         steps = list(steps)
         if len(self._step_outputs) != 1 or self._step_outputs[0].kind != "Real":
             raise GimbalCosimError(f"{self.name}: a planned run streams one port of Real outputs")
-        self._send(("plan", steps, self._step_ids[0]), "fmi2DoStep")
+        self._send(("plan", steps, self._step_ids[0]), "fmi2DoStep", self.time)
         self._plan = _Plan(steps)
 
     def _planned_step(self, t, h):
@@ -305,7 +406,7 @@ class RemoteSlave(AbstractSlave):
         if i >= len(plan.steps) or plan.steps[i] != (t, h):
             raise GimbalCosimError(f"{self.name}: step ({t!r}, {h!r}) is not step {i} of its plan")
         while i >= plan.first + plan.count:   # not in the chunk at hand: the next one
-            reply = self._receive("fmi2DoStep")     # a failed step raises here, at its turn
+            reply = self._receive("fmi2DoStep", t)     # a failed step raises here, at its turn
             (plan.first, plan.count), data = reply[1], reply[3]
             plan.data = (ctypes.c_double * (len(data) // _DOUBLE)).from_buffer_copy(data)
             plan.base = ctypes.addressof(plan.data)
@@ -338,29 +439,76 @@ class RemoteSlave(AbstractSlave):
 
     # ------------------------------------------------------------ teardown
     def close(self) -> None:
-        """Terminate and free the instance; keep the worker for reuse or end it. Never raises."""
-        if self._proc is None:
+        """Terminate and free the instance; keep the worker for reuse or end it. Never raises.
+
+        The worker has the instance's ``timeout`` to release it; then it is
+        killed (:func:`close_slaves` closes several together).
+        """
+        close_slaves([self])
+
+    def _ask_release(self):
+        worker = self._worker
+        if worker is None or isinstance(worker, _Dead) or self._asked is not None:
             return
-        proc, conn, self._proc, self._conn = self._proc, self._conn, None, None
-        released = False
+        self._asked = time.monotonic()
+        if self._broken or worker.proc.poll() is not None:
+            return
         try:
-            if proc.poll() is None:
-                conn.send(("release",))
-                # skip what is still on its way (a step's reply, streamed chunks)
-                while conn.poll(30):
-                    reply = conn.recv()
+            worker.conn.send(("release",))
+        except Exception:
+            self._broken = True
+
+    def _end(self, deadline: float | None = None):
+        worker, self._worker = self._worker, None
+        if worker is None:
+            return
+        if isinstance(worker, _Dead):   # killed when it did not answer
+            return
+        if self._asked is None:
+            self._ask_release()
+        released = False
+        if not self._broken and worker.proc.poll() is None:
+            if deadline is None:
+                deadline = self._asked + self.timeout
+            try:   # skip what is still on its way (a step's reply, streamed chunks)
+                while True:
+                    left = deadline - time.monotonic()
+                    if left <= 0 or not worker.conn.poll(left):
+                        break
+                    reply = worker.conn.recv()
                     if reply[0] == "ok" and reply[1] == "released":
                         released = True
                         break
-        except Exception:
-            pass
+            except Exception:
+                pass
         self.terminated = released   # the worker terminated and freed the instance
         if released and self._key is not None:
-            _give_back(self._key, proc, conn)
-        else:
-            _stop_worker(proc, conn)
-        if not released and self._dir is not None:   # a worker that died left its files
-            shutil.rmtree(self._dir, ignore_errors=True)
+            _give_back(self._key, worker)
+        elif released:
+            _end_worker(worker)
+        else:   # it did not let go in time, or died: killed, its files removed
+            _kill(worker)
+
+    def abandon(self) -> None:
+        """Kill the worker and remove its files without asking (the last resort after a signal,
+        :mod:`gimbal_cosim.master.signals`; safe from another thread). Never raises."""
+        worker, self._worker = self._worker, None
+        if worker is not None and not isinstance(worker, _Dead):
+            _kill(worker)
 
 
-__all__ = ["RemoteSlave", "stop_idle_workers", "MAX_IDLE"]
+class _Dead:
+    """A worker killed for not answering: its process (pid, exit code); a request to it is an OSError."""
+
+    def __init__(self, worker):
+        self.proc = worker.proc
+        self.conn = self
+
+    def send(self, *args):
+        raise OSError("the worker was killed")
+
+    poll = recv = send
+
+
+__all__ = ["RemoteSlave", "close_slaves", "stop_idle_workers", "MAX_IDLE", "DEFAULT_TIMEOUT", "STOP_GRACE",
+           "END_WAIT"]

@@ -1,7 +1,9 @@
 """The process that hosts one FMU instance for the master (``separate_process: true``).
 
 Started by :class:`gimbal_cosim.master.remote.RemoteSlave` as ``python -m
-gimbal_cosim.master.slave_worker FD``, where ``FD`` is this end of a socket pair. It
+gimbal_cosim.master.slave_worker FD DIR``, where ``FD`` is this end of a socket
+pair and ``DIR`` the temporary directory the master made for it: the FMU is
+extracted there, and so is anything else written to the temporary directory. It
 loads the FMU with the same :class:`gimbal_cosim.master.slave.Slave` the master uses
 in-process, so the FMI calls, their order and their arguments are the same
 and so are the results, bit for bit.
@@ -13,18 +15,29 @@ FMU's log messages ``(status, category, text)`` since the previous reply. The
 one exception is ``plan``: the worker then steps through the whole given
 schedule on its own and streams the outputs as ``("chunk", (first step,
 steps), log, bytes of doubles)`` messages (``("error", message, log, step)``
-for a failed step), until the schedule ends or ``close`` arrives.
+for a failed step), every :data:`CHUNK_STEPS` steps or :data:`CHUNK_SECONDS`
+s, until the schedule ends or ``close`` arrives.
 
 ``release`` frees the instance and keeps the process for the next
-``load`` (of the same FMU: :mod:`gimbal_cosim.master.remote`). Ctrl-C is ignored here (the master, which gets it too, closes the instance);
-SIGTERM and a vanished master end the process after the instance is freed.
+``load`` (of the same FMU: :mod:`gimbal_cosim.master.remote`). SIGINT and
+SIGHUP are ignored here: a terminal's Ctrl-C or hang-up reaches the master
+too, which releases the instance. SIGTERM and a vanished master end the
+process after the instance is freed; a master that is gone (killed) while
+the FMU computes is noticed within :data:`PARENT_POLL` s, and the process
+then ends without the FMU if it has not let go within :data:`LET_GO` s.
+Whichever way it ends, the process removes ``DIR``.
 """
 from __future__ import annotations
 
 import array
 import gc
+import os
+import shutil
 import signal
 import sys
+import tempfile
+import threading
+import time
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -32,8 +45,15 @@ from gimbal_common.errors import GimbalCosimError
 
 from .slave import Slave
 
-#: Steps per streamed chunk of a planned run.
+#: Steps per streamed chunk of a planned run ...
 CHUNK_STEPS = 50
+#: ... or the wall time after which a chunk goes out (s), so that a slow FMU's chunk
+#: arrives within one step's time of it and the master's timeout applies to a step.
+CHUNK_SECONDS = 0.5
+#: How often the master's presence is checked (s).
+PARENT_POLL = 0.5
+#: How long the FMU may take to let go once the master is gone (s).
+LET_GO = 2.0
 
 
 class _Terminated(Exception):
@@ -135,6 +155,7 @@ class Host:
         port = self.ports[read_id]
         buf = array.array("d")
         first = 0
+        sent = time.monotonic()
         for i, (t, h) in enumerate(steps):
             try:
                 self.slave.do_step(t, h)
@@ -144,9 +165,9 @@ class Host:
                     self._reply("chunk", (first, i - first), buf.tobytes())
                 self._reply("error", str(exc), i)
                 return
-            if i + 1 - first == CHUNK_STEPS or i + 1 == len(steps):
+            if i + 1 - first == CHUNK_STEPS or i + 1 == len(steps) or time.monotonic() - sent >= CHUNK_SECONDS:
                 self._reply("chunk", (first, i + 1 - first), buf.tobytes())
-                buf, first = array.array("d"), i + 1
+                buf, first, sent = array.array("d"), i + 1, time.monotonic()
                 if self.conn.poll():
                     return  # a request (close) arrived: the master stopped early
 
@@ -192,15 +213,37 @@ class Host:
             self.slave = None
 
 
+def _watch_master(master: int, workdir: str | None) -> None:
+    """End this process once the master is gone (this process then has another parent)."""
+    while os.getppid() == master:
+        time.sleep(PARENT_POLL)
+    os.kill(os.getpid(), signal.SIGTERM)   # the instance freed, if the FMU lets go ...
+    time.sleep(LET_GO)
+    if workdir:                            # ... else without it
+        shutil.rmtree(workdir, ignore_errors=True)
+    os._exit(1)
+
+
 def main(argv: list[str] | None = None) -> None:
-    """``python -m gimbal_cosim.master.slave_worker FD``: serve the master on the socket ``FD``."""
+    """``python -m gimbal_cosim.master.slave_worker FD [DIR]``: serve the master on the socket ``FD``,
+    working in the temporary directory ``DIR`` (removed at the end)."""
     argv = sys.argv[1:] if argv is None else argv
+    workdir = argv[1] if len(argv) > 1 else None
+    if workdir:
+        tempfile.tempdir = workdir
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _on_sigterm)
-    Host(Connection(int(argv[0]))).serve()
+    threading.Thread(target=_watch_master, args=(os.getppid(), workdir), daemon=True,
+                     name="gimbal-worker-watch").start()
+    try:
+        Host(Connection(int(argv[0]))).serve()
+    finally:
+        if workdir:
+            shutil.rmtree(workdir, ignore_errors=True)
 
 
-__all__ = ["Host", "main", "CHUNK_STEPS"]
+__all__ = ["Host", "main", "CHUNK_STEPS", "CHUNK_SECONDS", "PARENT_POLL", "LET_GO"]
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ..master.algorithms import COUPLINGS
 from ..master.manipulators import ACTIONS
+from ..master.remote import DEFAULT_TIMEOUT
 from ..results import derived as derived_mod
 from ..timebase import seconds, to_ns
 from .fields import entries, fmu_path, mapping, number, parse_connection, parse_signal, sequence, unknown_keys
@@ -22,7 +23,7 @@ from .yamlmarks import MarkedDict, MarkedList
 
 TOP_KEYS = ("include", "description", "start_time", "stop_time", "instances", "connections",
             "disconnect", "algorithm", "events", "record", "derived", "expect", "plots")
-INSTANCE_KEYS = ("fmu", "step", "parameters", "start", "separate_process")
+INSTANCE_KEYS = ("fmu", "step", "parameters", "start", "separate_process", "timeout")
 ALGORITHM_KEYS = ("coupling", "order", "base_step")
 EVENT_KEYS = ("time", "instance", "variable", "action", "value")
 RECORD_KEYS = ("interval", "signals")
@@ -106,7 +107,8 @@ def _instance(name: str, spec: MarkedDict, where: tuple, problems: Problems, fmu
         problems.add(spec.at("separate_process"), f"{fld}.separate_process",
                      f"must be true or false, got {separate!r}")
         separate = False
-    return InstanceSpec(name, path, step, step_ns, params, start, where, separate, spec.at("step"))
+    timeout = number(spec, "timeout", problems, f"{fld}.timeout", positive=True, default=DEFAULT_TIMEOUT)
+    return InstanceSpec(name, path, step, step_ns, params, start, where, separate, spec.at("step"), timeout)
 
 
 def parse_connections(d: MarkedDict, problems: Problems) -> list:

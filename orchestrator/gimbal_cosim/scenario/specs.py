@@ -2,6 +2,7 @@
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..master.remote import DEFAULT_TIMEOUT
 from ..results import derived as derived_mod
 
 
@@ -18,6 +19,7 @@ class InstanceSpec:
     where: tuple
     separate_process: bool = False   # run the FMU in a worker process (gimbal_cosim.master.remote)
     step_where: tuple = None  # where ``step`` is written
+    timeout: float = DEFAULT_TIMEOUT  # s: the longest wait for its worker process's reply to any one call
 
 
 @dataclass

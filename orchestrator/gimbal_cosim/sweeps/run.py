@@ -14,7 +14,12 @@ Failures: a run that fails (an FMU error, a NaN) is a row with status
 out of memory, a crashing FMU) loses its running variant; the scheduler gives
 it to another worker, up to :data:`ALLOWED_FAILURES` times (Dask's
 ``distributed.scheduler.allowed-failures``), after which the row is ``lost``.
-Ctrl-C cancels what is left and keeps the rows finished so far.
+Ctrl-C, SIGTERM and SIGHUP (:mod:`gimbal_cosim.master.signals`) cancel what
+is left and keep the rows finished so far; the cluster is shut down.
+
+Temporary files: the local cluster's workers write theirs (extracted FMUs,
+Dask's scratch space) in one directory the client makes and removes when the
+cluster is shut down, so a worker that was killed leaves nothing behind.
 
 Cache (:mod:`gimbal_cosim.sweeps.cache`): a finished run (pass, fail or
 error: deterministic outcomes) is stored under its variant's hash, so a rerun
@@ -25,21 +30,27 @@ import contextlib
 import logging
 from collections.abc import Callable, Iterator
 import os
+import shutil
+import tempfile
 import time
 from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
+from ..master import signals
+from ..master.errors import SignalInterrupt
 from . import output as sweep_output
 from .cache import ResultCache
 from .output import SweepResult
 from .spec import Sweep, Variant
-from .worker import interrupt_guard, run_variant
+from .worker import run_variant, worker_guard
 
 #: How often a variant may lose its worker before it is given up (``lost``).
 ALLOWED_FAILURES = 2
 #: Statuses of a finished co-simulation: cached, counted as done.
 FINISHED = ("pass", "fail", "error")
+#: How long starting the cluster may go on after a signal (s) before the process ends without it.
+STARTUP_LIMIT = 10.0
 
 # ------------------------------------------------------------------ executors
 class Executor:
@@ -68,8 +79,11 @@ class Executor:
             raise GimbalCosimError(f"--workers must be >= 1, got {workers}")
         self.workers, self.scheduler, self.sequential = workers, scheduler, sequential
         self.client = self.cluster = None
+        self.temp_dir = None     # the local cluster's workers' temporary directory
+        self._signals = contextlib.ExitStack()
 
     def __enter__(self):
+        self._signals.enter_context(signals.interrupts(on_abandon=self._abandon))
         return self
 
     def _start(self):
@@ -81,26 +95,50 @@ class Executor:
 
         # Dask's INFO lines (scheduler and nannies starting) would bury the progress bar
         logging.getLogger("distributed").setLevel(logging.WARNING)
-        if self.scheduler:
-            self.client = Client(self.scheduler, timeout="30s")
-        else:
-            n = self.workers or os.cpu_count() or 1
-            # one task per worker at a time: a variant is long, and a worker that dies then
-            # takes only its own variant with it (every task assigned to a dead worker counts a failure)
-            with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-                                  "distributed.scheduler.worker-saturation": 1.0}):
-                self.cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1,
-                                            dashboard_address=":0",  # no fixed port to collide on
-                                            env={"DASK_LOGGING__DISTRIBUTED": "error"})  # workers' logs
-            self.client = Client(self.cluster)
-            self.client.register_plugin(interrupt_guard())  # Ctrl-C is the client's to handle
+        with signals.held(limit=STARTUP_LIMIT):   # no cluster half started: a signal is raised after
+            if self.scheduler:
+                self.client = Client(self.scheduler, timeout="30s")
+                self.client.register_plugin(worker_guard())  # Ctrl-C is the client's to handle
+            else:
+                n = self.workers or os.cpu_count() or 1
+                self.temp_dir = tempfile.mkdtemp(prefix="gimbal_sweep_")
+                # one task per worker at a time: a variant is long, and a worker that dies then
+                # takes only its own variant with it (every task assigned to a dead worker counts a failure)
+                with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+                                      "distributed.scheduler.worker-saturation": 1.0}):
+                    self.cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1,
+                                                dashboard_address=":0",  # no fixed port to collide on
+                                                local_directory=self.temp_dir,
+                                                env={"DASK_LOGGING__DISTRIBUTED": "error",  # workers' logs
+                                                     "TMPDIR": self.temp_dir})
+                self.client = Client(self.cluster)
+                self.client.register_plugin(worker_guard(self.temp_dir))
+        signals.check()
 
     def __exit__(self, *exc):
-        for thing in (self.client, self.cluster):
-            if thing is not None:
-                with contextlib.suppress(Exception):  # shutting down after Ctrl-C may race the workers
-                    thing.close()
-        self.client = self.cluster = None
+        try:
+            with signals.held():   # a second signal must not leave the cluster running
+                for thing in (self.client, self.cluster):
+                    if thing is not None:
+                        with contextlib.suppress(Exception):  # shutting down after Ctrl-C may race the workers
+                            thing.close()
+                self.client = self.cluster = None
+                if self.temp_dir is not None:
+                    shutil.rmtree(self.temp_dir, ignore_errors=True)
+                    self.temp_dir = None
+        finally:
+            self._signals.close()   # a signal that came meanwhile goes to the handler before ours
+
+    def _abandon(self, signum, why):
+        """The last resort after a signal (:mod:`gimbal_cosim.master.signals`), from the watchdog
+        thread: the cluster's processes killed, their temporary directory removed."""
+        import psutil
+
+        for child in psutil.Process().children(recursive=True):
+            with contextlib.suppress(psutil.Error):
+                child.kill()
+        if self.temp_dir is not None:
+            shutil.rmtree(self.temp_dir, ignore_errors=True)
 
     @property
     def n_workers(self) -> int:
@@ -127,8 +165,8 @@ class Executor:
         if self.client is None:
             for task in tasks:
                 row = run_variant(task)
-                if row["status"] == "interrupted":  # Ctrl-C inside the co-simulation
-                    raise KeyboardInterrupt
+                if row["status"] == "interrupted":  # Ctrl-C or a signal inside the co-simulation
+                    raise SignalInterrupt(row["signal"]) if row.get("signal") else KeyboardInterrupt
                 yield task, row
             return
         from dask.distributed import as_completed
@@ -183,9 +221,11 @@ def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | P
               on_row: Callable[[Variant, dict], None] | None = None) -> SweepResult:
     """Run the variants of ``sweep`` not in the cache; write the results into ``out``.
 
-    Rows are appended to ``out/results.csv`` as they finish, so Ctrl-C (or a
-    crash of this process) keeps them; at the end the file is rewritten in
-    variant order with results.md, summary.csv, plot.png and sweep.json.
+    Rows are appended to ``out/results.csv`` as they finish, so Ctrl-C, a
+    signal (or a crash of this process) keeps them; at the end the file is
+    rewritten in variant order with results.md, summary.csv, plot.png and
+    sweep.json. ``result.signal`` is the number of the signal that stopped
+    it (None: Ctrl-C by no signal, or not interrupted).
 
     Parameters
     ----------
@@ -227,29 +267,42 @@ def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | P
     bar = tqdm(total=len(sweep.variants), initial=result.cached, unit="variant", disable=not progress,
                desc=sweep.path.stem, leave=True)
     t0 = time.perf_counter()
-    finished = executor_.run(todo)
-    try:
-        for task, row in finished:
-            vs = by_hash[task["hash"]]
-            if store is not None and row["status"] in FINISHED and not row.get("uncacheable"):
-                store.put(task["hash"], row)
-            for v in vs:
-                result.rows[v.index] = dict(row, cached=False)
-                writer.write(v, result.rows[v.index])
+    result.signal = None
+    with signals.interrupts():
+        finished = executor_.run(todo)
+        try:
+            for task, row in finished:
+                vs = by_hash[task["hash"]]
+                with signals.held():   # a row is stored and written whole
+                    if store is not None and row["status"] in FINISHED and not row.get("uncacheable"):
+                        store.put(task["hash"], row)
+                    for v in vs:
+                        result.rows[v.index] = dict(row, cached=False)
+                        writer.write(v, result.rows[v.index])
+                    result.computed += len(vs)
+                    bar.update(len(vs))
+                signals.check()
                 if on_row is not None:
-                    on_row(v, result.rows[v.index])
-            result.computed += len(vs)
-            bar.update(len(vs))
-    except KeyboardInterrupt:
-        result.interrupted = True
-    finally:
-        finished.close()  # cancels the variants not finished
-        bar.close()
-        writer.close()
-        result.wall_time = time.perf_counter() - t0
-    result.executor, result.workers = executor_.name, executor_.n_workers
-    result.statuses = {s: result.count(s) for s in ("pass", "fail", "error", "lost")}
-    sweep_output.write_all(out, sweep, result)
+                    for v in vs:
+                        on_row(v, result.rows[v.index])
+        except KeyboardInterrupt as exc:
+            result.interrupted = True
+            result.signal = getattr(exc, "signum", None)
+        finally:
+            with signals.held(limit=None):   # the sweep's files are written whole; a signal then ends it after
+                finished.close()  # cancels the variants not finished
+                bar.close()
+                writer.close()
+                result.wall_time = time.perf_counter() - t0
+                result.executor, result.workers = executor_.name, executor_.n_workers
+                result.statuses = {s: result.count(s) for s in ("pass", "fail", "error", "lost")}
+                late = signals.consume()
+                if late is not None and not result.interrupted:
+                    result.interrupted, result.signal = True, late
+                sweep_output.write_all(out, sweep, result)
+                late = signals.consume()
+                if late is not None and not result.interrupted:   # the files say it finished; it was stopped after
+                    result.interrupted, result.signal = True, late
     return result
 
 

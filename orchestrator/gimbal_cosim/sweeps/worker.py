@@ -12,6 +12,7 @@ import logging
 import os
 import signal
 import socket
+import tempfile
 import threading
 import time
 
@@ -60,6 +61,8 @@ def run_variant(task: dict) -> dict:
         else:
             row["status"] = "interrupted" if res.status == "interrupted" else "error"
             row["message"] = res.message
+            if res.signal is not None:
+                row["signal"] = res.signal
     except GimbalCosimError as exc:  # e.g. an FMU that cannot be instantiated
         row["status"], row["message"] = "error", str(exc)
     finally:
@@ -69,28 +72,39 @@ def run_variant(task: dict) -> dict:
 
 
 def ignore_interrupt() -> None:
-    """Ignore SIGINT in this process (a local cluster's worker).
+    """Ignore SIGINT and SIGHUP in this process (a local cluster's worker).
 
-    Ctrl-C in a terminal reaches the whole process group, the local cluster's
-    workers included; they leave it to the client, which cancels the sweep,
-    keeps the finished rows and shuts the cluster down, instead of dying one
-    by one with their tracebacks.
+    Ctrl-C in a terminal, and its hang-up, reach the whole process group, the
+    local cluster's workers included; they leave them to the client, which
+    cancels the sweep, keeps the finished rows and shuts the cluster down,
+    instead of dying one by one with their tracebacks.
     """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
 
 
-def interrupt_guard() -> object:
-    """A Dask WorkerPlugin calling :func:`ignore_interrupt` in every worker, restarted ones too."""
+def use_temp_dir(path: str) -> None:
+    """Write this process's temporary files (extracted FMUs, the FMUs' own) under ``path``."""
+    os.environ["TMPDIR"] = path
+    tempfile.tempdir = path
+
+
+def worker_guard(temp_dir: str | None = None) -> object:
+    """A Dask WorkerPlugin for every worker, restarted ones too: :func:`ignore_interrupt`, and
+    with ``temp_dir`` (the client's, which removes it with everything a worker left there,
+    one that was killed too) :func:`use_temp_dir`."""
     from distributed.diagnostics.plugin import WorkerPlugin
 
-    class IgnoreInterrupt(WorkerPlugin):
-        name = "gimbal-ignore-sigint"
+    class Guard(WorkerPlugin):
+        name = "gimbal-worker-guard"
 
         def setup(self, worker):
             ignore_interrupt()
+            if temp_dir is not None:
+                use_temp_dir(temp_dir)
 
-    return IgnoreInterrupt()
+    return Guard()
 
 
-__all__ = ["run_variant", "ignore_interrupt", "interrupt_guard"]
+__all__ = ["run_variant", "ignore_interrupt", "use_temp_dir", "worker_guard"]

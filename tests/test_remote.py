@@ -212,6 +212,34 @@ def test_separate_process_must_be_a_boolean(tmp_path, mt_dir):
     assert f"{path}:3: instances.clock.separate_process: must be true or false, got 'yes'" in str(err.value)
 
 
+@pytest.mark.parametrize("value, problem", [(0, "must be > 0, got 0"), (-1.5, "must be > 0, got -1.5"),
+                                            ("'30 s'", "must be a finite number, got '30 s'")])
+def test_timeout_must_be_a_positive_number(tmp_path, mt_dir, value, problem):
+    path = write(tmp_path, """
+        stop_time: 0.01
+        instances:
+          clock: {fmu: @FMUS@/MtClock.fmu, step: 0.001,
+                  separate_process: true, timeout: @VALUE@}
+    """, FMUS=mt_dir, VALUE=value)
+    with pytest.raises(ScenarioError) as err:
+        load(path)
+    assert len(err.value.problems) == 1
+    assert f"{path}:4: instances.clock.timeout: {problem}" in str(err.value)
+
+
+def test_timeout_is_the_instance_s_and_defaults_to_a_minute(tmp_path, mt_dir):
+    path = write(tmp_path, """
+        stop_time: 0.01
+        instances:
+          a: {fmu: @FMUS@/MtClock.fmu, step: 0.001, separate_process: true, timeout: 7.5}
+          b: {fmu: @FMUS@/MtClock.fmu, step: 0.001, separate_process: true}
+    """, FMUS=mt_dir)
+    result, _names, _data, ex = run(path)
+    assert result.ok
+    assert [ex.instances[n].slave.timeout for n in "ab"] == [7.5, remote.DEFAULT_TIMEOUT] and remote.DEFAULT_TIMEOUT == 60
+    assert load(path, overrides=Overrides.of({"b.timeout": 3.0})).instances["b"].spec.timeout == 3.0
+
+
 def test_a_sweep_variant_runs_every_instance_in_its_process(tmp_path, mt_dir, monkeypatch):
     """Sweeps use the cores for variants: a variant starts no worker processes."""
     def no_workers():

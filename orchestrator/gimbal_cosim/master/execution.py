@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 from gimbal_common.errors import GimbalCosimError
 
-from . import signals
+from . import reaper, signals
 from .algorithms import COUPLINGS
 from .algorithms.algorithm import Algorithm
 from .clock import Clock
@@ -143,6 +143,9 @@ class Execution:
             else:
                 slaves[name] = Slave(r.spec.fmu, name, logger=_fmu_logger)
             self.slaves.append(slaves[name])
+            extracted = _extracted(slaves[name])
+            if extracted:   # removed even if this process dies (reaper)
+                reaper.watch_dir(extracted)
         manipulated = [(i, v) for m in self.manipulators for i, v in m.manipulated()]
         live = {n: set() for n in sys_.order}   # outputs others need at every step
         for c in sys_.scenario.connections:
@@ -246,6 +249,10 @@ class Execution:
         result.simulated_time = self.tick * self.base_step
         signalled = result.status == "interrupted" or signals.current().pending is not None
         close_slaves(self.slaves, grace=STOP_GRACE if signalled else None)
+        for slave in self.slaves:
+            extracted = _extracted(slave)
+            if extracted:
+                reaper.forget_dir(extracted)
         late = signals.consume()
         if late is not None and result.status != "interrupted":
             self._interrupted(result, late)
@@ -276,7 +283,7 @@ class Execution:
             if abandon is not None:
                 abandon()
             else:   # an in-process Slave: its FMU cannot be freed; its files can
-                extracted = getattr(slave, "_dir", None)
+                extracted = _extracted(slave)
                 if extracted:
                     shutil.rmtree(extracted, ignore_errors=True)
         result = RunResult()
@@ -351,6 +358,11 @@ class ExecutionState:
         self.tick = tick
         self.instances = instances
         self.algorithm = algorithm
+
+
+def _extracted(slave):
+    """Where an in-process slave extracted its FMU (a worker's is inside the worker's own directory)."""
+    return None if getattr(slave, "releases_apart", False) else getattr(slave, "_dir", None)
 
 
 _LEVELS = {0: logging.DEBUG, 1: logging.WARNING, 2: logging.WARNING, 3: logging.ERROR, 4: logging.CRITICAL}

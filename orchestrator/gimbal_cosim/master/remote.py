@@ -56,6 +56,7 @@ from fmpy import read_model_description
 
 from gimbal_common.errors import GimbalCosimError
 
+from . import reaper
 from .errors import SlaveError, WorkerDied, WorkerHung
 from .slave import AbstractSlave, Port
 
@@ -107,6 +108,8 @@ def _spawn_worker() -> _Worker:
         raise
     finally:
         theirs.close()
+    reaper.watch_process(proc.pid)   # if this process dies: killed and removed all the same
+    reaper.watch_dir(workdir)
     return _Worker(proc, Connection(ours.detach()), workdir)
 
 
@@ -150,6 +153,7 @@ def _kill(worker):
         if worker.proc.poll() is None:
             worker.proc.kill()
         worker.proc.wait(timeout=END_WAIT)
+        reaper.forget_process(worker.proc.pid)
     except Exception:
         pass
     try:
@@ -157,6 +161,7 @@ def _kill(worker):
     except OSError:
         pass
     shutil.rmtree(worker.dir, ignore_errors=True)
+    reaper.forget_dir(worker.dir)
 
 
 @atexit.register
@@ -180,15 +185,15 @@ def close_slaves(slaves: Iterable[AbstractSlave], grace: float | None = None) ->
     directory removed.
     """
     slaves = list(slaves)
-    apart = [s for s in slaves if isinstance(s, RemoteSlave)]
+    apart = [s for s in slaves if getattr(s, "releases_apart", False)]
     for s in apart:
-        s._ask_release()
+        s.ask_release()
     for s in slaves:
-        if not isinstance(s, RemoteSlave):
+        if s not in apart:
             s.close()
     deadline = None if grace is None else time.monotonic() + grace
     for s in apart:
-        s._end(deadline)
+        s.end(deadline)
 
 
 class _Plan:
@@ -203,8 +208,11 @@ class _Plan:
         self.base = 0          # ... and its address
 
 
-def _at(t):
-    return f" at t = {t:.6f} s" if t is not None else ""
+def _at(t, ahead=False):
+    if t is None:
+        return ""
+    # running ahead, the worker may be past the step the master waits for
+    return f" at t = {t:.6f} s" + (" or later (running ahead of the master)" if ahead else "")
 
 
 class RemoteSlave(AbstractSlave):
@@ -238,6 +246,8 @@ class RemoteSlave(AbstractSlave):
 
     can_run_ahead = True
     step_returns_outputs = True
+    #: Its worker releases the instance while others close (:meth:`ask_release`, :meth:`end`).
+    releases_apart = True
 
     def __init__(self, fmu_path: str | Path, instance_name: str,
                  logger: Callable[[str, int, str, str], None] | None = None, reuse_key: str | None = None,
@@ -273,7 +283,8 @@ class RemoteSlave(AbstractSlave):
     def _died(self, what, t):
         code = self._worker.proc.poll()
         state = f"exited with code {code}" if code is not None else "stopped answering"
-        return WorkerDied(f"{self.name}: its worker process (pid {self._pid}) {state} during {what}{_at(t)}")
+        return WorkerDied(f"{self.name}: its worker process (pid {self._pid}) {state} during "
+                          f"{what}{_at(t, self._plan is not None)}")
 
     def _send(self, msg, what, t):
         try:
@@ -295,7 +306,7 @@ class RemoteSlave(AbstractSlave):
             _kill(worker)
             self._worker = _Dead(worker)
             raise WorkerHung(f"{self.name}: no reply from its worker process (pid {self._pid}) within "
-                             f"{self.timeout:g} s during {what}{_at(t)}; it was killed")
+                             f"{self.timeout:g} s during {what}{_at(t, self._plan is not None)}; it was killed")
         try:
             reply = conn.recv()
         except (OSError, EOFError) as exc:
@@ -397,7 +408,7 @@ class RemoteSlave(AbstractSlave):
         steps = list(steps)
         if len(self._step_outputs) != 1 or self._step_outputs[0].kind != "Real":
             raise GimbalCosimError(f"{self.name}: a planned run streams one port of Real outputs")
-        self._send(("plan", steps, self._step_ids[0]), "fmi2DoStep", self.time)
+        self._send(("plan", steps, self._step_ids[0], self.timeout), "fmi2DoStep", self.time)
         self._plan = _Plan(steps)
 
     def _planned_step(self, t, h):
@@ -446,7 +457,8 @@ class RemoteSlave(AbstractSlave):
         """
         close_slaves([self])
 
-    def _ask_release(self):
+    def ask_release(self) -> None:
+        """Ask the worker to terminate and free the instance (:meth:`end` waits for it)."""
         worker = self._worker
         if worker is None or isinstance(worker, _Dead) or self._asked is not None:
             return
@@ -458,14 +470,17 @@ class RemoteSlave(AbstractSlave):
         except Exception:
             self._broken = True
 
-    def _end(self, deadline: float | None = None):
+    def end(self, deadline: float | None = None) -> None:
+        """Wait for the release until ``deadline`` (time.monotonic; default the instance's ``timeout``
+        from the request), then keep the worker for reuse or end it; one that has not released is
+        killed. Never raises."""
         worker, self._worker = self._worker, None
         if worker is None:
             return
         if isinstance(worker, _Dead):   # killed when it did not answer
             return
         if self._asked is None:
-            self._ask_release()
+            self.ask_release()
         released = False
         if not self._broken and worker.proc.poll() is None:
             if deadline is None:

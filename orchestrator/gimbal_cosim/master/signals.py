@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import _thread
 import contextlib
+import faulthandler
 import os
 import select
 import signal
@@ -231,7 +232,9 @@ def interrupts(on_abandon: Abandon | None = None, watch: bool = False) -> Iterat
         FMU, only release what it can (kill processes, remove directories).
     watch : bool
         The main thread calls into FMUs here: a signal it does not take
-        within :data:`GRACE` s means a call that will not return.
+        within :data:`GRACE` s means a call that will not return. A crash
+        of the process (an FMU's SIGSEGV) prints the Python stack, which
+        names the FMU's code and the call (:mod:`faulthandler`).
 
     Yields
     ------
@@ -252,9 +255,14 @@ def interrupts(on_abandon: Abandon | None = None, watch: bool = False) -> Iterat
     if on_abandon is not None:
         c.callbacks.append(on_abandon)
     c.watching += bool(watch)
+    crash_report = watch and not faulthandler.is_enabled()
+    if crash_report:
+        faulthandler.enable()
     try:
         yield view
     finally:
+        if crash_report:
+            faulthandler.disable()
         c.views.remove(view)
         if on_abandon is not None:
             c.callbacks.remove(on_abandon)

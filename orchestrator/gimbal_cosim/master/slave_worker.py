@@ -64,6 +64,54 @@ def _on_sigterm(signum, frame):
     raise _Terminated()
 
 
+class _Chunks:
+    """A planned run's outputs not sent yet, and the lock that one message at a time is sent under."""
+
+    def __init__(self, conn: Connection, seconds: float):
+        self.conn = conn
+        self.seconds = seconds  # the longest a computed step waits to be sent
+        self.lock = threading.Lock()
+        self.buf = array.array("d")
+        self.first = 0          # the chunk's first step ...
+        self.count = 0          # ... and its steps
+        self.started = None     # when its first step was added (time.monotonic)
+        self.busy_since = None  # when the step in progress began
+        self.done = threading.Event()
+
+    def step_started(self):
+        with self.lock:
+            self.busy_since = time.monotonic()
+
+    def add(self, values):
+        with self.lock:
+            self.buf.extend(values)
+            self.count += 1
+            self.busy_since = None
+            if self.started is None:
+                self.started = time.monotonic()
+
+    def age(self):
+        return time.monotonic() - self.started if self.started is not None else 0.0
+
+    def flush(self, log=()):
+        """Send the chunk (with ``log``); under :attr:`lock`."""
+        if self.count:
+            self.conn.send(("chunk", (self.first, self.count), list(log), self.buf.tobytes()))
+        self.first += self.count
+        self.count, self.buf, self.started = 0, array.array("d"), None
+
+    def flush_while_busy(self):
+        """The watcher thread: send what is computed while a step takes :attr:`seconds` or more."""
+        while not self.done.wait(self.seconds / 4):
+            with self.lock:
+                busy = self.busy_since is not None and time.monotonic() - self.busy_since >= self.seconds
+                if busy and self.count:
+                    try:
+                        self.flush()
+                    except OSError:   # the master is gone
+                        return
+
+
 class Host:
     """Serves one instance over ``conn``: ``op_<operation>`` answers the request
     ``(operation, *arguments)`` (module docstring).
@@ -86,8 +134,7 @@ class Host:
         self.log.append((status, category, message))
 
     def _reply(self, kind, payload, *extra):
-        log, self.log = self.log, []
-        self.conn.send((kind, payload, log) + extra)
+        self.conn.send((kind, payload, self._take_log()) + extra)
 
     # ------------------------------------------------------------ operations
     def op_load(self, fmu_path: str, name: str) -> str:
@@ -150,26 +197,42 @@ class Host:
             self.slave.release_state(self.states[sid])
             self.states[sid] = None
 
-    def plan(self, steps: list[tuple[float, float]], read_id: int) -> None:
-        """Step through ``steps`` ((t, h) pairs), streaming the outputs; stop early on ``close``."""
+    def plan(self, steps: list[tuple[float, float]], read_id: int, timeout: float | None = None) -> None:
+        """Step through ``steps`` ((t, h) pairs), streaming the outputs; stop early on ``close``.
+
+        A chunk goes out every :data:`CHUNK_STEPS` steps, or once it is
+        :data:`CHUNK_SECONDS` old (a quarter of the master's ``timeout`` if
+        that is less), or while a step has run that long: so a step that
+        never returns still lets the master have the ones before it, and the
+        master's timeout applies to one step, not to a chunk.
+        """
         port = self.ports[read_id]
-        buf = array.array("d")
-        first = 0
-        sent = time.monotonic()
-        for i, (t, h) in enumerate(steps):
-            try:
-                self.slave.do_step(t, h)
-                buf.extend(self.slave.read(port))
-            except GimbalCosimError as exc:
-                if i > first:
-                    self._reply("chunk", (first, i - first), buf.tobytes())
-                self._reply("error", str(exc), i)
-                return
-            if i + 1 - first == CHUNK_STEPS or i + 1 == len(steps) or time.monotonic() - sent >= CHUNK_SECONDS:
-                self._reply("chunk", (first, i + 1 - first), buf.tobytes())
-                buf, first, sent = array.array("d"), i + 1, time.monotonic()
-                if self.conn.poll():
-                    return  # a request (close) arrived: the master stopped early
+        out = _Chunks(self.conn, min(CHUNK_SECONDS, timeout / 4) if timeout else CHUNK_SECONDS)
+        watcher = threading.Thread(target=out.flush_while_busy, daemon=True, name="gimbal-chunks")
+        watcher.start()
+        try:
+            for i, (t, h) in enumerate(steps):
+                out.step_started()
+                try:
+                    self.slave.do_step(t, h)
+                    values = self.slave.read(port)
+                except GimbalCosimError as exc:
+                    with out.lock:
+                        out.flush(self._take_log())
+                        self._reply("error", str(exc), i)
+                    return
+                out.add(values)
+                if out.count == CHUNK_STEPS or i + 1 == len(steps) or out.age() >= out.seconds:
+                    with out.lock:
+                        out.flush(self._take_log())
+                    if self.conn.poll():
+                        return  # a request (close) arrived: the master stopped early
+        finally:
+            out.done.set()
+
+    def _take_log(self):
+        log, self.log = self.log, []
+        return log
 
     # ----------------------------------------------------------------- loop
     def serve(self) -> None:

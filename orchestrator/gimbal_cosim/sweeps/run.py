@@ -37,7 +37,7 @@ from pathlib import Path
 
 from gimbal_common.errors import GimbalCosimError
 
-from ..master import signals
+from ..master import reaper, signals
 from ..master.errors import SignalInterrupt
 from . import output as sweep_output
 from .cache import ResultCache
@@ -102,10 +102,13 @@ class Executor:
             else:
                 n = self.workers or os.cpu_count() or 1
                 self.temp_dir = tempfile.mkdtemp(prefix="gimbal_sweep_")
+                reaper.watch_dir(self.temp_dir)   # removed even if this process is killed
+                _resource_tracker_deaf_to_hangups()
                 # one task per worker at a time: a variant is long, and a worker that dies then
                 # takes only its own variant with it (every task assigned to a dead worker counts a failure)
                 with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-                                      "distributed.scheduler.worker-saturation": 1.0}):
+                                      "distributed.scheduler.worker-saturation": 1.0,
+                                      "temporary-directory": self.temp_dir}):   # Dask's own lock files
                     self.cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1,
                                                 dashboard_address=":0",  # no fixed port to collide on
                                                 local_directory=self.temp_dir,
@@ -125,6 +128,7 @@ class Executor:
                 self.client = self.cluster = None
                 if self.temp_dir is not None:
                     shutil.rmtree(self.temp_dir, ignore_errors=True)
+                    reaper.forget_dir(self.temp_dir)
                     self.temp_dir = None
         finally:
             self._signals.close()   # a signal that came meanwhile goes to the handler before ours
@@ -197,6 +201,20 @@ class Executor:
         finally:
             for f in futures:  # Ctrl-C or an error here: cancel what has not finished
                 f.cancel()
+
+
+def _resource_tracker_deaf_to_hangups():
+    """Start multiprocessing's resource tracker (the local cluster's workers share it) with
+    SIGHUP blocked, as Python blocks SIGINT and SIGTERM for it: a closed terminal then does
+    not kill it, and the workers' semaphores are not reported as leaked and unknown."""
+    import signal
+    from multiprocessing import resource_tracker
+
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGHUP})
+    try:
+        resource_tracker.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGHUP})
 
 
 def executor(workers: int | None = None, scheduler: str | None = None, sequential: bool = False) -> "Executor":

@@ -395,6 +395,55 @@ def test_a_hang_in_the_master_s_process_is_ended_by_a_signal(tmp_path, mt_dir, s
     cli.assert_nothing_left()
 
 
+STUCK_IN_C = '''\
+"""Test slave: its step from 30 ms locks a mutex it holds, in C: no signal ends that call."""
+import ctypes
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Real
+
+
+class StuckInC(Fmi2Slave):
+    description = "never returns from its step at 30 ms, blocked in C"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.y = 0.0
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        if current_time > 0.0295:
+            libc = ctypes.CDLL(None)
+            mutex = ctypes.create_string_buffer(64)   # a default mutex (all zeros), locked twice
+            libc.pthread_mutex_lock(mutex)
+            libc.pthread_mutex_lock(mutex)
+        self.y = current_time + step_size
+        return True
+'''
+
+
+def test_a_call_blocked_in_c_in_the_master_s_process_is_ended_by_a_signal(tmp_path):
+    """The FMU's step blocks in C (the GIL released, signals never reach Python): the watchdog
+    sees the signal arrive and not taken, and ends the process after 1 s as above."""
+    from pythonfmu.builder import FmuBuilder
+
+    script = tmp_path / "stuck_in_c_slave.py"
+    script.write_text(STUCK_IN_C)
+    FmuBuilder.build_FMU(script, dest=tmp_path / "StuckInC.fmu")
+    path = tmp_path / "stuck.yaml"
+    path.write_text(f"stop_time: 0.1\ninstances:\n  stuck: {{fmu: {tmp_path / 'StuckInC.fmu'}, step: 0.001}}\n"
+                    "record: {signals: [stuck.y]}\n")
+    cli = Cli(tmp_path, path)
+    cli.started()
+    cli.sleep(0.3)
+    cli.send(signal.SIGTERM)
+    code, err, took = cli.finish()
+    assert code == 143 and took < WITHIN, (code, took, err)
+    assert "SIGTERM: stuck: fmi2DoStep at t = 0.030000 s did not return within 1 s" in err
+    names, data = read_results_csv(cli.out / PARTIAL_CSV)
+    assert names == ["time", "stuck.y"] and len(data) == 31 and np.array_equal(data[1:, 1], data[1:, 0])
+    cli.assert_nothing_left()
+
+
 def test_a_hung_worker_is_ended_by_sigterm_within_two_seconds(tmp_path, mt_dir):
     """MtFaulty hangs at 30 ms in its worker (timeout 60 s): SIGTERM ends the run at once, the
     worker is killed after 0.5 s, the results so far are written."""
@@ -453,13 +502,18 @@ def test_a_killed_master_leaves_no_worker_and_no_file(tmp_path, mt_dir):
     cli.assert_nothing_left()
 
 
-@pytest.mark.parametrize("signum, group, after", [
-    (s, s != signal.SIGTERM, t) for s, t in zip([signal.SIGINT, signal.SIGTERM, signal.SIGHUP] * 2, SIGNAL_TIMES)],
+@pytest.mark.parametrize("signum, after, where", [
+    (s, t, w) for s, t, w in zip([signal.SIGINT, signal.SIGTERM, signal.SIGHUP] * 2, SIGNAL_TIMES,
+                                 ["workers"] * 3 + ["here"] * 3)],
     ids=lambda v: getattr(v, "name", None) or str(v))
-def test_a_signal_at_a_random_time_ends_the_run_as_ctrl_c_does(tmp_path, mt_dir, signum, group, after):
+def test_a_signal_at_a_random_time_ends_the_run_as_ctrl_c_does(tmp_path, mt_dir, signum, after, where):
     """SIGINT and SIGHUP to the process group (a terminal's Ctrl-C, its closing), SIGTERM to
-    the master (``kill``), at a seeded random time after the run's first row reached the disk."""
-    cli = Cli(tmp_path, write(tmp_path, CHAIN, fmus=mt_dir, stop=30.0))
+    the master (``kill``), at a seeded random time after the run's first row reached the disk;
+    with two instances in workers, or all three in the master's process (where the signal
+    mostly lands in an FMU's own Python code and waits for the call to return)."""
+    text = CHAIN if where == "workers" else CHAIN.replace(", separate_process: true", "")
+    group = signum != signal.SIGTERM
+    cli = Cli(tmp_path, write(tmp_path, text, fmus=mt_dir, stop=30.0 if where == "workers" else 60.0))
     cli.started()
     cli.sleep(after)
     cli.send(signum, group=group)
@@ -470,6 +524,7 @@ def test_a_signal_at_a_random_time_ends_the_run_as_ctrl_c_does(tmp_path, mt_dir,
     assert info["status"] == "interrupted" and info["message"].startswith(f"interrupted by {name} at t = ")
     assert f"run interrupted: interrupted by {name} at t = " in err
     assert 0 < info["simulated_time"] < 30.0
+    assert len(cli.workers()) == (2 if where == "workers" else 0)
     check_chain_rows(*read_results_csv(cli.out / "results.csv"), info["simulated_time"])
     assert not (cli.out / PARTIAL_CSV).exists()
     cli.assert_nothing_left()

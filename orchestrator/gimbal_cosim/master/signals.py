@@ -102,7 +102,6 @@ class _Catcher:
         self.limits: list[float | None] = []   # of the holds in force, innermost last
         self.calls = 0          # handler calls: the watchdog's sign of a live main thread
         self.old = {}
-        self.old_wakeup = -1
         self.wake = None        # (read, write) socket pair of signal.set_wakeup_fd
         self.stop = threading.Event()
         self.thread = None
@@ -130,6 +129,11 @@ class _Catcher:
 
     def uninstall(self):
         self.stop.set()
+        if self.wake is not None:
+            try:
+                self.wake[1].send(b"\0")   # wakes the watchdog (0 is no signal)
+            except OSError:   # full: it has bytes to read, so it wakes anyway
+                pass
         self.thread.join()
         if self.wake is not None:
             signal.set_wakeup_fd(-1)
@@ -149,17 +153,20 @@ class _Catcher:
             if self.pending is None:
                 self.pending, self.since = signum, time.monotonic()
             return
+        first = self.pending if self.pending is not None else signum
         self.pending = None
-        raise SignalInterrupt(signum)
+        raise SignalInterrupt(first)
 
     # ------------------------------------------------------------ the watchdog
     def watch(self):
         seen, stuck_since, stuck_signal = self.calls, None, None
         while not self.stop.is_set():
+            # idle, it sleeps until a signal arrives (no wake-ups to take the GIL from the run)
+            busy = self.pending is not None or stuck_since is not None
             if self.wake is not None:
-                ready = select.select([self.wake[0]], [], [], RETRY)[0]
+                ready = select.select([self.wake[0]], [], [], RETRY if busy else None)[0]
             else:
-                ready = self.stop.wait(RETRY) and []
+                ready = self.stop.wait(RETRY if busy else 10 * RETRY) and []
             now = time.monotonic()
             if ready:
                 try:

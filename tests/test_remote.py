@@ -13,9 +13,11 @@ import re
 import shutil
 import signal
 import textwrap
+import time
 import zipfile
 
 import numpy as np
+import psutil
 import pytest
 
 from gimbal_cosim.master import remote
@@ -134,9 +136,10 @@ def test_a_worker_that_dies_fails_the_run_naming_the_instance(tmp_path, mt_dir):
     path = write(tmp_path, HOLD_APART, FMUS=mt_dir, MARKER=marker)
 
     def kill(execution):
-        proc = execution.instances["hold"].slave._proc
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
+        pid = execution.instances["hold"].slave.pid
+        os.kill(pid, signal.SIGKILL)
+        while psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:   # dead, not reaped: the master reaps it
+            time.sleep(0.001)
 
     result, names, data, ex = run(path, observers=[_At(30, kill)])
     assert result.status == "failed"
@@ -164,11 +167,12 @@ def test_ctrl_c_frees_the_instance_in_its_worker_and_keeps_the_worker(tmp_path, 
     lines = marker.read_text().split("\n")
     assert "hold terminate" in lines and "hold free" in lines   # written by the worker
     # the released worker waits for the same FMU; the next run reuses it
-    (key, [(proc, _conn)]), = remote._IDLE.items()
+    (key, [worker]), = remote._IDLE.items()
+    proc = worker.proc
     assert key == ex.system.instances["hold"].sha256 and proc.poll() is None
     result2, _n, data2, ex2 = run(path)
-    assert result2.ok and ex2.instances["hold"].slave._proc is None  # closed again ...
-    assert remote._IDLE[key][0][0] is proc                             # ... and given back
+    assert result2.ok and ex2.instances["hold"].slave.pid is None  # closed again ...
+    assert remote._IDLE[key][0].proc is proc                         # ... and given back
     assert np.array_equal(data2[:31], data)
     remote.stop_idle_workers()
     assert proc.poll() is not None and not remote._IDLE
@@ -191,7 +195,8 @@ def test_a_failed_instantiation_in_a_worker_names_the_instance_and_function(tmp_
     here = run(path, separate_processes=False)[0]
     assert apart.status == here.status == "failed"
     assert apart.message.startswith("hold: fmi2Instantiate of NoBinary.fmu failed")
-    tmp = re.compile(r"/tmp/[^/]+/")   # each Slave extracts the FMU into a directory of its own
+    # each Slave extracts the FMU into a directory of its own (a worker's inside its working directory)
+    tmp = re.compile(r"/tmp/(?:gimbal_worker_\w+/)?[^/]+/")
     assert tmp.sub("/tmp/X/", apart.message) == tmp.sub("/tmp/X/", here.message)
 
 
@@ -205,6 +210,34 @@ def test_separate_process_must_be_a_boolean(tmp_path, mt_dir):
         load(path)
     assert len(err.value.problems) == 1
     assert f"{path}:3: instances.clock.separate_process: must be true or false, got 'yes'" in str(err.value)
+
+
+@pytest.mark.parametrize("value, problem", [(0, "must be > 0, got 0"), (-1.5, "must be > 0, got -1.5"),
+                                            ("'30 s'", "must be a finite number, got '30 s'")])
+def test_timeout_must_be_a_positive_number(tmp_path, mt_dir, value, problem):
+    path = write(tmp_path, """
+        stop_time: 0.01
+        instances:
+          clock: {fmu: @FMUS@/MtClock.fmu, step: 0.001,
+                  separate_process: true, timeout: @VALUE@}
+    """, FMUS=mt_dir, VALUE=value)
+    with pytest.raises(ScenarioError) as err:
+        load(path)
+    assert len(err.value.problems) == 1
+    assert f"{path}:4: instances.clock.timeout: {problem}" in str(err.value)
+
+
+def test_timeout_is_the_instance_s_and_defaults_to_a_minute(tmp_path, mt_dir):
+    path = write(tmp_path, """
+        stop_time: 0.01
+        instances:
+          a: {fmu: @FMUS@/MtClock.fmu, step: 0.001, separate_process: true, timeout: 7.5}
+          b: {fmu: @FMUS@/MtClock.fmu, step: 0.001, separate_process: true}
+    """, FMUS=mt_dir)
+    result, _names, _data, ex = run(path)
+    assert result.ok
+    assert [ex.instances[n].slave.timeout for n in "ab"] == [7.5, remote.DEFAULT_TIMEOUT] and remote.DEFAULT_TIMEOUT == 60
+    assert load(path, overrides=Overrides.of({"b.timeout": 3.0})).instances["b"].spec.timeout == 3.0
 
 
 def test_a_sweep_variant_runs_every_instance_in_its_process(tmp_path, mt_dir, monkeypatch):

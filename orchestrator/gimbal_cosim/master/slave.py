@@ -195,6 +195,11 @@ class AbstractSlave(ABC):
     terminated: bool = False
 
     @property
+    def extracted(self) -> str | None:
+        """The directory this process extracted the FMU into (None: none here)."""
+        return None
+
+    @property
     def can_save_state(self) -> bool:
         """Whether the FMU can save and restore its state (``canGetAndSetFMUstate``)."""
         cs = self.md.coSimulation
@@ -340,6 +345,11 @@ class Slave(AbstractSlave):
         self._step = self._raw["fmi2DoStep"]
         self.time = None
         self._states = []        # FMU state handles not yet freed
+
+    @property
+    def extracted(self) -> str | None:
+        """The directory the FMU was extracted into (removed at :meth:`close`)."""
+        return self._dir
 
     # ---------------------------------------------------------------- setup
     def port(self, names: Sequence[str], kind: str | None = None) -> Port:

@@ -80,7 +80,20 @@ def _worst(statuses) -> int:
     return max(statuses, key=lambda s: rank.get(s, 4), default=EXIT_OK)
 
 
+def _signals_end_it(command):
+    """Run ``command(args)`` with SIGINT, SIGTERM and SIGHUP ending it as Ctrl-C does, also
+    while it loads or writes (:func:`gimbal_cosim.master.signals.interrupts`)."""
+    def wrapped(args):
+        from .master import signals
+
+        with signals.interrupts():
+            return command(args)
+    wrapped.__name__, wrapped.__doc__ = command.__name__, command.__doc__
+    return wrapped
+
+
 # ------------------------------------------------------------ run, check
+@_signals_end_it
 def cmd_run(args):
     from .runner import run_scenario
 
@@ -115,6 +128,7 @@ def _instance_files(out):
     return [e["path"] + ("" if e.get("complete", True) else " (incomplete)") for e in entries if e.get("exists")]
 
 
+@_signals_end_it
 def cmd_check(args):
     from .runner import run_scenario, scenarios_with_expectations, update_reference
 
@@ -246,6 +260,7 @@ def cmd_export_ssp(args):
 
 
 # ------------------------------------------------------------ sweep
+@_signals_end_it
 def cmd_sweep(args):
     """Run sweep files, or (``--report``) the thesis sweeps and their report."""
     from .sweeps import output as sweep_output
@@ -434,9 +449,13 @@ def main(argv=None):
     except GimbalCosimError as exc:
         print(f"gimbal-cosim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:   # outside a run (loading, writing): nothing half-done is kept
-        print("gimbal-cosim: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:   # outside a run (loading, writing): nothing half-done is kept
+        from .master import signals
+
+        signum = getattr(exc, "signum", None)
+        print(f"gimbal-cosim: interrupted{' by ' + signals.signal_name(signum) if signum else ''}",
+              file=sys.stderr)
+        return signals.exit_status(signum)
     except OSError as exc:      # a file the command was told to read or write
         where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
         print(f"gimbal-cosim: error:{where}: {exc.strerror or exc}", file=sys.stderr)

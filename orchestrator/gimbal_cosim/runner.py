@@ -17,6 +17,7 @@ import yaml
 
 from gimbal_common.errors import GimbalCosimError
 
+from .master import signals
 from .master.execution import Execution
 from .master.parts import RunResult
 from .master.values import items as enumeration_items
@@ -327,10 +328,12 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
     except (GimbalCosimError, ValueError, ArithmeticError) as exc:
         derive_error = f"derived signals could not be computed: {exc}"
     if out is not None:   # what the run computed goes to disk before anything judges it
-        write_results_csv(out / "results.csv", names, data, types, text)
-        write_json(out / "run.json", run_info(system, execution, result) | {
-            "output_files": output_files(files, execution, result)})
-        stream.unlink(missing_ok=True)   # results.csv holds all it held
+        with signals.held(limit=None):   # a signal now waits until the files are whole
+            write_results_csv(out / "results.csv", names, data, types, text)
+            write_json(out / "run.json", run_info(system, execution, result) | {
+                "signal": result.signal, "output_files": output_files(files, execution, result)})
+            stream.unlink(missing_ok=True)   # results.csv holds all it held
+        signals.check()
     checks = []
     if derive_error is not None:
         checks.append(Check("derived signals", float("nan"), "", None, None, False, derive_error))
@@ -339,7 +342,7 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
     outcome = Outcome(system, result, names, data, checks, text=text, types=types)
     if out is not None:
         write_json(out / "metrics.json", metrics_json(checks))
-        if plots and len(data):
+        if plots and len(data) and result.status != "interrupted":   # an interrupted run ends soon
             try:
                 metrics = system.scenario.metrics   # evaluate() gives their checks first, in order
                 judged = ([Judged(m, c) for m, c in zip(metrics, checks)] if result.ok and derive_error is None

@@ -304,8 +304,10 @@ class Slave(AbstractSlave):
         try:
             self.md = read_model_description(str(fmu_path))
             self._dir = extract(str(fmu_path), unzipdir=unzipdir)
-        except Exception as exc:  # fmpy raises what zipfile and lxml raise, and bare Exceptions
+        except BaseException as exc:  # fmpy raises what zipfile and lxml raise, and bare Exceptions
             shutil.rmtree(unzipdir, ignore_errors=True)
+            if not isinstance(exc, Exception):   # Ctrl-C, a signal: on its way, nothing left behind
+                raise
             raise SlaveError(f"{instance_name}: cannot unpack {Path(fmu_path).name}: "
                              f"{type(exc).__name__}: {exc}") from None
         self.vars = {v.name: v for v in self.md.modelVariables}
@@ -333,8 +335,10 @@ class Slave(AbstractSlave):
                                   modelIdentifier=self.md.coSimulation.modelIdentifier,
                                   instanceName=instance_name)
             self._fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
-        except Exception as exc:  # fmpy raises a bare Exception when fmi2Instantiate returns NULL
+        except BaseException as exc:  # fmpy raises a bare Exception when fmi2Instantiate returns NULL
             shutil.rmtree(self._dir, ignore_errors=True)
+            if not isinstance(exc, Exception):
+                raise
             detail = "; ".join(m for _s, m in self.messages[-5:])
             raise SlaveError(f"{instance_name}: fmi2Instantiate of {Path(fmu_path).name} failed ({exc})"
                              + (f": {detail}" if detail else "")) from exc

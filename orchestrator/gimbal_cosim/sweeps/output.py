@@ -34,6 +34,7 @@ class SweepResult:
     computed: int = 0
     cached: int = 0
     interrupted: bool = False
+    signal: int | None = None     # the signal that ended the sweep (None: Ctrl-C or none)
     wall_time: float = 0.0
     executor: str = ""
     workers: int = 1

@@ -275,8 +275,8 @@ gimbal-cosim sweep --report                                   # every sweep belo
 
 Options: `--out DIR` (default `results/sweeps/<sweep name>/`), `--cache DIR` (default
 `results/sweeps/cache/`), `--no-cache`, `--fmu-dir DIR` (FMUs from there instead of `fmus/`),
-`--quiet` (no progress bar). The exit status is 1 when a variant could not run (`error`,
-`lost`), 130 after Ctrl-C; `fail` (an expectation not met) is a result, not an error.
+`--quiet` (no progress bar). The exit status is 3 when a variant could not run (`error`,
+`lost`), 130 after Ctrl-C (README.md, exit statuses); `fail` (an expectation not met) is a result, not an error.
 
 ## Sweep files
 
@@ -360,9 +360,13 @@ file's. A range, linspace or distribution whose values a double cannot hold (`un
   (killed, out of memory, an FMU that crashes the process) loses its running variant: the
   scheduler runs it again on another (or the restarted) worker, up to 2 times on the local
   cluster; a variant that kills its worker a third time is `lost`, and the others go on.
-- **Ctrl-C** cancels the variants not finished, keeps the finished rows (results.csv is
-  appended to as each row finishes, so even a killed client keeps them) and writes the outputs
-  for them; the local cluster's workers ignore Ctrl-C and are shut down by the client.
+- **Ctrl-C, SIGTERM, SIGHUP** cancel the variants not finished, keep the finished rows
+  (results.csv is appended to as each row finishes, so even a killed client keeps them) and
+  write the outputs for them; the exit status is 128 + the signal's number (130, 143, 129).
+  The local cluster's workers ignore Ctrl-C and a terminal's hang-up and are shut down by the
+  client. They write their temporary files (the FMUs they extract, Dask's scratch space) in
+  one directory the client makes (`gimbal_sweep_*`) and removes when it shuts the cluster
+  down, so a worker that was killed leaves nothing behind either.
 - **Cache.** Each finished row (`pass`, `fail`, `error`) is stored under a SHA-256 of the
   variant: its scenario after include-merging with its overrides in it (without `description`
   and `plots`, which change no result), its overrides, the SHA-256 of every FMU file it loads, the SHA-256 of a reference

@@ -8,9 +8,14 @@ error. Times, per frame, with ``time.perf_counter``:
 * ``render``       the 1080 x 800 monochrome frame (scene, target, noise);
 * ``detect gate``  detection in the 60 x 60 px gate around the prediction;
 * ``detect full``  full-frame acquisition (every 5th frame);
-* ``overlay+video`` the thesis's overlays on a BGR copy and the video write
-  (a second pass over the same frames, so that the encoder's threads do
-  not compete with the first pass's timings).
+* ``annotate``     the video's picture: the frame, the thesis's overlays, the
+  marks, the zoom inset, the readout and the legend, drawn on the encoder's
+  4:2:0 frame (:class:`gimbal_tracker.overlay.Annotator`);
+* ``encode``       libx264's H.264 encoding of that picture (PyAV,
+  :class:`gimbal_tracker.video.VideoWriter`); with ``annotate``, the work
+  of the tracker's video thread per frame, printed also as CPU time
+  (a second pass over the same frames, so that the video does not compete
+  with the first pass's timings);
 
 * ``filter``       the Kalman filter's predict + update (filterpy, estimate.py);
 * ``model step``   a whole :meth:`TrackerModel.step` (all of the above plus the
@@ -70,17 +75,17 @@ def main(argv=None):
     from gimbal_plant.kinematics import inner_attitude
     from gimbal_tracker.camera import Camera
     from gimbal_tracker.detect import detect
-    from gimbal_tracker.overlay import draw_overlay
+    from gimbal_tracker.overlay import Annotator
     from gimbal_tracker.render import render
     from gimbal_tracker.scene import Scene
-    from gimbal_tracker.video import VideoWriter
+    from gimbal_tracker.model import TRACKING
+    from gimbal_tracker.video import PRESET, QP, VideoWriter
 
     if args.threads is not None:
         cv2.setNumThreads(args.threads)
     camera, scene = Camera(), Scene(seed=1)
     frame = np.empty(camera.shape, np.uint8)
-    bgr = np.empty(camera.shape + (3,), np.uint8)
-    t_render, t_gate, t_full, t_video, errors, misses = [], [], [], [], [], 0
+    t_render, t_gate, t_full, t_annotate, t_encode, errors, misses = [], [], [], [], [], [], 0
     render(scene, camera, np.eye(3), None, None, 0, out=frame)   # builds the noise bank, caches sprites
 
     # Pass 1: the budgeted chain alone (no video encoder threads competing).
@@ -105,19 +110,30 @@ def main(argv=None):
             t4 = time.perf_counter()
             detect(frame)
             t_full.append(time.perf_counter() - t4)
-    # Pass 2: overlays and video of the same frames.
+    # Pass 2: the annotated video of the same frames, as the tracker's video thread makes it.
+    annotator = Annotator(camera, 60)
     with tempfile.TemporaryDirectory() as tmp:
-        writer = VideoWriter(Path(tmp) / "bench.mp4")
+        writer = VideoWriter(Path(tmp) / "bench.mp4", camera.width, camera.height, 50)
+        video_cpu = 0.0
         for k in range(args.frames):
             yaw, pitch, roll, eta, eps, pos, vel = scenario(k)
             r = np.array(inner_attitude(yaw, pitch, roll, eta, eps))
             render(scene, camera, r, pos, vel, k, out=frame)
             u, v, _ = camera.earth_to_pixel(r, pos)
             gate = (float(u) + 3.0 * math.sin(0.1 * k), float(v) - 2.0)
+            info = {"t": 0.02 * k, "h": 0.02, "frame": k + 1, "angles": (roll, pitch, yaw, eta, eps),
+                    "attitude": r, "gate": gate, "gate_size": 60, "detection": detect(frame, gate),
+                    "state": TRACKING, "misses": 0, "estimate": tuple(pos / np.linalg.norm(pos))}
+            c0 = time.process_time()             # the annotation and the encoding only
             t5 = time.perf_counter()
-            draw_overlay(frame, gate, text=(f"t = {0.02 * k:5.2f} s", "TRACK"), out=bgr)
-            writer.write(bgr)
-            t_video.append(time.perf_counter() - t5)
+            annotator.draw(writer.canvas, frame, info)
+            t6 = time.perf_counter()
+            writer.write()
+            t7 = time.perf_counter()
+            video_cpu += time.process_time() - c0
+            t_annotate.append(t6 - t5)
+            t_encode.append(t7 - t6)
+        video_cpu /= args.frames
         t6 = time.perf_counter()
         written = writer.close()
         t_close = time.perf_counter() - t6
@@ -128,8 +144,10 @@ def main(argv=None):
     med_r, mean_r = summary("render", t_render)
     med_g, mean_g = summary("detect gate", t_gate)
     summary("detect full", t_full)
-    summary("overlay+video", t_video)
-    print(f"video: {written.name} ({writer.backend}, {size_mb:.1f} MB, close {1e3 * t_close:.0f} ms)")
+    summary("annotate", t_annotate)
+    summary("encode", t_encode)
+    print(f"video: annotate + encode {1e3 * video_cpu:.3f} ms CPU per frame; {written.name} (H.264 {PRESET}, "
+          f"qp {QP}, {size_mb:.1f} MB, close {1e3 * t_close:.0f} ms)")
     e = np.array(errors) if errors else np.zeros((0, 2))
     print(f"gate detections {len(errors)}/{args.frames}; centroid error mean ({e[:, 0].mean():+.3f}, "
           f"{e[:, 1].mean():+.3f}) px, std ({e[:, 0].std():.3f}, {e[:, 1].std():.3f}) px")

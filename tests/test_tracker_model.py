@@ -1,6 +1,6 @@
 """The tracker block: track logic, output timing and references of TrackerModel, and the
-Tracker FMU (validation, equality with the model, state save/restore, bad parameters,
-the video file)."""
+Tracker FMU (validation, equality with the model, state save/restore, bad parameters;
+the video file: test_video.py)."""
 import math
 
 import numpy as np
@@ -150,29 +150,6 @@ def test_tracker_fmu_rejects_bad_parameters_at_initialisation(fmu_dir):
     assert "gate_size" in str(err.value) and "coast_frames" in str(err.value)
 
 
-def test_tracker_fmu_writes_the_video(fmu_dir, tmp_path):
-    import cv2
-
-    video = tmp_path / "camera.mp4"
-    with Slave(fmu_dir / "Tracker.fmu", "vid") as s:
-        s.set_start_values({"video_file": str(video), "video_every": 2})
-        pin = s.port(INPUT_NAMES)
-        s.initialize(0.0, 1.0)
-        for k in range(10):
-            pin.values[:] = inputs(k * H)
-            s.write(pin)
-            s.do_step(k * H, H)
-    # closing the instance terminated it, which finished the file
-    written = video if video.is_file() else video.with_suffix(".gif")
-    assert written.is_file()
-    if written.suffix == ".mp4":
-        cap = cv2.VideoCapture(str(written))
-        n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
-        ok, frame = cap.read()
-        cap.release()
-        assert n == 5 and ok and frame.shape == (800, 1080, 3)
-
-
 def test_a_step_size_with_rounding_keeps_the_track():
     """Masters form step sizes as differences of times (0.1 - 0.08 = 0.020000000000000018):
     that is the same frame period, so the filter goes on (no restart, no whole-frame search)."""
@@ -184,69 +161,6 @@ def test_a_step_size_with_rounding_keeps_the_track():
         t += h
     assert y[OUT["track_state"]] == TRACKING
     assert m.filter.kf.x[2, 0] > 10.0     # the velocity estimate survived (a restart zeroes it)
-
-
-def _info(k):
-    from gimbal_tracker.detect import detect
-
-    return {"t": 0.02 * k, "gate": (540.0, 400.0), "gate_size": 60,
-            "detection": detect(np.zeros((10, 10), np.uint8)), "state": TRACKING}
-
-
-def test_frame_recorder_writes_on_its_thread_in_order(tmp_path):
-    """The writer thread keeps the frames and their order: frame k is painted grey level
-    20 k + 30 and the model's buffer is repainted right after add (the queue holds copies)."""
-    import cv2
-
-    from gimbal_tracker.camera import Camera
-    from gimbal_tracker.recording import FrameRecorder
-
-    rec = FrameRecorder(tmp_path / "v.mp4", Camera(), every=1)
-    buf = np.empty(Camera().shape, np.uint8)
-    for k in range(8):
-        buf[...] = 20 * k + 30
-        rec.add(buf, _info(k))
-        buf[...] = 255          # the tracker's next frame overwrites its buffer
-    written = rec.close()
-    assert written is not None and written.is_file()
-    if written.suffix == ".mp4":
-        cap = cv2.VideoCapture(str(written))
-        means = []
-        while True:
-            ok, frame = cap.read()
-            if not ok:
-                break
-            means.append(float(frame[600:700, 100:300].mean()))   # ground away from the overlays
-        cap.release()
-        # in order, none of them the overwritten 255 (mp4v's colour conversion moves levels by a few)
-        assert len(means) == 8 and np.all(np.diff(means) > 15.0)
-        assert np.allclose(means, [20 * k + 30 for k in range(8)], atol=6.0)
-
-
-def test_frame_recorder_reports_a_writer_error_on_the_next_add_and_at_close(tmp_path):
-    import time
-
-    from gimbal_tracker.camera import Camera
-    from gimbal_tracker.recording import FrameRecorder
-
-    rec = FrameRecorder(tmp_path / "v.mp4", Camera())
-    calls = []
-
-    def failing(image):
-        calls.append(1)
-        raise OSError("disk full (on purpose)")
-
-    rec.writer.write = failing
-    frame = np.zeros(Camera().shape, np.uint8)
-    rec.add(frame, _info(0))
-    deadline = time.monotonic() + 10.0
-    while rec._error is None and time.monotonic() < deadline:   # the thread meets the error
-        time.sleep(0.01)
-    with pytest.raises(OSError, match="disk full"):
-        rec.add(frame, _info(1))
-    with pytest.raises(OSError, match="disk full"):
-        rec.close()
-    assert len(calls) == 1      # nothing is written after the error
 
 
 def test_the_default_target_starts_on_the_default_picture_plane():

@@ -1,5 +1,5 @@
 """Synthetic camera view: horizon geometry, levels, target placement and size,
-seeded reproducibility, noise statistics; overlays and video files.
+seeded reproducibility, noise statistics (the video's annotations: test_video.py).
 
 Geometric expectations are closed forms from the pinhole model (f = 400
 (sqrt 2 + 1) px, principal point (539.5, 399.5)) and the aircraft's published
@@ -7,18 +7,14 @@ dimensions; statistical limits are argued from the sample sizes.
 """
 import math
 
-import cv2
 import numpy as np
 import pytest
-from PIL import Image
 
-from gimbal_common.errors import ModelStateError, ParameterError
+from gimbal_common.errors import ParameterError
 from gimbal_plant.kinematics import inner_attitude
 from gimbal_tracker.camera import Camera
-from gimbal_tracker.overlay import draw_overlay
 from gimbal_tracker.render import SKY_STEP, horizon_line, render
 from gimbal_tracker.scene import Scene
-from gimbal_tracker.video import VideoWriteError, VideoWriter
 
 CAM = Camera()
 F = 400.0 * (math.sqrt(2.0) + 1.0)
@@ -242,84 +238,3 @@ def test_render_rejects_a_wrong_buffer_and_frame_index():
         render(PLAIN, CAM, np.eye(3), None, None, 0, out=np.zeros((10, 10), np.uint8))
     with pytest.raises(ParameterError, match="frame_index"):
         render(PLAIN, CAM, np.eye(3), None, None, -1)
-
-
-# ------------------------------------------------------------ overlay/video
-def test_overlay_marks_centre_square_and_gate():
-    frame = np.full(CAM.shape, 200, np.uint8)
-    img = draw_overlay(frame, gate_center=(700.0, 300.0), text=["t = 1.00 s", "TRACK"])
-    assert img.shape == (800, 1080, 3) and img.dtype == np.uint8
-    # 80 x 80 black square centred on (539.5, 399.5): columns 500..579, rows 360..439
-    assert tuple(img[360, 540]) == (0, 0, 0) and tuple(img[439, 540]) == (0, 0, 0)
-    assert tuple(img[400, 500]) == (0, 0, 0) and tuple(img[400, 579]) == (0, 0, 0)
-    assert tuple(img[400, 560]) == (200, 200, 200)               # inside, untouched
-    b, g, r = (int(c) for c in img[400, 540])                    # red centre point
-    assert r > 200 and g < 100 and b < 100
-    # 60 x 60 green gate centred on (700, 300): columns 670..729, rows 270..329
-    assert tuple(img[270, 700]) == (0, 255, 0) and tuple(img[300, 729]) == (0, 255, 0)
-    assert tuple(img[300, 700]) == (200, 200, 200)
-    assert np.array_equal(frame, np.full(CAM.shape, 200, np.uint8))   # input untouched
-
-
-def frames(n=12):
-    r = attitude(eta=0.38, eps=0.29)
-    scene = Scene(seed=2)
-    pos = 5000.0 * r[:, 0]
-    for k in range(n):
-        yield draw_overlay(render(scene, CAM, r, pos + [0.0, 0.8 * k, 0.0], [0.0, 40.0, 0.0], k),
-                           (CX + k, CY), text=f"frame {k}")
-
-
-def test_video_file_reads_back(tmp_path):
-    with VideoWriter(tmp_path / "view.mp4") as writer:
-        for img in frames():
-            writer.write(img)
-    path = writer.close()                 # idempotent: same answer again
-    assert path == writer.written and path.is_file()
-    if writer.backend == "mp4v":
-        cap = cv2.VideoCapture(str(path))
-        count = 0
-        while cap.read()[0]:
-            count += 1
-        cap.release()
-        assert count == 12
-    else:
-        assert path.suffix == ".gif" and Image.open(path).n_frames == 12
-
-
-def test_gif_fallback(tmp_path):
-    writer = VideoWriter(tmp_path / "view.mp4", backend="gif")
-    for img in frames(5):
-        writer.write(img)
-    path = writer.close()
-    assert path == tmp_path / "view.gif" and writer.backend == "gif"
-    with Image.open(path) as gif:
-        assert gif.n_frames == 5 and gif.size == (540, 400)
-        assert gif.info["duration"] == 20                         # 50 Hz
-    with pytest.raises(ModelStateError):
-        writer.write(next(frames(1)))
-
-
-def test_fallback_when_no_encoder_opens(tmp_path):
-    """OpenCV opens no writer for an unknown container: "auto" falls back to a GIF."""
-    writer = VideoWriter(tmp_path / "view.xyz")
-    for img in frames(3):
-        writer.write(img)
-    assert writer.close() == tmp_path / "view.gif" and writer.backend == "gif"
-    with Image.open(tmp_path / "view.gif") as gif:
-        assert gif.n_frames == 3
-    forced = VideoWriter(tmp_path / "view2.xyz", backend="mp4v")
-    with pytest.raises(VideoWriteError, match="view2.xyz"):
-        forced.write(next(frames(1)))
-
-
-def test_video_errors_name_the_path(tmp_path):
-    missing = tmp_path / "no_such_dir" / "view.mp4"
-    with pytest.raises(VideoWriteError, match="no_such_dir"):
-        VideoWriter(missing)
-    writer = VideoWriter(tmp_path / "size.mp4", backend="gif")
-    writer.write(np.zeros((80, 100), np.uint8))
-    with pytest.raises(ParameterError, match="size.mp4"):
-        writer.write(np.zeros((81, 100), np.uint8))
-    with pytest.raises(ParameterError, match="backend"):
-        VideoWriter(tmp_path / "x.mp4", backend="avi")

@@ -15,7 +15,7 @@ cv2.setNumThreads(1)
 
 
 class Tracker(GimbalSlave):
-    """FMU 2.0 co-simulation slave of the camera tracker (50 Hz: one frame per step)."""
+    """FMU 2.0 co-simulation slave of the camera tracker (one frame per step; 50 Hz by default)."""
 
     description = ("Camera tracker: renders the camera view (OpenCV) from the gimbal's attitude and "
                    "the true target, detects the aircraft in a 60 x 60 px gate (whole frame when "
@@ -44,8 +44,12 @@ class Tracker(GimbalSlave):
     def terminate(self):
         if self._video is not None:
             try:
-                path = self._video.close()
-                print(f"[instance {self.instance_name}] wrote {path}", flush=True)
+                video = self._video
+                path = video.close()
+                if path is not None:
+                    cost = 1e3 * video.cpu_s / max(video.frames, 1)
+                    print(f"[instance {self.instance_name}] wrote {path} ({video.frames} frames, "
+                          f"{cost:.1f} ms CPU per frame on the video thread)", flush=True)
             except Exception as exc:
                 self.fail(f"video_file: {exc}")
             self._video = None

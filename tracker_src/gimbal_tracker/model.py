@@ -115,8 +115,16 @@ class TrackerModel:
         Overrides of :data:`gimbal_tracker.params.PARAMETERS`.
     frame_sink : callable, optional
         Called as ``frame_sink(frame, info)`` after every processed frame
-        (the FMU's video writer); ``info`` is a dict with the frame time,
-        gate centre, detection and track state.
+        (the FMU's video writer, :mod:`.recording`); ``info`` is a dict:
+        ``t`` and ``h`` (frame time and period, s), ``frame`` (frames taken,
+        this one included), ``angles`` (the inputs roll, pitch, yaw, eta,
+        eps, rad), ``attitude`` (``R_eI``), ``gate`` (the searched gate's
+        centre, px, or ``None`` for a whole-frame search), ``gate_size``,
+        ``detection`` (:class:`.detect.Detection`), ``state`` (after this
+        frame), ``misses`` (consecutive frames without a detection) and
+        ``estimate`` (the filter's position at ``t`` as an earth direction,
+        or ``None`` before the first detection). The frame buffer is reused
+        for the next frame.
 
     Attributes
     ----------
@@ -219,8 +227,10 @@ class TrackerModel:
         self.filter = kf
         self.n_frames += 1
         if self.frame_sink is not None:
-            self.frame_sink(self.frame, {"t": t, "gate": gate, "gate_size": self.p["gate_size"],
-                                         "detection": det, "state": self.state})
+            self.frame_sink(self.frame, {
+                "t": t, "h": h, "frame": self.n_frames, "angles": (roll, pitch, yaw, eta, eps), "attitude": r,
+                "gate": gate, "gate_size": self.p["gate_size"], "detection": det, "state": self.state,
+                "misses": self.misses, "estimate": None if kf is None else kf.predicted_direction(0.0)})
         return self._outputs(h, roll, pitch, yaw, eta, det if z is not None else None)
 
     def _outputs(self, h, roll, pitch, yaw, eta, det):

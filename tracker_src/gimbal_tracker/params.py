@@ -38,8 +38,9 @@ PARAMETERS = (
     ("n_buildings", 20, "1", "number of buildings", "integer"),
     ("target_intensity", 25.0, "1", "grey level of the aircraft (the sky is 195-215, the ground 105)", "real"),
     ("video_file", "", "1",
-     "save the camera frames with the thesis's overlays to this .mp4 (an animated .gif when no "
-     "codec is available); '' = none; '${out}' in the value is the scenario's output directory",
+     "save the camera frames, annotated (the thesis's overlays, a zoom inset of the gate, the "
+     "angles, pointing error and track state), to this .mp4 (H.264, at the camera's frame rate); "
+     "'' = none; '${out}' in the value is the scenario's output directory",
      "string"),
     ("video_every", 1, "1", "write every n-th frame to the video (>= 1)", "integer"),
 )
@@ -83,8 +84,8 @@ def validate(params=None, where="Tracker"):
     if p["target_intensity"] is not None and not 0.0 <= p["target_intensity"] <= 255.0:
         problems.append(("target_intensity", f"must be in [0, 255], got {p['target_intensity']!r}"))
     vf = p["video_file"]
-    if vf and not vf.lower().endswith((".mp4", ".gif")):
-        problems.append(("video_file", f"must end in .mp4 or .gif, got {vf!r}"))
+    if vf and not vf.lower().endswith(".mp4"):
+        problems.append(("video_file", f"must end in .mp4, got {vf!r}"))
     if problems:
         raise ParameterError(problems, where=where)
     return p

@@ -1,57 +1,80 @@
-"""The tracker's inspection video: each processed frame with the thesis's overlays.
+"""The tracker's inspection video: each processed frame, annotated (:mod:`.overlay`), as H.264 (:mod:`.video`).
 
-Adapts :func:`.overlay.draw_overlay` and :class:`.video.VideoWriter` to the
-``frame_sink(frame, info)`` hook of :class:`.model.TrackerModel`: the view
-centre (red point in an 80 x 80 px black square), the 60 x 60 px green track
-gate where the detector looked (or, in a whole-frame search, around the
-detection), the time and the track state.
+:class:`FrameRecorder` is the ``frame_sink(frame, info)`` hook of
+:class:`.model.TrackerModel`. The annotation and the encoding run on a
+thread of their own, so the tracker's step only copies the frame into a free
+buffer and queues it with its ``info``; libx264 and OpenCV's drawing run
+without the GIL, on the core the tracker's process leaves idle between
+frames.
+
+On Linux the thread runs at a lower priority (:data:`NICE`), so that where
+the cores are short it yields to the tracker and the master; the buffers
+let it catch up later.
+
+The video's frame rate is the camera's: the tracker's frame period is its
+communication step, which the FMU first learns at its first ``doStep``, so
+the file is opened with the first frame (``1 / (h * every)`` Hz). A frame's
+time in the file comes from its time ``t``, so the video runs at the
+simulation's speed even if the step changes.
 """
+import os
 import queue
+import sys
 import threading
+import time
+from pathlib import Path
 
 import numpy as np
 
-from .model import TRACK_STATES
-from .overlay import draw_overlay
-from .video import VideoWriter
+from .overlay import Annotator
+from .video import VideoWriteError, VideoWriter, frame_rate
 
-#: The track state as the video shows it (upper case), by value.
-STATE_NAMES = tuple(name.upper() for name in TRACK_STATES)
+#: Nice value of the writer thread (Linux): it takes the CPU time the simulation leaves.
+NICE = 10
 
 
 class FrameRecorder:
-    """Writes every ``every``-th frame, annotated, to ``path`` (.mp4, or .gif as fallback).
+    """Writes every ``every``-th frame, annotated, to the H.264 / MP4 file ``path``.
 
-    The overlays and the encoding run on a thread of their own, fed through a
-    queue of at most ``queue_frames`` frame copies: OpenCV's encoder releases
-    the GIL, so the video is written on a free core while the tracker goes on
-    (the tracker's frame buffer is reused, hence the copies). The frames, their
-    order and so the file are the same as written inline. An error of the
-    writer (a full disk, say) is raised by the next :meth:`add` or by
-    :meth:`close`; frames after it are dropped.
+    The frames go to a writer thread through ``queue_frames`` buffers: when
+    all of them wait for the writer, :meth:`add` blocks until one is free, so
+    the video keeps every frame and the tracker never runs more than
+    ``queue_frames`` frames ahead of it. The frames, their order and so the
+    file are the same as written inline. An error of the writer (a full
+    disk, say) is raised by the next :meth:`add` or by :meth:`close`; frames
+    after it are dropped.
 
     Parameters
     ----------
     path : str or Path
-        Video file; its directory must exist.
+        Video file (``.mp4``); its directory must exist.
     camera : Camera
-        Gives the frame size.
+        The tracker's camera: the frame size and the pixel geometry.
     every : int
-        Keep one frame in ``every`` (the video's rate is 50 / every Hz).
-    fps : float
-        Camera frame rate (Hz).
+        Keep one frame in ``every`` (the video's rate is the camera's / every).
     queue_frames : int
-        Frames waiting for the writer at most; :meth:`add` blocks beyond.
+        Frame buffers between the tracker and the writer.
     """
 
-    def __init__(self, path, camera, every=1, fps=50.0, queue_frames=8):
+    def __init__(self, path, camera, every=1, queue_frames=8):
+        self.path = Path(path)
+        if self.path.suffix.lower() != ".mp4":
+            raise VideoWriteError(f"{self.path}: the video is an .mp4 file")
+        if not self.path.parent.is_dir():
+            raise VideoWriteError(f"{self.path}: directory {self.path.parent} does not exist")
+        self.camera = camera
         self.every = int(every)
-        self.writer = VideoWriter(path, fps=fps / self.every,
-                                  backend="gif" if str(path).lower().endswith(".gif") else "auto")
-        self._buf = np.empty(camera.shape + (3,), dtype=np.uint8)
+        self.writer = None              # VideoWriter, opened with the first frame
+        self.frames = 0                 # frames written
+        self.cpu_s = 0.0                # the writer thread's CPU time (annotation + encoding), s
         self._n = 0
+        self._t0 = None
         self._error = None
-        self._queue = queue.Queue(maxsize=queue_frames)
+        self._annotator = None
+        self._free = queue.Queue()
+        for _ in range(queue_frames):
+            self._free.put(np.empty(camera.shape, np.uint8))
+        self._queue = queue.Queue()
         self._thread = threading.Thread(target=self._work, name="tracker-video", daemon=True)
         self._thread.start()
 
@@ -62,30 +85,56 @@ class FrameRecorder:
         n, self._n = self._n, self._n + 1
         if n % self.every:
             return
-        det = info["detection"]
-        gate = info["gate"]
-        if gate is None and det.found:
-            gate = (det.u, det.v)
-        text = [f"t = {info['t']:.2f} s", STATE_NAMES[info["state"]] + (" *" if det.found else "")]
-        self._queue.put((frame.copy(), gate, info["gate_size"], text))
+        buf = self._free.get()          # the tracker reuses its frame buffer: a copy goes
+        np.copyto(buf, frame)
+        self._queue.put((buf, info))
 
+    # ------------------------------------------------------------ writer thread
     def _work(self):
+        if sys.platform.startswith("linux"):    # a thread's nice value is its own there
+            try:
+                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), NICE)
+            except OSError:
+                pass                            # a lower priority is a preference only
         while True:
             item = self._queue.get()
             if item is None:
                 return
-            if self._error is None:
-                frame, gate, gate_size, text = item
-                try:
-                    self.writer.write(draw_overlay(frame, gate, gate_size, text, out=self._buf))
-                except Exception as exc:  # reported by add / close, in the caller's thread
-                    self._error = exc
+            buf, info = item
+            start = time.thread_time()  # libx264 encodes on this thread (one encoder thread)
+            try:
+                if self._error is None:
+                    self._write(buf, info)
+            except Exception as exc:    # reported by add / close, in the caller's thread
+                self._error = exc
+            finally:
+                self._free.put(buf)
+                self.cpu_s += time.thread_time() - start
 
+    def _write(self, frame, info):
+        if self.writer is None:
+            self._open(info)
+        self._annotator.draw(self.writer.canvas, frame, info)
+        self.writer.write(round((info["t"] - self._t0) * self.writer.fps))
+        self.frames += 1
+
+    def _open(self, info):
+        cam = self.camera
+        self._t0 = info["t"]
+        self._annotator = Annotator(cam, info["gate_size"])
+        self.writer = VideoWriter(self.path, cam.width + cam.width % 2, cam.height + cam.height % 2,
+                                  frame_rate(info["h"] * self.every))
+
+    # ------------------------------------------------------------ the end
     def close(self):
-        """Write what is queued and finish the file; returns the path written (None without frames)."""
+        """Write what is queued and finish the file; returns its path (``None`` without frames)."""
         if self._thread.is_alive():
             self._queue.put(None)
             self._thread.join()
-        if self._error is not None:
-            raise self._error
-        return self.writer.close()
+        try:
+            if self.writer is not None:
+                self.writer.close()
+        finally:
+            if self._error is not None:
+                raise self._error
+        return self.path if self.writer is not None else None

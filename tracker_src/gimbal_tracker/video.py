@@ -1,134 +1,150 @@
-"""Writing the camera view to a video file.
+"""Writing the camera view to a video file a browser plays: H.264 in MP4, through PyAV.
 
-MPEG-4 Part 2 (``mp4v``) through ``cv2.VideoWriter`` at the camera's 50 Hz.
-OpenCV builds without a usable encoder open no writer; then the frames go to
-an animated GIF (Pillow) next to the requested path, ``.gif`` in place of
-the suffix. The GIF is the fallback only: its frames are kept in memory
-until :meth:`VideoWriter.close` (palette images, halved in size by default,
-about 0.2 MB per frame), and GIF delays are whole hundredths of a second.
+PyAV bundles FFmpeg with libx264. The stream is H.264 4:2:0 (``yuv420p``,
+BT.601 limited range, tagged so), at the camera's frame rate, in an MP4
+whose index (the ``moov`` box) is moved to the front when the file is closed
+(``movflags=faststart``), so a browser starts playing before it has the
+whole file. Until :meth:`VideoWriter.close` the file has no index: a
+process killed while writing leaves a file that does not play.
+
+Encoder settings, chosen for speed (bench/bench_tracker.py prints the cost
+per frame): preset ``ultrafast``; a constant quantiser (``qp``) rather than
+CRF, whose per-frame analysis costs about as much again at this preset;
+one encoder thread (the tracker's process has one core to itself, the
+master's blocks have the other); a key frame every second, so a player can
+seek. libx264 runs without the GIL.
+
+The picture is drawn on the encoder's frame in place (:attr:`VideoWriter.canvas`,
+:mod:`.canvas`): libx264 copies each picture into its own buffers when it is
+sent, so the same frame buffer is drawn again for the next picture.
 """
+from fractions import Fraction
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from gimbal_common.errors import GimbalCosimError, ModelStateError, ParameterError
+
+from .canvas import Canvas
+
+#: libx264 settings (see the module docstring).
+PRESET = "ultrafast"
+QP = 23
 
 
 class VideoWriteError(GimbalCosimError, OSError):
     """A video file could not be opened or written (the message names the path)."""
 
 
+def frame_rate(period_s):
+    """The frame rate (Hz, a :class:`~fractions.Fraction`) of a frame period.
+
+    A master forms a step size as a difference of times (0.1 - 0.08 =
+    0.020000000000000018 s); the rate is the nearest fraction with a
+    denominator up to 1001 (50, 25, 30000/1001).
+    """
+    if not (isinstance(period_s, (int, float)) and 0.0 < period_s < float("inf")):
+        raise ParameterError([("period_s", f"must be a frame period > 0 s, got {period_s!r}")], where="frame_rate")
+    return Fraction(1.0 / period_s).limit_denominator(1001)
+
+
 class VideoWriter:
-    """Frame-by-frame video writer with a GIF fallback.
+    """H.264 / MP4 writer of pictures drawn on its :attr:`canvas`.
 
     Parameters
     ----------
     path : str or Path
-        Requested file, normally ``something.mp4``; its directory must exist.
-    fps : float
-        Frame rate (Hz); the thesis's camera runs at 50.
-    backend : {"auto", "mp4v", "gif"}
-        ``"auto"`` tries ``mp4v`` and falls back to GIF; the others force one
-        (``"mp4v"`` raises :class:`VideoWriteError` if no encoder opens).
-    gif_scale : float
-        Size factor of the GIF frames (0 < scale <= 1).
+        The ``.mp4`` file; its directory must exist.
+    width, height : int
+        Picture size (px, even).
+    fps : Fraction, int or float
+        Frame rate (Hz), kept as the nearest fraction with a denominator up to 1001.
+    qp : int
+        libx264's constant quantiser (0 lossless .. 51; 23 keeps the noise's
+        grain and the 2-3 px aircraft sharp).
 
     Notes
     -----
-    The writer opens at the first frame, whose size fixes the video's.
-    Frames are ``uint8`` monochrome ``(H, W)`` or BGR ``(H, W, 3)``. Use it
-    as a context manager, or call :meth:`close` (idempotent), which returns
-    the path actually written, also available as :attr:`written`.
+    Draw a picture on :attr:`canvas`, then :meth:`write` it; :meth:`close`
+    (idempotent; also on leaving a ``with`` block) finishes the file and
+    returns its path. :attr:`frames` counts the pictures written.
     """
 
-    def __init__(self, path, fps=50.0, *, backend="auto", gif_scale=0.5):
+    def __init__(self, path, width, height, fps, *, qp=QP):
+        import av                      # FFmpeg: imported only by a tracker that writes a video
+
         self.path = Path(path)
+        self._errors = (av.FFmpegError, OSError)
+        where = f"VideoWriter({self.path})"
         problems = []
-        if not (isinstance(fps, (int, float)) and not isinstance(fps, bool) and 0 < fps <= 1000):
+        if not all(isinstance(n, int) and n >= 16 and n % 2 == 0 for n in (width, height)):
+            problems.append(("size", f"must be even numbers of px >= 16, got {width!r} x {height!r}"))
+        if not (isinstance(fps, (int, float, Fraction)) and not isinstance(fps, bool) and 0 < fps <= 1000):
             problems.append(("fps", f"must be a frame rate in (0, 1000] Hz, got {fps!r}"))
-        if backend not in ("auto", "mp4v", "gif"):
-            problems.append(("backend", f"must be 'auto', 'mp4v' or 'gif', got {backend!r}"))
-        if not (isinstance(gif_scale, (int, float)) and not isinstance(gif_scale, bool) and 0 < gif_scale <= 1):
-            problems.append(("gif_scale", f"must lie in (0, 1], got {gif_scale!r}"))
+        if not (isinstance(qp, int) and 0 <= qp <= 51):
+            problems.append(("qp", f"must be an integer in 0..51, got {qp!r}"))
+        if self.path.suffix.lower() != ".mp4":
+            problems.append(("path", "must end in .mp4"))
         if problems:
-            raise ParameterError(problems, where=f"VideoWriter({self.path})")
+            raise ParameterError(problems, where=where)
         if not self.path.parent.is_dir():
             raise VideoWriteError(f"{self.path}: directory {self.path.parent} does not exist")
-        self.fps = float(fps)
-        self.requested_backend = backend
-        self.gif_scale = float(gif_scale)
-        self.backend = None          # "mp4v" or "gif" once opened
-        self.written = None          # Path of the file being written
+        self.fps = Fraction(fps).limit_denominator(1001)
         self.frames = 0
-        self._size = None
-        self._cv = None
-        self._gif = []
+        self._last_pts = -1
         self._closed = False
+        try:
+            self._container = av.open(str(self.path), "w", format="mp4", options={"movflags": "+faststart"})
+            stream = self._container.add_stream("libx264", rate=self.fps)
+            stream.width, stream.height, stream.pix_fmt = width, height, "yuv420p"
+            stream.options = {"preset": PRESET, "qp": str(qp)}
+            ctx = stream.codec_context
+            ctx.thread_count = 1
+            ctx.gop_size = max(1, round(self.fps))
+            ctx.color_range = 1              # AVCOL_RANGE_MPEG: limited
+            ctx.colorspace = ctx.color_primaries = ctx.color_trc = 6   # SMPTE 170M (BT.601, 525)
+            self._stream = stream
+            self._frame = av.VideoFrame(width, height, "yuv420p")
+        except (av.FFmpegError, OSError, ValueError) as exc:
+            raise VideoWriteError(f"{self.path}: {exc}") from exc
+        y, u, v = (np.frombuffer(p, np.uint8).reshape(p.height, p.line_size)[:, :p.width]
+                   for p in self._frame.planes)
+        self.canvas = Canvas(y, u, v)
 
-    # ------------------------------------------------------------- opening
-    def _open(self, w, h):
-        if self.requested_backend in ("auto", "mp4v"):
-            writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h), True)
-            if writer.isOpened():
-                self._cv, self.backend, self.written = writer, "mp4v", self.path
-                return
-            writer.release()
-            if self.requested_backend == "mp4v":
-                raise VideoWriteError(f"{self.path}: OpenCV could not open an mp4v encoder")
-        self.backend, self.written = "gif", self.path.with_suffix(".gif")
+    def write(self, pts=None):
+        """Encode the picture on :attr:`canvas`.
 
-    def _bgr(self, frame):
-        if not isinstance(frame, np.ndarray) or frame.dtype != np.uint8 or not (
-                frame.ndim == 2 or (frame.ndim == 3 and frame.shape[2] == 3)):
-            raise ParameterError([("frame", "must be a uint8 (H, W) or (H, W, 3) array")],
-                                 where=f"VideoWriter({self.path})")
-        h, w = frame.shape[:2]
-        if self._size is None:
-            self._size = (w, h)
-            self._open(w, h)
-        elif self._size != (w, h):
-            raise ParameterError([("frame", f"is {w} x {h} px, the video is {self._size[0]} x {self._size[1]}")],
-                                 where=f"VideoWriter({self.path})")
-        return cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR) if frame.ndim == 2 else frame
-
-    # ------------------------------------------------------------- writing
-    def write(self, frame):
-        """Append one frame."""
+        ``pts`` is its time in frame periods from the first picture (default:
+        the next one); a picture whose ``pts`` is not after the last one's
+        goes one period after it.
+        """
         if self._closed:
             raise ModelStateError(f"VideoWriter({self.path}): write after close")
-        bgr = self._bgr(frame)
-        if self.backend == "mp4v":
-            self._cv.write(bgr)
-        else:
-            from PIL import Image
-            if self.gif_scale != 1.0:
-                w, h = self._size
-                size = (max(1, round(w * self.gif_scale)), max(1, round(h * self.gif_scale)))
-                bgr = cv2.resize(bgr, size, interpolation=cv2.INTER_AREA)
-            rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
-            self._gif.append(Image.fromarray(rgb).quantize(colors=256, method=Image.Quantize.FASTOCTREE))
+        pts = self._last_pts + 1 if pts is None else max(int(pts), self._last_pts + 1)
+        self._frame.pts = self._last_pts = pts
+        self._mux(self._frame)
         self.frames += 1
 
+    def _mux(self, frame):
+        try:
+            for packet in self._stream.encode(frame):
+                self._container.mux(packet)
+        except self._errors as exc:
+            raise VideoWriteError(f"{self.path}: {exc}") from exc
+
     def close(self):
-        """Finish the file; returns its path (``None`` if no frame was written). Idempotent."""
+        """Flush the encoder and finish the file (index to the front); returns its path. Idempotent."""
         if self._closed:
-            return self.written
+            return self.path
         self._closed = True
-        if self._cv is not None:
-            self._cv.release()
-            self._cv = None
-            if not self.written.is_file() or self.written.stat().st_size == 0:
-                raise VideoWriteError(f"{self.written}: the encoder wrote no data")
-        elif self._gif:
-            frames, self._gif = self._gif, []
-            delay_ms = 10 * max(1, round(100.0 / self.fps))
+        try:
+            self._mux(None)
+        finally:
             try:
-                frames[0].save(self.written, save_all=True, append_images=frames[1:],
-                               duration=delay_ms, loop=0, optimize=False)
-            except (OSError, ValueError) as exc:
-                raise VideoWriteError(f"{self.written}: {exc}") from exc
-        return self.written
+                self._container.close()
+            except OSError as exc:
+                raise VideoWriteError(f"{self.path}: {exc}") from exc
+        return self.path
 
     def __enter__(self):
         return self

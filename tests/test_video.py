@@ -189,7 +189,7 @@ def grey_frames(n):
 
 def test_writer_makes_a_browser_playable_h264_mp4(tmp_path):
     """H.264 4:2:0 in an MP4 whose index is in front of the media (faststart), at the rate
-    asked, every frame decoding in order with its level (qp 23 moves flat levels by < 2)."""
+    asked, every frame decoding in order with its level (flat levels move by < 2)."""
     path = tmp_path / "v.mp4"
     with VideoWriter(path, CAM.width, CAM.height, 25) as writer:
         for frame in grey_frames(10):

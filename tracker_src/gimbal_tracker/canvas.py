@@ -98,35 +98,14 @@ class Canvas:
         self.u.fill(128)
         self.v.fill(128)
 
-    def bgr(self):
-        """The picture as an 8-bit BGR image (OpenCV's BT.601 conversion), for PNGs and tests."""
-        i420 = np.concatenate([self.y, self.u.reshape(-1, self.width), self.v.reshape(-1, self.width)])
-        return cv2.cvtColor(i420, cv2.COLOR_YUV2BGR_I420)
-
     # ------------------------------------------------------------ regions
-    def shade(self, x0, y0, x1, y1):
-        """Darken the pixels ``[x0, x1) x [y0, y1)`` to a quarter (a panel under text) and drop their colour."""
-        roi = self.y[y0:y1, x0:x1]
-        np.right_shift(roi, 2, out=roi)
-        roi += 12
-        self._chroma_fill(x0, y0, x1, y1, (128, 128))
-
-    def blit(self, x0, y0, luma_img):
-        """Copy a luma image (already limited range, e.g. a part of :attr:`y`) to ``(x0, y0)``, colourless."""
-        h, w = luma_img.shape
-        self.y[y0:y0 + h, x0:x0 + w] = luma_img
-        self._chroma_fill(x0, y0, x0 + w, y0 + h, (128, 128))
-
     def fill(self, x0, y0, x1, y1, rgb):
         """Fill ``[x0, x1) x [y0, y1)`` with a colour."""
         y, u, v = self._yuv(rgb)
         self.y[y0:y1, x0:x1] = y
-        self._chroma_fill(x0, y0, x1, y1, (u, v))
-
-    def _chroma_fill(self, x0, y0, x1, y1, uv):
-        cx0, cy0, cx1, cy1 = x0 // 2, y0 // 2, (x1 + 1) // 2, (y1 + 1) // 2
-        self.u[cy0:cy1, cx0:cx1] = uv[0]
-        self.v[cy0:cy1, cx0:cx1] = uv[1]
+        cx0, cy0, cx1, cy1 = x0 // 2, y0 // 2, (x1 + 1) // 2, (y1 + 1) // 2   # the blocks it touches
+        self.u[cy0:cy1, cx0:cx1] = u
+        self.v[cy0:cy1, cx0:cx1] = v
 
     # ------------------------------------------------------------ marks
     def rectangle(self, x0, y0, x1, y1, rgb):

@@ -7,19 +7,13 @@ buffer and queues it with its ``info``; libx264 and OpenCV's drawing run
 without the GIL, on the core the tracker's process leaves idle between
 frames.
 
-On Linux the thread runs at a lower priority (:data:`NICE`), so that where
-the cores are short it yields to the tracker and the master; the buffers
-let it catch up later.
-
 The video's frame rate is the camera's: the tracker's frame period is its
 communication step, which the FMU first learns at its first ``doStep``, so
 the file is opened with the first frame (``1 / (h * every)`` Hz). A frame's
 time in the file comes from its time ``t``, so the video runs at the
 simulation's speed even if the step changes.
 """
-import os
 import queue
-import sys
 import threading
 import time
 from pathlib import Path
@@ -28,9 +22,6 @@ import numpy as np
 
 from .overlay import Annotator
 from .video import VideoWriteError, VideoWriter, frame_rate
-
-#: Nice value of the writer thread (Linux): it takes the CPU time the simulation leaves.
-NICE = 10
 
 
 class FrameRecorder:
@@ -91,11 +82,6 @@ class FrameRecorder:
 
     # ------------------------------------------------------------ writer thread
     def _work(self):
-        if sys.platform.startswith("linux"):    # a thread's nice value is its own there
-            try:
-                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), NICE)
-            except OSError:
-                pass                            # a lower priority is a preference only
         while True:
             item = self._queue.get()
             if item is None:

@@ -9,10 +9,10 @@ process killed while writing leaves a file that does not play.
 
 Encoder settings, chosen for speed (bench/bench_tracker.py prints the cost
 per frame): preset ``ultrafast``; a constant quantiser (``qp``) rather than
-CRF, whose per-frame analysis costs about as much again at this preset;
-one encoder thread (the tracker's process has one core to itself, the
-master's blocks have the other); a key frame every second, so a player can
-seek. libx264 runs without the GIL.
+CRF, whose per-frame analysis costs 0.9-1.3 ms a frame more at this preset;
+one encoder thread (the master's blocks need the other core); a key frame
+every 5 s (an I frame costs about five P frames; a player seeks from the
+key frame before). libx264 runs without the GIL.
 
 The picture is drawn on the encoder's frame in place (:attr:`VideoWriter.canvas`,
 :mod:`.canvas`): libx264 copies each picture into its own buffers when it is
@@ -29,7 +29,8 @@ from .canvas import Canvas
 
 #: libx264 settings (see the module docstring).
 PRESET = "ultrafast"
-QP = 23
+QP = 26
+KEY_FRAME_S = 5.0
 
 
 class VideoWriteError(GimbalCosimError, OSError):
@@ -60,8 +61,9 @@ class VideoWriter:
     fps : Fraction, int or float
         Frame rate (Hz), kept as the nearest fraction with a denominator up to 1001.
     qp : int
-        libx264's constant quantiser (0 lossless .. 51; 23 keeps the noise's
-        grain and the 2-3 px aircraft sharp).
+        libx264's constant quantiser (0 lossless .. 51). At 26 the 2-3 px
+        aircraft keeps its depth (24 grey levels below the sky in the
+        rendered frame, 27 decoded, noise included), at 4-6 kB a frame.
 
     Notes
     -----
@@ -100,7 +102,7 @@ class VideoWriter:
             stream.options = {"preset": PRESET, "qp": str(qp)}
             ctx = stream.codec_context
             ctx.thread_count = 1
-            ctx.gop_size = max(1, round(self.fps))
+            ctx.gop_size = max(1, round(KEY_FRAME_S * self.fps))
             ctx.color_range = 1              # AVCOL_RANGE_MPEG: limited
             ctx.colorspace = ctx.color_primaries = ctx.color_trc = 6   # SMPTE 170M (BT.601, 525)
             self._stream = stream

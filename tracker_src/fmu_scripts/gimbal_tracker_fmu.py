@@ -15,7 +15,7 @@ cv2.setNumThreads(1)
 
 
 class Tracker(GimbalSlave):
-    """FMU 2.0 co-simulation slave of the camera tracker (50 Hz: one frame per step)."""
+    """FMU 2.0 co-simulation slave of the camera tracker (one frame per step; 50 Hz by default)."""
 
     description = ("Camera tracker: renders the camera view (OpenCV) from the gimbal's attitude and "
                    "the true target, detects the aircraft in a 60 x 60 px gate (whole frame when "
@@ -44,8 +44,12 @@ class Tracker(GimbalSlave):
     def terminate(self):
         if self._video is not None:
             try:
-                path = self._video.close()
-                self.log(f"wrote {path}")   # information (fmi2OK): the host decides whether to show it
+                video = self._video
+                path = video.close()
+                if path is not None:   # information (fmi2OK): the host decides whether to show it
+                    cost = 1e3 * video.cpu_s / max(video.frames, 1)
+                    self.log(f"wrote {path} ({video.frames} frames, {cost:.1f} ms CPU per frame "
+                             "on the video thread)")
             except Exception as exc:
                 self.fail(f"video_file: {exc}")
             self._video = None

@@ -168,12 +168,17 @@ def test_rows_survive_an_fmu_that_kills_the_master_process(tmp_path, mt_dir, fau
     assert len(data) == 31
     assert np.array_equal(data[:, 0], (np.arange(31) * 1_000_000) * 1e-9)   # t_k = (k base_ns) 1e-9
     assert np.array_equal(data[:, 1], data[:, 0])
-    # the dead process could not remove its extracted FMUs; the next master does
+    # the dead process could not remove its extracted FMUs: its reaper does (master/reaper.py),
+    # or else the next master (remove_stale_extractions)
     from gimbal_cosim.master.slave import EXTRACTION_PREFIX, remove_stale_extractions
-    left = [d for d in Path(tempfile.gettempdir()).glob(f"{EXTRACTION_PREFIX}*") if _pid_of(d) == pid[0]]
-    assert len(left) == 2        # clock and faulty
-    removed = remove_stale_extractions()
-    assert set(left) <= set(removed) and not any(d.exists() for d in left)
+
+    def left():
+        return [d for d in Path(tempfile.gettempdir()).glob(f"{EXTRACTION_PREFIX}*") if _pid_of(d) == pid[0]]
+    deadline = time.monotonic() + 5
+    while left() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    remove_stale_extractions()
+    assert left() == []
 
 
 # ------------------------------------------------------------ exit statuses (README.md)

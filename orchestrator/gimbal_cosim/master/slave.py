@@ -16,6 +16,7 @@ raises :class:`SlaveError` naming the instance, the FMI function and the time.
 """
 from __future__ import annotations
 
+import atexit
 import ctypes
 import os
 import shutil
@@ -92,12 +93,23 @@ def remove_stale_extractions() -> list[Path]:
 
 
 def extraction_dir() -> str:
-    """A new directory to extract an FMU into (:data:`EXTRACTION_PREFIX`), stale ones removed first."""
+    """A new directory to extract an FMU into (:data:`EXTRACTION_PREFIX`), stale ones removed first.
+
+    What this process leaves (a signal between making the directory and
+    handing it to the slave that removes it) goes at its exit.
+    """
     global _swept
     if not _swept:
         _swept = True
         remove_stale_extractions()
+        atexit.register(_remove_own_extractions, os.getpid())
     return tempfile.mkdtemp(prefix=f"{EXTRACTION_PREFIX}{os.getpid()}_")
+
+
+def _remove_own_extractions(pid: int) -> None:
+    if os.getpid() == pid:   # not in a forked child
+        for d in Path(tempfile.gettempdir()).glob(f"{EXTRACTION_PREFIX}{pid}_*"):
+            shutil.rmtree(d, ignore_errors=True)
 
 
 class Port:
@@ -300,12 +312,14 @@ class Slave(AbstractSlave):
     def __init__(self, fmu_path: str | Path, instance_name: str,
                  logger: Callable[[str, int, str, str], None] | None = None):
         self.name = instance_name
-        unzipdir = extraction_dir()
+        unzipdir = None
         try:
+            unzipdir = extraction_dir()
             self.md = read_model_description(str(fmu_path))
             self._dir = extract(str(fmu_path), unzipdir=unzipdir)
         except BaseException as exc:  # fmpy raises what zipfile and lxml raise, and bare Exceptions
-            shutil.rmtree(unzipdir, ignore_errors=True)
+            if unzipdir is not None:
+                shutil.rmtree(unzipdir, ignore_errors=True)
             if not isinstance(exc, Exception):   # Ctrl-C, a signal: on its way, nothing left behind
                 raise
             raise SlaveError(f"{instance_name}: cannot unpack {Path(fmu_path).name}: "

@@ -273,3 +273,18 @@ def test_report_blocks_refuses_missing_fmus_and_keeps_the_old_file(tmp_path, cap
     doc.write_text("the old text\n")
     assert main(["report", "blocks", "--fmu-dir", str(tmp_path / "none"), "--out", str(doc)]) == 2
     assert "no GimbalPlant.fmu" in capsys.readouterr().err and doc.read_text() == "the old text\n"
+
+
+def test_stale_extractions_of_dead_processes_are_removed_and_live_ones_kept():
+    from gimbal_cosim.master.slave import EXTRACTION_PREFIX, remove_stale_extractions
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()
+    gone = Path(tempfile.mkdtemp(prefix=f"{EXTRACTION_PREFIX}{dead}_"))
+    (gone / "modelDescription.xml").write_text("<x/>")
+    mine = Path(tempfile.mkdtemp(prefix=f"{EXTRACTION_PREFIX}{os.getpid()}_"))
+    try:
+        removed = remove_stale_extractions()
+        assert gone in removed and not gone.exists() and mine.exists()
+    finally:
+        import shutil
+        shutil.rmtree(mine, ignore_errors=True)

@@ -44,7 +44,8 @@ class Problem:
 
     def __str__(self) -> str:
         f, line = self.where[:2] if self.where else ("?", 0)
-        return f"{f}:{line}: {self.field}: {self.message}"
+        place = f"{f}:{line}" if line else str(f)   # line 0: the file as a whole
+        return f"{place}: {self.field}: {self.message}"
 
 
 class Problems:

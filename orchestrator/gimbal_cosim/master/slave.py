@@ -137,7 +137,13 @@ class Port:
         doubles, ints (a Boolean 0 or 1) or ``bytes`` (UTF-8) after the kind.
     n : int
         Number of variables.
+    get, set : ctypes function or None
+        fmi2Get/Set of the port's kind, bound by the in-process slave that
+        made the port (:meth:`Slave.port`), so a step looks up nothing.
     """
+
+    get = None
+    set = None
 
     def __init__(self, names: Sequence[str], md_vars: Mapping[str, Any], kind: str | None = None):
         missing = [n for n in names if n not in md_vars]
@@ -172,6 +178,7 @@ class Port:
         p.vr = (fmi2ValueReference * n).from_buffer(self.vr, start * ctypes.sizeof(fmi2ValueReference))
         p.values = (ctype * n).from_buffer(self.values, start * ctypes.sizeof(ctype))
         p.n = n
+        p.get, p.set = self.get, self.set
         return p
 
 
@@ -371,7 +378,9 @@ class Slave(AbstractSlave):
 
     # ---------------------------------------------------------------- setup
     def port(self, names: Sequence[str], kind: str | None = None) -> Port:
-        return Port(names, self.vars, kind)
+        p = Port(names, self.vars, kind)
+        p.get, p.set = self._get[p.kind], self._set[p.kind]
+        return p
 
     def set_start_values(self, values: Mapping[str, Any]) -> None:
         """Set parameters/start values by name, each with its type's fmi2Set function."""
@@ -424,7 +433,7 @@ class Slave(AbstractSlave):
     # ------------------------------------------------------------- stepping
     def write(self, port: Port) -> None:
         """fmi2SetReal (Integer, Boolean, String) of the port's values."""
-        status = self._set[port.kind](self._c, port.vr, port.n, port.values)
+        status = (port.set or self._set[port.kind])(self._c, port.vr, port.n, port.values)
         if status > 1:
             self._fail(f"fmi2Set{port.kind}", status)
 
@@ -434,7 +443,7 @@ class Slave(AbstractSlave):
         Strings are copied at once: the FMU's own are valid only until its next call.
         """
         values = port.values
-        status = self._get[port.kind](self._c, port.vr, port.n, values)
+        status = (port.get or self._get[port.kind])(self._c, port.vr, port.n, values)
         if status > 1:
             self._fail(f"fmi2Get{port.kind}", status)
         if port.kind == "String":

@@ -21,6 +21,7 @@ $(STAMP): pyproject.toml $(PACKAGES)
 	@touch $(STAMP)
 
 fmus: $(STAMP)
+	@mkdir -p results
 	$(PY) -m gimbal_cosim build
 
 # The main job: the closed-loop tracking scenario (thesis Chapter 4): results.csv,

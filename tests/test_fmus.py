@@ -337,6 +337,7 @@ def test_readme_fmpy_simulate_examples_run_as_written(fmu_dir, tmp_path, argv):
     name = Path(argv[2]).stem
     make, ins, outs = PLAIN[name]
     out = tmp_path / opts["--output-file"]
+    out.parent.mkdir(parents=True, exist_ok=True)   # results/, as every make target makes it
     cmd = [FMPY, "simulate", str(fmu_dir / f"{name}.fmu"), *argv[3:]]
     cmd[cmd.index("--input-file") + 1] = str(REPO / opts["--input-file"])
     cmd[cmd.index("--output-file") + 1] = str(out)

@@ -266,11 +266,11 @@ differences, and a Monte Carlo of the tracking scenario.
 ## Running a sweep
 
 ```sh
-gimbal-cosim sweep scenarios/sweeps/table_3_1.yaml            # local cluster, one worker per core
-gimbal-cosim sweep SWEEP.yaml --workers 2 --out results/mine
-gimbal-cosim sweep SWEEP.yaml --scheduler tcp://HOST:8786     # a running Dask cluster
-gimbal-cosim sweep SWEEP.yaml --sequential                    # no Dask, in this process
-gimbal-cosim sweep --report                                   # every sweep below, then this file
+.venv/bin/gimbal-cosim sweep scenarios/sweeps/table_3_1.yaml            # local cluster, one worker per core
+.venv/bin/gimbal-cosim sweep SWEEP.yaml --workers 2 --out results/mine
+.venv/bin/gimbal-cosim sweep SWEEP.yaml --scheduler tcp://HOST:8786     # a running Dask cluster
+.venv/bin/gimbal-cosim sweep SWEEP.yaml --sequential                    # no Dask, in this process
+.venv/bin/gimbal-cosim sweep --report                                   # every sweep below, then this file
 ```
 
 Options: `--out DIR` (default `results/sweeps/<sweep name>/`), `--cache DIR` (default
@@ -348,9 +348,9 @@ file's. A range, linspace or distribution whose values a double cannot hold (`un
   the FMUs by absolute path) and have the project installed (`pip install -e .`):
 
   ```sh
-  dask scheduler --port 8786                                      # on HOST
-  dask worker tcp://HOST:8786 --nworkers 2 --nthreads 1           # on each machine
-  gimbal-cosim sweep SWEEP.yaml --scheduler tcp://HOST:8786
+  .venv/bin/dask scheduler --port 8786                              # on HOST
+  .venv/bin/dask worker tcp://HOST:8786 --nworkers 2 --nthreads 1   # on each machine
+  .venv/bin/gimbal-cosim sweep SWEEP.yaml --scheduler tcp://HOST:8786
   ```
 
   The cluster's own configuration then decides retries (`distributed.scheduler.allowed-failures`).

@@ -4,26 +4,11 @@ The command line (``gimbal_cosim.cli``) parses the arguments and calls
 :func:`run_command`; the heavy imports (NumPy, SciPy, scikit-learn,
 python-control) happen inside it.
 """
-import os
-import tempfile
 from pathlib import Path
 
 _CONTROLLER_SRC = Path(__file__).resolve().parents[1]
 DEFAULT_GAINS = _CONTROLLER_SRC / "gains" / "default_gains.json"
 DEFAULT_REPORT = _CONTROLLER_SRC.parent / "docs" / "DESIGN-REPORT.md"
-
-
-def _check_writable(path, error):
-    """Make ``path``'s directory and check a file can be written there, or raise ``error``."""
-    if path.is_dir():
-        raise error(f"{path} is a directory; give the file to write")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=path.parent)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise error(f"{path}: cannot be written ({exc.strerror or exc})") from None
 
 
 def run_command(args, progress=None):
@@ -40,8 +25,6 @@ def run_command(args, progress=None):
 
     if args.k is not None and args.k < 1:
         raise DesignError(f"--k must be >= 1, got {args.k}")
-    for path in (args.out, args.report):   # before the minutes of computing, not after
-        _check_writable(Path(path), DesignError)
     result = pipeline.run(quick=args.quick, scaling=args.scaling, k=args.k, log=log,
                           progress=None if args.quiet else progress)
     args.out.parent.mkdir(parents=True, exist_ok=True)

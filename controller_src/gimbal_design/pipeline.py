@@ -19,13 +19,18 @@ rho                    0.1                see BRYSON_WHY
 """
 import time
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
+from tqdm import tqdm
 
 from . import cluster as clustering
 from . import lqi, linearize, models, trim
 from .gains import MODELS as GAIN_MODELS
 from .gains import document, subsystem_entry
+
+#: The progress bar of a run given none: tqdm's own, switched off.
+NO_BAR = partial(tqdm, disable=True)
 
 THESIS_K = {"global": 2, "local_inner": 2, "local_outer": 3}
 
@@ -235,7 +240,7 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
         and the nonlinear check (one per step run). It only watches.
     """
     say = log or (lambda s: None)
-    bar = progress or _NoBar
+    bar = progress or NO_BAR
     timings = {}
     t0 = time.perf_counter()
 
@@ -287,22 +292,6 @@ def run(quick=False, scaling="standardised", plant=None, actuators=None, bryson=
         stage("nonlinear check", t)
     timings["total"] = time.perf_counter() - t0
     return result
-
-
-class _NoBar:
-    """The progress bar of a run given none: shows nothing."""
-
-    def __init__(self, total=None, desc=None):
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    def update(self, n=1):
-        pass
 
 
 def gains_document(result, bryson=BRYSON):

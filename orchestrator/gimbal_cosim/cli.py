@@ -189,8 +189,14 @@ def _progress(quiet, **options):
 def cmd_design(args):
     from gimbal_design.cli import DEFAULT_GAINS, DEFAULT_REPORT, run_command
 
-    args.out = args.out or DEFAULT_GAINS
-    args.report = args.report or DEFAULT_REPORT
+    from .results.files import prepare_out_dir
+
+    args.out = Path(args.out or DEFAULT_GAINS)
+    args.report = Path(args.report or DEFAULT_REPORT)
+    for path in (args.out, args.report):   # before the minutes of computing, not after
+        if path.is_dir():
+            raise GimbalCosimError(f"{path} is a directory; give the file to write")
+        prepare_out_dir(path.parent)
     return run_command(args, progress=_progress(args.quiet, leave=False))
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -205,7 +206,14 @@ def with_derived(system: System, names: list[str], data: np.ndarray) -> tuple[li
     return list(names) + [dv.signal for dv in specs], np.column_stack([data] + extra)
 
 
-def _units(system):
+def metric_unit(m: Any, units: dict, info: dict | None = None) -> str:
+    """The unit of metric ``m``'s value: its family's unit with ``[y]`` its signal's (``units``)."""
+    info = info or metrics_mod.arguments()
+    return info[m.metric][0].replace("[y]", units.get(m.signal) or "1")
+
+
+def signal_units(system: System) -> dict:
+    """``{signal: unit}`` of every variable (its own or its declared type's) and derived signal."""
     units = {dv.signal: dv.unit for dv in system.scenario.derived}
     for name, r in system.instances.items():
         for v in r.variables.values():
@@ -234,7 +242,7 @@ def evaluate(system: System, names: list[str], data: np.ndarray) -> list[Check]:
     """Judge the scenario's expectations on recorded ``data``; list of :class:`Check`."""
     sc = system.scenario
     col = {n: i for i, n in enumerate(names)}
-    units = _units(system)
+    units = signal_units(system)
     t = data[:, 0]
     checks = []
     info = metrics_mod.arguments()
@@ -243,7 +251,7 @@ def evaluate(system: System, names: list[str], data: np.ndarray) -> list[Check]:
         if m.minus:
             y = y - data[:, col[m.minus]]
         kwargs = {k: (data[:, col[v]] if isinstance(v, str) else v) for k, v in m.kwargs.items()}
-        unit = info[m.metric][0].replace("[y]", units.get(m.signal) or "1")
+        unit = metric_unit(m, units, info)
         try:
             value = float(metrics_mod.compute(m.metric, t, y, **kwargs))
         except (metrics_mod.MetricError, ValueError, ArithmeticError) as exc:
@@ -347,7 +355,7 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
                 metrics = system.scenario.metrics   # evaluate() gives their checks first, in order
                 judged = ([Judged(m, c) for m, c in zip(metrics, checks)] if result.ok and derive_error is None
                           else [Judged(m) for m in metrics])
-                plot_results(out, names, data, system.scenario.plots, _units(system),
+                plot_results(out, names, data, system.scenario.plots, signal_units(system),
                              f"{system.scenario.path.name}: {system.scenario.description}", types,
                              judged, _levels(system))
             except Exception as exc:  # a plot must not cost the run's files
@@ -393,5 +401,5 @@ def scenarios_with_expectations(root: str | Path) -> list[Path]:
     return [p for p in sorted(Path(root).glob("*.yaml")) if has_expect(p)]
 
 
-__all__ = ["run_scenario", "run_system", "evaluate", "load", "update_reference", "scenarios_with_expectations",
-           "Outcome", "Check"]
+__all__ = ["metric_unit", "signal_units", "run_scenario", "run_system", "evaluate", "load", "update_reference",
+           "scenarios_with_expectations", "Outcome", "Check"]

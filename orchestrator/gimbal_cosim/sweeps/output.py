@@ -282,14 +282,10 @@ def plot(path: Path, sweep: Sweep, rows: dict) -> Path | None:
 
 def metric_bounds(sweep: Sweep) -> dict[str, tuple[str, float | None, float | None]]:
     """``{label: (unit, min, max)}`` of the base scenario's metrics (a tube: its excess, 0 allowed)."""
-    from ..results import metrics as metrics_mod
-    from ..scenario.system import unit_of
+    from ..runner import metric_unit, signal_units
 
-    info = metrics_mod.arguments()
-    units = {f"{n}.{v.name}": unit_of(v) for n, r in sweep.system.instances.items() for v in r.variables.values()}
-    units.update({dv.signal: dv.unit for dv in sweep.system.scenario.derived})
-    out = {m.label: (info[m.metric][0].replace("[y]", units.get(m.signal) or "1"), m.min, m.max)
-           for m in sweep.system.scenario.metrics}
+    units = signal_units(sweep.system)
+    out = {m.label: (metric_unit(m, units), m.min, m.max) for m in sweep.system.scenario.metrics}
     ref = sweep.system.scenario.reference
     for s in (ref.signals if ref is not None else ()):
         out[f"tube {s}"] = (units.get(s) or "", None, 0.0)

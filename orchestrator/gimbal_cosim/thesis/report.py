@@ -25,9 +25,14 @@ import math
 from functools import partial
 from pathlib import Path
 
+from tqdm import tqdm
+
 from .runs import STOP_TIME, count, direct_form_rows, error_rows, lqi_rows, motor_rows, rows, stabilisation_rows
 from .tables import (ERROR_WINDOW, TABLE_3_5, TABLE_3_10, TABLE_3_11, TABLE_3_12, TABLE_3_13, TABLE_3_14, TABLE_3_15,
                      meets_criteria)
+
+#: The progress bar of a report given none: tqdm's own, switched off.
+NO_BAR = partial(tqdm, disable=True)
 
 
 _MODE_NAME = {"global_lqi": "global LQI", "local_lqi": "local LQI", "cascade_pi": "cascade PI"}
@@ -353,7 +358,7 @@ def report(out, fmu_dir=None, quick=False, progress=None):
     """
     sections = _sections(quick)
     done = {}
-    with (progress or _NoBar)(total=sum(n for _f, n in sections.values()), desc="report thesis") as bar:
+    with (progress or NO_BAR)(total=sum(n for _f, n in sections.values()), desc="report thesis") as bar:
         for name, (function, _n) in sections.items():
             bar.set_description(name)
             done[name] = function(fmu_dir=fmu_dir, on_run=bar.update)
@@ -366,25 +371,6 @@ def report(out, fmu_dir=None, quick=False, progress=None):
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
     return text
-
-
-class _NoBar:
-    """The progress bar of a report given none: shows nothing."""
-
-    def __init__(self, total=None, desc=None):
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    def update(self, n=1):
-        pass
-
-    def set_description(self, desc):
-        pass
 
 
 __all__ = ["error_markdown", "lqi_markdown", "markdown", "extra_markdown", "report"]

@@ -6,6 +6,7 @@ files are read once per process however many variants are built from them.
 
 On the master's test FMUs (tests/fmus/): a clock driving a gain, 20 ms."""
 import pickle
+from pathlib import Path
 import textwrap
 
 import numpy as np
@@ -169,3 +170,50 @@ def test_a_sweep_variant_ships_as_base_path_and_overrides(tmp_path, base, monkey
     outcome = run_scenario(shipped["scenario"], overrides=shipped["overrides"], separate_processes=False)
     assert reads == [] and peak(outcome) == 4.0
     assert len({x.hash for x in sw.variants}) == 2
+
+
+def test_a_plus_key_appends_to_the_included_list_and_keeps_each_items_place(tmp_path, mt_dir):
+    """``signals+`` / ``events+`` extend the included lists; a plain key replaces (docs/SCENARIOS.md)."""
+    write(tmp_path / "base.yaml", BASE, mt_dir)
+    write(tmp_path / "more.yaml", """\
+        include: base.yaml
+        events+:
+          - {time: 0.015, instance: gain, variable: u, action: override, value: 3.0}
+        record:
+          signals+: [gain.u]
+        expect:
+          metrics+:
+            - {metric: peak, signal: gain.u, max: 100.0}
+        """)
+    write(tmp_path / "replaced.yaml", """\
+        include: base.yaml
+        record:
+          signals: [gain.u]
+        """)
+    problems = document.Problems()
+    doc = document.read_document(tmp_path / "more.yaml", problems)
+    assert not problems.items
+    assert doc["record"]["signals"] == ["clock.t_end", "gain.y", "gain.u"]
+    assert [e["time"] for e in doc["events"]] == [0.01, 0.015]
+    assert [m["signal"] for m in doc["expect"]["metrics"]] == ["gain.y", "gain.u"]
+    # each item keeps the file and line it was written at
+    places = doc["record"]["signals"].item_where
+    assert [Path(f).name for f, _line in places] == ["base.yaml", "base.yaml", "more.yaml"]
+    assert "signals+" not in doc["record"] and "events+" not in doc
+    replaced = document.read_document(tmp_path / "replaced.yaml", problems)
+    assert replaced["record"]["signals"] == ["gain.u"]
+    got = run_scenario(tmp_path / "more.yaml")
+    assert got.result.ok
+    u = got.data[:, got.names.index("gain.u")]
+    assert u[-1] == 3.0 and 1.0 in u  # both events applied
+    assert [c.value for c in got.checks] == [2.0 * 3.0, 3.0]  # peak of gain.y = k u; of gain.u
+
+
+def test_a_plus_key_without_a_list_to_extend_is_reported(tmp_path, mt_dir):
+    write(tmp_path / "base.yaml", BASE, mt_dir)
+    write(tmp_path / "bad.yaml", """\
+        include: base.yaml
+        description+: [not, a, list, key]
+        """)
+    with pytest.raises(ScenarioError, match=r"description\+"):
+        load(tmp_path / "bad.yaml")

@@ -1,8 +1,10 @@
 """A scenario file and the files it includes, read and merged into one marked document.
 
 Merging (an included file first, the including file on top): mappings merge
-key by key, recursively; ``connections`` lists are concatenated; every other
-value is replaced (``disconnect`` is applied by the connections' parser).
+key by key, recursively; ``connections`` lists are concatenated; a list
+written under ``key+`` (``signals+: [...]``, ``events+: [...]``) is appended
+to the included list of ``key``; every other value is replaced
+(``disconnect`` is applied by the connections' parser).
 Every key and item keeps the ``(file, line)`` it was written at.
 
 A document and its includes share one budget of YAML nodes (:mod:`.limits`):
@@ -187,19 +189,32 @@ def merge(base: MarkedDict, top: MarkedDict, path: str = "") -> MarkedDict:
         out[k] = v
         out.key_where[k] = base.at(k)
     for k, v in top.items():
-        if k == "connections" and not path and isinstance(out.get(k), list) and isinstance(v, list):
-            merged = MarkedList(where=v.where)
-            for src in (out[k], v):
-                for i, item in enumerate(src):
-                    merged.append(item)
-                    merged.item_where.append(src.at(i) if isinstance(src, MarkedList) else src.where)
-            out[k] = merged
-        elif isinstance(out.get(k), MarkedDict) and isinstance(v, MarkedDict):
-            out[k] = merge(out[k], v, f"{path}{k}.")
+        appended = isinstance(k, str) and k.endswith("+") and isinstance(v, list)
+        if appended and not isinstance(out.get(k[:-1], []), list):
+            appended = False  # nothing to append to: the parser reports the key
+        if appended:
+            k = k[:-1]
+            out[k] = _concatenated(out.get(k, []), v)
+        elif k == "connections" and not path and isinstance(out.get(k), list) and isinstance(v, list):
+            out[k] = _concatenated(out[k], v)
+        elif isinstance(v, MarkedDict):
+            below = out.get(k)
+            out[k] = merge(below if isinstance(below, MarkedDict) else MarkedDict(where=v.where), v,
+                           f"{path}{k}.")
         else:
             out[k] = v
         out.key_where[k] = top.at(k)
     return out
+
+
+def _concatenated(first: list, second: list) -> MarkedList:
+    """The items of ``first`` then those of ``second``, each at the place it was written."""
+    merged = MarkedList(where=getattr(second, "where", None))
+    for src in (first, second):
+        for i, item in enumerate(src):
+            merged.append(item)
+            merged.item_where.append(src.at(i) if isinstance(src, MarkedList) else getattr(src, "where", None))
+    return merged
 
 
 __all__ = ["read_document", "merge"]

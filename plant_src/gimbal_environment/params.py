@@ -23,7 +23,8 @@ from gimbal_common.errors import ParameterError
 from gimbal_common.params import merge
 
 from .motion import AXES, N_COMPONENTS, PRESET_NAMES, PRESETS, realise
-from .target import DEFAULT_POSITION, DEFAULT_VELOCITY, make_path, parse_path, path_problems
+from .target import (DEFAULT_POSITION, DEFAULT_VELOCITY, make_path, parse_path, path_problems,
+                     text_problems)
 
 _AXIS_LONG = {"roll": "roll (phi, about x)", "pitch": "pitch (theta, about y)",
               "yaw": "yaw (psi, about z)"}
@@ -74,6 +75,10 @@ PARAMETERS = _build_parameters()
 DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
 
 
+#: The target's start position and velocity parameters, x, y, z.
+START_NAMES = tuple(f"target_{axis}0" for axis in "xyz")
+VELOCITY_NAMES = tuple(f"target_v{axis}0" for axis in "xyz")
+
 _NON_NEGATIVE = ("scale",) + tuple(f"{axis}_{q}_{i}" for axis in AXES for q in ("amp", "freq")
                                    for i in range(1, N_COMPONENTS + 1))
 
@@ -93,8 +98,10 @@ def validate(params=None, where="Environment"):
     gimbal_common.errors.ParameterError
         Naming every problem at once: unknown names, wrong types, non-finite
         numbers, negative amplitudes, frequencies, scale or seed, a preset
-        that is not one of :data:`.motion.PRESET_NAMES`, every bad segment
-        of ``target_path`` (:func:`.target.path_problems`).
+        that is not one of :data:`.motion.PRESET_NAMES`, a ``target_path``
+        text too long or not ASCII (:func:`.target.text_problems`, on the
+        text as given), else every bad segment of ``target_path``
+        (:func:`.target.path_problems`).
     """
     params = {} if params is None else dict(params)
     out, problems = merge(PARAMETERS, params)
@@ -104,12 +111,13 @@ def validate(params=None, where="Environment"):
             problems.append((name, f"must be >= 0, got {out[name]!r}"))
     if out["seed"] is not None and out["seed"] < 0:
         problems.append(("seed", f"must be >= 0, got {out['seed']!r}"))
-    start = [out[f"target_{axis}0"] for axis in "xyz"]
-    velocity = [out[f"target_v{axis}0"] for axis in "xyz"]
+    start = [out[name] for name in START_NAMES]
+    velocity = [out[name] for name in VELOCITY_NAMES]
     if out["target_path"] is not None:
-        if None in start or None in velocity:  # reported above: check the syntax only
+        why = text_problems(params.get("target_path", out["target_path"]))  # the text as given
+        if not why and (None in start or None in velocity):  # reported above: check the syntax only
             why = parse_path(out["target_path"])[1]
-        else:
+        elif not why:
             why = path_problems(start, velocity, out["target_path"])
         problems += [("target_path", w) for w in why]
     if problems:
@@ -136,5 +144,5 @@ def components(p):
 
 def target_path(p):
     """The compiled flight path (:class:`.target.TargetPath`) of the validated parameters ``p``."""
-    return make_path(tuple(p[f"target_{axis}0"] for axis in "xyz"),
-                     tuple(p[f"target_v{axis}0"] for axis in "xyz"), p["target_path"])
+    return make_path(tuple(p[name] for name in START_NAMES), tuple(p[name] for name in VELOCITY_NAMES),
+                     p["target_path"])

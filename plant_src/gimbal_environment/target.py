@@ -41,7 +41,10 @@ state at t = 0:
     current position (within :data:`WAYPOINT_TOLERANCE_M`).
 
 After the last segment the target flies straight on; an empty path is
-straight flight for ever. Before t = 0 the target is on the straight line
+straight flight for ever. A path has at most :data:`MAX_SEGMENTS` non-blank
+segments and its text at most :data:`MAX_PATH_LENGTH` bytes (UTF-8), ASCII
+only (:func:`text_problems`): the native Environment keeps a compiled path in
+fixed-size arrays and reads the text as bytes. Before t = 0 the target is on the straight line
 through the start state (the path begins at t = 0).
 
 Evaluation is closed-form per piece (no integration): the start time and
@@ -72,6 +75,15 @@ WAYPOINT_TOLERANCE_M = 1e-6
 
 #: Segment kinds and the names of their numbers.
 SEGMENT_ARGS = {"straight": ("T",), "turn": ("T", "RATE"), "to": ("X", "Y", "Z")}
+
+#: The segment grammar as messages show it: "straight T, turn T RATE, to X Y Z".
+GRAMMAR = ", ".join(" ".join((kind,) + names) for kind, names in SEGMENT_ARGS.items())
+
+#: Most non-blank segments of a path (a compiled path has at most 2 pieces per segment and 2 more).
+MAX_SEGMENTS = 64
+
+#: Longest ``target_path`` text, in bytes of UTF-8 (as given, before stripping).
+MAX_PATH_LENGTH = 8192
 
 
 @dataclass(frozen=True)
@@ -157,9 +169,13 @@ def parse_path(text):
     (tuple of Segment, list of str)
         The well-formed segments and one message per malformed one (unknown
         kind, wrong count of numbers, a token that is not a finite number, a
-        negative duration), each naming the segment's index and text.
+        negative duration), each naming the segment's index and text; first,
+        one message when there are more than :data:`MAX_SEGMENTS` segments.
     """
     segments, problems = [], []
+    count = sum(1 for raw in text.split(";") if raw.strip())
+    if count > MAX_SEGMENTS:
+        problems.append(f"{count} segments, at most {MAX_SEGMENTS} allowed")
     for index, raw in enumerate(text.split(";"), start=1):
         piece = raw.strip()
         if not piece:
@@ -169,7 +185,7 @@ def parse_path(text):
         kind = kind.lower()
         names = SEGMENT_ARGS.get(kind)
         if names is None:
-            problems.append(f"{where}: unknown kind {kind!r} (straight T, turn T RATE, to X Y Z)")
+            problems.append(f"{where}: unknown kind {kind!r} ({GRAMMAR})")
             continue
         if len(tokens) != len(names):
             problems.append(f"{where}: {kind} takes {len(names)} number(s) "
@@ -261,9 +277,10 @@ def compile_path(position, velocity, segments):
                 t += duration
         else:  # "to"
             where = f"segment {seg.index} {seg.text!r}"
-            speed = math.sqrt(sum(v * v for v in here[3:]))
-            delta = [w - p for w, p in zip(seg.args, here[:3])]
-            distance = math.sqrt(sum(d * d for d in delta))
+            vx, vy, vz = here[3:]
+            speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+            dx, dy, dz = delta = [w - p for w, p in zip(seg.args, here[:3])]
+            distance = math.sqrt(dx * dx + dy * dy + dz * dz)
             if speed == 0.0:
                 problems.append(f"{where}: the speed is 0 m/s at the start of this segment, "
                                 f"so the point is never reached")
@@ -282,6 +299,20 @@ def compile_path(position, velocity, segments):
         end = piece_state(last, t - last.t0)
         push(Piece(t, end[:3], end[3:]))
     return TargetPath(tuple(pieces), tuple(p.t0 for p in pieces), tuple(segments)), problems
+
+
+def text_problems(text):
+    """What makes the raw ``target_path`` ``text`` (before stripping) unreadable (list of str).
+
+    Longer than :data:`MAX_PATH_LENGTH` bytes of UTF-8, or not ASCII (the
+    segment grammar has only ASCII characters); at most one message, and a
+    text with one is not parsed.
+    """
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_PATH_LENGTH:
+        return [f"longer than {MAX_PATH_LENGTH} bytes"]
+    if not text.isascii():
+        return ["not ASCII text (the segments are written in ASCII)"]
+    return []
 
 
 def path_problems(position, velocity, text):

@@ -23,8 +23,8 @@ from gimbal_common.errors import ParameterError
 from gimbal_common.params import merge
 
 from .motion import AXES, N_COMPONENTS, PRESET_NAMES, PRESETS, realise
-from .target import (DEFAULT_POSITION, DEFAULT_VELOCITY, make_path, parse_path, path_problems,
-                     text_problems)
+from .target import (DEFAULT_POSITION, DEFAULT_VELOCITY, MAX_PATH_LENGTH, MAX_SEGMENTS, make_path,
+                     parse_path, path_problems, text_problems)
 
 _AXIS_LONG = {"roll": "roll (phi, about x)", "pitch": "pitch (theta, about y)",
               "yaw": "yaw (psi, about z)"}
@@ -63,7 +63,8 @@ def _build_parameters():
                  "target flight segments after t = 0, ';'-separated: 'straight T' (s), "
                  "'turn T RATE' (s, deg/s, + to starboard, horizontal, vertical speed kept), "
                  "'to X Y Z' (earth point, m, at the current speed); then straight on; "
-                 "empty = straight", "string"))
+                 f"empty = straight; at most {MAX_SEGMENTS} segments, {MAX_PATH_LENGTH} bytes, ASCII",
+                 "string"))
     return tuple(rows)
 
 

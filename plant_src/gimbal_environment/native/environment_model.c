@@ -630,7 +630,8 @@ static void compile_path(const char *text, size_t len, const double position[3],
             const double distance = sqrt(dx * dx + dy * dy + dz * dz);
             if (speed == 0.0) {
                 begin_segment(pr, &seg);
-                put_text(pr, "the speed is 0 m/s at the start of this segment, so the point is never reached");
+                put_text(pr, "the speed is 0 m/s at the start of this segment, "
+                             "so the point is never reached");
                 continue;
             }
             if (distance <= ENV_WAYPOINT_TOLERANCE_M) {
@@ -697,7 +698,8 @@ static const char *unreadable(const char *raw, size_t n)
 static size_t normalised(const char *raw, size_t n, char *out)
 {
     strip(&raw, &n);
-    for (size_t i = 0; i < n; i++) out[i] = (raw[i] >= 'A' && raw[i] <= 'Z') ? (char)(raw[i] - 'A' + 'a') : raw[i];
+    for (size_t i = 0; i < n; i++)
+        out[i] = (raw[i] >= 'A' && raw[i] <= 'Z') ? (char)(raw[i] - 'A' + 'a') : raw[i];
     out[n] = '\0';
     return n;
 }

@@ -51,6 +51,10 @@ FMI2_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 #: The flags every native FMU is compiled with (module docstring).
 CFLAGS = ("-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c11", "-Wall", "-Wextra")
 
+#: Added for an FMU's library: only the fmi2 functions (``FMI2_Export`` in fmi2Functions.h)
+#: are exported, so two native FMUs in one process never bind to each other's symbols.
+FMU_CFLAGS = ("-fvisibility=hidden",)
+
 _PLATFORMS = ("linux64", "darwin64")
 
 
@@ -65,7 +69,8 @@ class Variable:
     ``start`` is None for no start attribute (an Enumeration's is its item's
     value); ``unit`` None or "1" for none. ``declaredType`` is the
     :class:`~gimbal_common.enumerations.Enumeration` of an ``Enumeration``
-    variable (written into ``<TypeDefinitions>``), None otherwise.
+    variable (written into ``<TypeDefinitions>``), None otherwise. ``min`` and
+    ``max`` (None for none) are a Real's or an Integer's declared range.
     """
 
     name: str
@@ -78,6 +83,8 @@ class Variable:
     description: str = ""
     initial: str = None
     declaredType: Enumeration = None
+    min: float = None
+    max: float = None
 
     def __post_init__(self):
         if (self.type == "Enumeration") != (self.declaredType is not None):
@@ -126,7 +133,8 @@ def _text(value):
 
 def model_description(model_name: str, model_identifier: str, guid: str, description: str,
                       variables, unit_bases: dict, cosimulation: dict | None = None, source_files=(),
-                      log_categories=(), author: str = "gimbal-cosim") -> str:
+                      log_categories=(), author: str = "gimbal-cosim",
+                      default_experiment: dict | None = None) -> str:
     """The ``modelDescription.xml`` text of a co-simulation FMU.
 
     Parameters
@@ -146,6 +154,9 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
         C files listed in ``<SourceFiles>`` (shipped in ``sources/``).
     log_categories : sequence of (name, description)
     author : str
+    default_experiment : dict, optional
+        ``<DefaultExperiment>`` attributes (``startTime``, ``stopTime``,
+        ``tolerance``, ``stepSize``; numbers), e.g. ``{"stepSize": 0.001}``.
 
     Returns
     -------
@@ -174,6 +185,8 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
         cats = SubElement(root, "LogCategories")
         for name, text in log_categories:
             SubElement(cats, "Category", name=name, description=text)
+    if default_experiment:
+        SubElement(root, "DefaultExperiment", {k: _text(float(v)) for k, v in default_experiment.items()})
     mvs = SubElement(root, "ModelVariables")
     outputs = []
     for index, v in enumerate(variables, start=1):
@@ -189,6 +202,10 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
             typed["start"] = _text(float(v.start) if v.type == "Real" else v.start)
         if v.unit and v.unit != "1":
             typed["unit"] = v.unit
+        for bound in ("min", "max"):
+            value = getattr(v, bound)
+            if value is not None:
+                typed[bound] = repr(float(value)) if v.type == "Real" else str(int(value))
         if v.declaredType is not None:
             typed = {"declaredType": v.declaredType.name, **typed}
         SubElement(sv, v.type, typed)
@@ -216,9 +233,11 @@ def find_compiler(cc: str | None = None) -> list[str]:
     return [path, *command[1:]]
 
 
-def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc: str | None = None) -> Path:
-    """Compile ``sources`` into the shared library ``output``; returns its path."""
-    command = [*find_compiler(cc), *CFLAGS, "-I", str(FMI2_HEADERS),
+def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc: str | None = None,
+                    flags=()) -> Path:
+    """Compile ``sources`` into the shared library ``output`` (:data:`CFLAGS`, then ``flags``);
+    returns its path."""
+    command = [*find_compiler(cc), *CFLAGS, *flags, "-I", str(FMI2_HEADERS),
                *(f"-I{d}" for d in include_dirs), *(f"-D{d}" for d in defines),
                *(str(s) for s in sources), "-o", str(output), "-lm"]
     try:
@@ -251,7 +270,7 @@ def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None) ->
     with tempfile.TemporaryDirectory(prefix="gimbal_native_") as tmp:
         lib = Path(tmp) / f"{fmu.model_identifier}{fmpy.sharedLibraryExtension}"
         include_dirs = sorted({str(Path(h).resolve().parent) for h in fmu.headers})
-        compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc)
+        compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc, FMU_CFLAGS)
         partial = Path(tmp) / target.name
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", fmu.model_description)

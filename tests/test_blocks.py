@@ -11,8 +11,9 @@ from gimbal_build.discovery import REPO_ROOT, build_all, discover
 from gimbal_common.block_model import BlockModel
 from gimbal_common.errors import BuildError
 
-#: The FMUs the project builds, in build order.
-BLOCKS = ("GimbalPlant", "Actuators", "Environment", "Controller", "Tracker", "ControllerC")
+#: The FMUs the project builds, in build order: the pythonfmu ones, then the native (C) ones.
+PYTHON_BLOCKS = ("GimbalPlant", "Actuators", "Environment", "Controller", "Tracker")
+BLOCKS = (*PYTHON_BLOCKS, "ControllerC", "ActuatorsC")
 
 
 def test_blocks_md_is_up_to_date(fmu_dir):
@@ -84,12 +85,14 @@ def test_build_all_refuses_unknown_names_before_building(tmp_path):
 
 
 def test_a_block_declaration_is_not_bundled(fmu_dir):
-    """fmu_build.py imports gimbal_build, which an FMU does not carry: it stays out."""
+    """fmu_build.py imports gimbal_build, which an FMU does not carry: it stays out; so does a
+    package's C twin (its native/ folder)."""
     import zipfile
 
-    for name in BLOCKS[:-1]:
+    for name in PYTHON_BLOCKS:
         names = zipfile.ZipFile(fmu_dir / f"{name}.fmu").namelist()
         assert not [n for n in names if n.endswith("fmu_build.py") or "__pycache__" in n], name
+        assert not [n for n in names if "/native/" in n or n.endswith(".c")], name
         assert not [n for n in names if n.startswith("resources/gimbal_build/")], name
 
 

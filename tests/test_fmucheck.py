@@ -12,7 +12,7 @@ computes for the same inputs.
 The checker loads a pythonfmu FMU into a C program: libpython is preloaded
 and PYTHONPATH names this environment's site-packages (numpy, OpenCV,
 filterpy: the FMUs' requirements), as the checker's own README says;
-the native ControllerC.fmu needs neither. The exit status holds a fixed
+the native FMUs (ControllerC.fmu, ActuatorsC.fmu) need neither. The exit status holds a fixed
 fault: pythonfmu 0.7.0 resets its interpreter's owner after that pointer was
 destroyed at exit, and the heap it corrupted made a host that ran
 GimbalPlant.fmu abort (SIGABRT in numpy's libgfortran at exit);
@@ -47,9 +47,14 @@ from shared_tools import FMUCHECK as CHECKER  # noqa: E402  (outside the reposit
 RUNS = {"Tracker": (0.02, 0.4)}
 DEFAULT_RUN = (1e-3, 0.2)
 
-#: FMU -> the plain model its run is compared with (ControllerC: the Python controller).
+#: FMU -> the plain model its run is compared with (a native block: its Python twin's).
 MODELS = {"GimbalPlant": PlantModel, "Actuators": ActuatorModel, "Environment": EnvironmentModel,
-          "Controller": ControllerModel, "ControllerC": ControllerModel, "Tracker": TrackerModel}
+          "Controller": ControllerModel, "ControllerC": ControllerModel, "Tracker": TrackerModel,
+          "ActuatorsC": ActuatorModel}
+
+#: Held inputs of the actuators' runs (torque commands N m, angles rad, rates rad/s), so
+#: that the comparison covers the current loops, the ripple and the friction.
+ACTUATOR_INPUTS = (60.0, -12.0, 0.3, -0.2, 0.5, -0.25)
 
 #: The tracker sees the thesis's scene (the aircraft moving at constant velocity, base and
 #: gimbal still), so that it detects and locks in this host too.
@@ -116,13 +121,22 @@ def _tracker_inputs(t):
     return (0.0,) * 5 + tuple(p + v * t for p, v in zip(TARGET_START, TARGET_VELOCITY)) + TARGET_VELOCITY
 
 
-def _write_tracker_input(path, input_names, stop):
-    """The tracker's input file: the target's straight line, at its ends (fmuCheck interpolates)."""
+def _inputs_of(name):
+    """The inputs of a block's run as a function of time, linear in it (fmuCheck interpolates), or None."""
+    if name == "Tracker":
+        return _tracker_inputs
+    if name in ("Actuators", "ActuatorsC"):
+        return lambda t: ACTUATOR_INPUTS
+    return None
+
+
+def _write_input(path, input_names, stop, u_of):
+    """The input file of a run: the inputs at its ends."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time", *input_names])
         for t in (0.0, stop):
-            w.writerow([repr(t), *map(repr, _tracker_inputs(t))])
+            w.writerow([repr(t), *map(repr, u_of(t))])
 
 
 def _read_csv(path):
@@ -135,7 +149,7 @@ def _model_run(name, md, h, n, times):
     """The plain model's outputs at ``times`` (the checker's), rows of floats in output order."""
     n_inputs = sum(v.causality == "input" for v in md.modelVariables)
     model = MODELS[name]()
-    u_of = _tracker_inputs if name == "Tracker" else lambda t: (0.0,) * n_inputs  # else the start values
+    u_of = _inputs_of(name) or (lambda t: (0.0,) * n_inputs)  # else the start values
     rows = [model.observe(times[0], u_of(times[0]))]
     for k in range(n):
         rows.append(model.step(times[k], times[k + 1] - times[k], u_of(times[k])))
@@ -153,9 +167,9 @@ def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model(fmu_dir, tm
     h, stop = RUNS.get(name, DEFAULT_RUN)
     n = round(stop / h)
     args = ["-k", "cs", "-h", h, "-s", stop, "-n", 0, "-o", tmp_path / "out.csv"]
-    if name == "Tracker":
-        _write_tracker_input(tmp_path / "in.csv", [v.name for v in md.modelVariables if v.causality == "input"],
-                             stop)
+    if _inputs_of(name) is not None:
+        _write_input(tmp_path / "in.csv", [v.name for v in md.modelVariables if v.causality == "input"], stop,
+                     _inputs_of(name))
         args += ["-i", tmp_path / "in.csv"]
     assert_clean(*check(fmu, *args, tmp_dir=tmp_path))
     head, rows = _read_csv(tmp_path / "out.csv")
@@ -176,4 +190,4 @@ def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model(fmu_dir, tm
         assert col["detected"][1:].all() and col["locked"][1:].all()
         assert set(col["track_state"][1:]) == {TRACK_STATES.value("tracking")}
         assert list(col["frame"]) == list(range(n + 1))
-    assert np.abs(got[:, real]).max() > 0.0 or name in ("Actuators", "Controller", "ControllerC")
+    assert np.abs(got[:, real]).max() > 0.0 or name in ("Controller", "ControllerC")

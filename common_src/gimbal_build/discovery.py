@@ -1,7 +1,8 @@
 """The blocks of the project, found by their build declarations, and :func:`build_all`.
 
-A block is a folder of a source root (``<name>_src/`` at the repository's top)
-that holds a ``fmu_build.py`` whose module-level ``BUILD`` is a
+A block is a folder of a source root (``<name>_src/`` at the repository's top),
+or the ``native/`` folder of one, that holds a ``fmu_build.py`` whose
+module-level ``BUILD`` is a
 :class:`~gimbal_build.python_fmu.FmuSpec` or a
 :class:`~gimbal_build.native_fmu.NativeSpec`. The declarations are loaded from
 their files (not imported by package name), so a folder that is not a Python
@@ -13,7 +14,7 @@ from typing import Protocol
 
 from gimbal_common.errors import BuildError
 
-from . import SPEC_MODULE
+from . import NATIVE_DIR, SPEC_MODULE
 
 #: The repository the sources are in (the project is installed editable from it).
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -61,12 +62,28 @@ def discover(roots: list[Path] | None = None) -> list[BlockBuild]:
         When a declaration has no ``BUILD`` or two blocks share a name.
     """
     builds = [_load(path) for root in (source_roots() if roots is None else roots)
-              for path in sorted(Path(root).glob(f"*/{SPEC_MODULE}"))]
+              for pattern in (f"*/{SPEC_MODULE}", f"*/{NATIVE_DIR}/{SPEC_MODULE}")
+              for path in sorted(Path(root).glob(pattern))]
     names = [b.name for b in builds]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise BuildError(f"more than one block is named {', '.join(twice)}")
     return sorted(builds, key=lambda b: (b.order, b.name))
+
+
+def find(name: str, roots: list[Path] | None = None) -> BlockBuild:
+    """The discovered block named ``name``.
+
+    Raises
+    ------
+    BuildError
+        When no block has that name (the message lists the blocks).
+    """
+    blocks = discover(roots)
+    for block in blocks:
+        if block.name == name:
+            return block
+    raise BuildError(f"no block named {name} (the blocks: {', '.join(b.name for b in blocks)})")
 
 
 def build_all(dest: str | Path, names: list[str] | None = None) -> list[Path]:

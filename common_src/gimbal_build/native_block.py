@@ -322,6 +322,7 @@ class NativeBlock:
     def describe(self, work_dir: str | Path) -> NativeFmu:
         """Write the generated C files into ``work_dir``; the :class:`NativeFmu` to build."""
         work_dir = Path(work_dir)
+        work_dir.mkdir(parents=True, exist_ok=True)
         header = self.write_params_header(work_dir)
         adapter = work_dir / f"{self.prefix}_fmi2.c"
         fixed = (*LAYER_SOURCES, *LAYER_HEADERS, self.model_source, self.model_header)
@@ -333,7 +334,7 @@ class NativeBlock:
 
     def spec(self, order: int, notes: str = "") -> NativeSpec:
         """The block's ``BUILD`` for ``gimbal-cosim build``."""
-        return NativeSpec(name=self.name, describe=self.describe, order=order, notes=notes)
+        return NativeSpec(name=self.name, describe=self.describe, order=order, notes=notes, block=self)
 
     # ----------------------------------------------- the module in the tests
     def compile_model(self, directory: str | Path, extra_sources=()) -> Path:

@@ -296,12 +296,16 @@ class NativeSpec:
         Place of the block in the build and in docs/BLOCKS.md (ascending).
     notes : str
         Markdown for docs/BLOCKS.md: the block's role, wiring and what a replacement must do.
+    block : object, optional
+        The :class:`gimbal_build.native_block.NativeBlock` the spec was made from (its
+        tables and C names, for the tests of its physics module), None otherwise.
     """
 
     name: str
     describe: Callable[[Path], NativeFmu]
     order: int
     notes: str = ""
+    block: object = None
 
     def build(self, dest: str | Path, cc: str | None = None) -> Path:
         """Generate, compile and package the FMU into directory ``dest``; returns its path.

@@ -5,8 +5,9 @@ shared ``gimbal_common`` package and a ``requirements.txt`` naming the
 third-party packages it imports, so it runs in any Python environment that has
 those (``pythonfmu deploy`` installs them). Every FMU script has a unique module
 name, because two pythonfmu FMUs whose scripts share a module name cannot be
-loaded in one process. A package's build declaration (``fmu_build.py``) and its
-byte-code caches are left out of the FMU: they are not needed to run it.
+loaded in one process. A package's build declaration (``fmu_build.py``), its
+byte-code caches and its C twin (``native/``) are left out of the FMU: they are
+not needed to run it.
 """
 import importlib.util
 import shutil
@@ -16,7 +17,7 @@ from pathlib import Path
 
 from gimbal_common.errors import BuildError
 
-from . import SPEC_MODULE
+from . import NATIVE_DIR, SPEC_MODULE
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -91,7 +92,7 @@ def build_fmu(spec: FmuSpec, dest: str | Path) -> Path:
             if not package.is_dir():
                 raise BuildError(f"{spec.name}: bundled directory {package} does not exist")
             staged = Path(tmp) / package.name
-            shutil.copytree(package, staged, ignore=shutil.ignore_patterns("__pycache__", SPEC_MODULE))
+            shutil.copytree(package, staged, ignore=shutil.ignore_patterns("__pycache__", SPEC_MODULE, NATIVE_DIR))
             files.append(staged)
         req = Path(tmp) / "requirements.txt"
         req.write_text("".join(r + "\n" for r in spec.requirements))

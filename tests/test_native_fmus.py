@@ -28,7 +28,9 @@ from fmpy.validation import validate_fmu
 from gimbal_build.native_fmu import (NativeBuildError, NativeFmu, Variable, build_native_fmu, compile_library,
                                      model_description, stable_guid)
 from gimbal_controller import ControllerModel
-from gimbal_controller.params import ANTI_WINDUP, MODES, PARAMETERS
+from gimbal_build.discovery import find
+from gimbal_common.errors import ParameterError
+from gimbal_controller.params import ANTI_WINDUP, MODES, PARAMETERS, validate
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.results import tube
 from gimbal_cosim.runner import load, run_scenario, run_system
@@ -314,6 +316,31 @@ def test_bad_parameters_fail_initialisation_naming_them(fmu_dir):
     for name in ("Kp_rate_outer: must be >= 0", "anti_windup: must be one of none = 0, clamp = 1, got 2",
                  "torque_limit_inner: must be > 0"):
         assert name in msg
+
+
+def test_the_c_check_words_the_problems_as_params_validate(tmp_path):
+    """controller_check (built alone, called through ctypes) on random bad values of the
+    implemented parameters: the problems of gimbal_controller.params.validate, worded and
+    ordered alike (the modes are items of the Python table, so mode stays valid here)."""
+    import ctypes
+
+    block = find("ControllerC").block
+    lib = ctypes.CDLL(str(block.compile_model(tmp_path)))
+    lib.controller_check.argtypes = (ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t)
+    rng = np.random.default_rng(60)
+    reals = [n for n, _d, _u, _t, k in PARAMETERS if n in block.implemented and k == "real"]
+    for _ in range(200):
+        p = {name: float(rng.choice([-1.0, 0.0, -2.5e-7, np.nan, np.inf, -np.inf]))
+             for name in rng.choice(reals, size=rng.integers(1, 5), replace=False)}
+        p["anti_windup"] = int(rng.choice([0, 1, 2, -1]))
+        try:
+            validate(p)
+            want = []
+        except ParameterError as exc:
+            want = exc.problems
+        why = ctypes.create_string_buffer(8192)
+        n = lib.controller_check(ctypes.byref(block.c_params(p)), why, 8192)
+        assert (n, why.value.decode()) == (len(want), "; ".join(f"{k}: {v}" for k, v in want)), p
 
 
 def _columns(outcome):

@@ -39,6 +39,12 @@ static int implemented_mode(int mode)
     return mode == CONTROLLER_MODE_CASCADE_PI || mode == CONTROLLER_MODE_RATE || mode == CONTROLLER_MODE_TORQUE;
 }
 
+static int item_anti_windup(const ControllerParams *p, char *why, size_t size)
+{
+    return gc_item(why, size, "anti_windup", p->anti_windup, CONTROLLER_ANTI_WINDUP_COUNT,
+                   CONTROLLER_ANTI_WINDUP_LISTING);
+}
+
 static int item_mode(const ControllerParams *p, char *why, size_t size)
 {
     const char *name = mode_name(p->mode);
@@ -51,37 +57,23 @@ static int item_mode(const ControllerParams *p, char *why, size_t size)
                       name ? ")" : "");
 }
 
-static int item_anti_windup(const ControllerParams *p, char *why, size_t size)
-{
-    if (p->anti_windup >= 0 && p->anti_windup < CONTROLLER_ANTI_WINDUP_COUNT) {
-        return 0;
-    }
-    return gc_problem(why, size, "anti_windup", "must be one of %s, got %d", CONTROLLER_ANTI_WINDUP_LISTING,
-                      p->anti_windup);
-}
-
 /* params.validate, in its order: each parameter's type (table order), then >= 0, then > 0. */
 int controller_check(const ControllerParams *p, char *why, size_t size)
 {
     int n = 0;
     why[0] = '\0';
 #define NONE(name)
-#define FINITE(name) \
-    if (!isfinite(p->name)) n += gc_problem(why, size, #name, "must be a finite number, got %s", gc_repr(p->name).text);
+#define FINITE(name) n += gc_finite(why, size, #name, p->name, "must be a finite number");
 #define ITEM(name) n += item_##name(p, why, size);
     CONTROLLER_PARAMETERS(FINITE, NONE, NONE, ITEM)
-#define NON_NEGATIVE(name) \
-    if (isfinite(p->name) && p->name < 0.0) n += gc_problem(why, size, #name, "must be >= 0, got %s", gc_repr(p->name).text);
+#define NON_NEGATIVE(name) n += gc_non_negative(why, size, #name, p->name);
     CONTROLLER_PARAMETERS(NON_NEGATIVE, NONE, NONE, NONE)
-#define POSITIVE(name) \
-    if (isfinite(p->name) && !(p->name > 0.0)) n += gc_problem(why, size, #name, "must be > 0, got %s", gc_repr(p->name).text);
-    POSITIVE(torque_limit_outer)
-    POSITIVE(torque_limit_inner)
+    n += gc_positive(why, size, "torque_limit_outer", p->torque_limit_outer);
+    n += gc_positive(why, size, "torque_limit_inner", p->torque_limit_inner);
 #undef NONE
 #undef FINITE
 #undef ITEM
 #undef NON_NEGATIVE
-#undef POSITIVE
     return n;
 }
 

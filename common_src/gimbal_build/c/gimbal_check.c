@@ -84,3 +84,30 @@ int gc_problem(char *why, size_t size, const char *name, const char *format, ...
     }
     return 1;
 }
+
+int gc_finite(char *why, size_t size, const char *name, double x, const char *message)
+{
+    return isfinite(x) ? 0 : gc_problem(why, size, name, "%s, got %s", message, gc_repr(x).text);
+}
+
+int gc_positive(char *why, size_t size, const char *name, double x)
+{
+    return !isfinite(x) || x > 0.0 ? 0 : gc_problem(why, size, name, "must be > 0, got %s", gc_repr(x).text);
+}
+
+int gc_non_negative(char *why, size_t size, const char *name, double x)
+{
+    return !isfinite(x) || x >= 0.0 ? 0 : gc_problem(why, size, name, "must be >= 0, got %s", gc_repr(x).text);
+}
+
+int gc_at_most(char *why, size_t size, const char *name, double x, double high)
+{
+    return !isfinite(x) || x <= high ? 0
+                                     : gc_problem(why, size, name, "must be <= %s, got %s", gc_repr(high).text,
+                                                  gc_repr(x).text);
+}
+
+int gc_item(char *why, size_t size, const char *name, int value, int count, const char *listing)
+{
+    return value >= 0 && value < count ? 0 : gc_problem(why, size, name, "must be one of %s, got %d", listing, value);
+}

@@ -28,4 +28,15 @@ int gc_problem(char *why, size_t size, const char *name, const char *format, ...
 #endif
     ;
 
+/* The checks every block makes, each adding the Python block's message when the
+   value fails and returning the number of problems added (0 or 1). A non-finite
+   value passes gc_positive, gc_non_negative and gc_at_most: gc_finite reported it,
+   as merge does before validate's ranges. */
+int gc_finite(char *why, size_t size, const char *name, double x, const char *message); /* "<message>, got nan" */
+int gc_positive(char *why, size_t size, const char *name, double x);                    /* "must be > 0, got ..." */
+int gc_non_negative(char *why, size_t size, const char *name, double x);                /* "must be >= 0, got ..." */
+int gc_at_most(char *why, size_t size, const char *name, double x, double high);        /* "must be <= high, got ..." */
+/* An Enumeration's value: "must be one of <listing>, got <value>" unless 0 <= value < count. */
+int gc_item(char *why, size_t size, const char *name, int value, int count, const char *listing);
+
 #endif

@@ -16,15 +16,6 @@
 #include "gimbal_check.h"
 
 /* ---------------------------------------------------------------- the check */
-static int item_friction_model(const ActuatorsParams *p, char *why, size_t size)
-{
-    if (p->friction_model >= 0 && p->friction_model < ACTUATORS_FRICTION_MODEL_COUNT) {
-        return 0;
-    }
-    return gc_problem(why, size, "friction_model", "must be one of %s, got %d", ACTUATORS_FRICTION_MODEL_LISTING,
-                      p->friction_model);
-}
-
 /* params.validate, in its order: each value's type (gimbal_common.params.merge, table
    order), then per axis the positive and the non-negative ones, the shared positive
    ones, the declared range, LuGre's Ts >= Tc and the current loop's bandwidth. */
@@ -33,14 +24,12 @@ int actuators_check(const ActuatorsParams *p, char *why, size_t size)
     int n = 0;
     why[0] = '\0';
 #define NONE(name)
-#define FINITE(name) \
-    if (!isfinite(p->name)) n += gc_problem(why, size, #name, "must be finite, got %s", gc_repr(p->name).text);
-#define ITEM(name) n += item_##name(p, why, size);
+#define FINITE(name) n += gc_finite(why, size, #name, p->name, "must be finite");
+#define ITEM(name) \
+    n += gc_item(why, size, #name, p->name, ACTUATORS_FRICTION_MODEL_COUNT, ACTUATORS_FRICTION_MODEL_LISTING);
     ACTUATORS_PARAMETERS(FINITE, NONE, NONE, ITEM)
-#define POSITIVE(name) \
-    if (isfinite(p->name) && !(p->name > 0.0)) n += gc_problem(why, size, #name, "must be > 0, got %s", gc_repr(p->name).text);
-#define NON_NEGATIVE(name) \
-    if (isfinite(p->name) && !(p->name >= 0.0)) n += gc_problem(why, size, #name, "must be >= 0, got %s", gc_repr(p->name).text);
+#define POSITIVE(name) n += gc_positive(why, size, #name, p->name);
+#define NON_NEGATIVE(name) n += gc_non_negative(why, size, #name, p->name);
 #define AXIS(a) \
     POSITIVE(R_##a) POSITIVE(L_##a) POSITIVE(Km_##a) POSITIVE(Kb_##a) POSITIVE(T_peak_##a) POSITIVE(Tc_##a) \
     POSITIVE(sigma0_##a) POSITIVE(sigma0_motor_##a) POSITIVE(vs_##a) POSITIVE(delta_##a) \
@@ -51,10 +40,7 @@ int actuators_check(const ActuatorsParams *p, char *why, size_t size)
     POSITIVE(V_supply)
     POSITIVE(current_loop_hz)
     POSITIVE(current_bw_hz)
-    if (isfinite(p->current_loop_hz) && !(p->current_loop_hz <= ACTUATORS_CURRENT_LOOP_HZ_MAX)) {
-        n += gc_problem(why, size, "current_loop_hz", "must be <= %s, got %s",
-                        gc_repr(ACTUATORS_CURRENT_LOOP_HZ_MAX).text, gc_repr(p->current_loop_hz).text);
-    }
+    n += gc_at_most(why, size, "current_loop_hz", p->current_loop_hz, ACTUATORS_CURRENT_LOOP_HZ_MAX);
 #define LUGRE(a) \
     if (isfinite(p->Ts_##a) && isfinite(p->Tc_##a) && p->Ts_##a < p->Tc_##a) \
         n += gc_problem(why, size, "Ts_" #a, "must be >= Tc_" #a " = %s for LuGre, got %s", gc_repr(p->Tc_##a).text, \

@@ -5,6 +5,7 @@ the master are heavy), so ``gimbal-cosim --help`` starts at once.
 """
 import argparse
 import logging
+import shlex
 import sys
 from pathlib import Path
 
@@ -98,11 +99,11 @@ def cmd_run(args):
     from .runner import run_scenario
 
     _setup_logging(args.quiet)
-    outcome = run_scenario(args.scenario, out_dir=args.out, quiet=args.quiet)
+    outcome = run_scenario(args.scenario, out_dir=args.out, quiet=args.quiet, command=args.command_line)
     res = outcome.result
     out = Path(args.out)
     if not args.quiet or not res.ok:
-        wrote = [str(out / "results.csv"), "metrics.json", "run.json", "plots"] + _instance_files(out)
+        wrote = [str(out / "results.csv"), "metrics.json", "run.json", "plots", "report.html"] + _instance_files(out)
         print(f"{Path(args.scenario).name}: {res.status}, {res.simulated_time:.3f} s simulated in "
               f"{res.wall_time:.2f} s (real-time factor {res.real_time_factor:.1f}); wrote "
               f"{', '.join(wrote[:-1])} and {wrote[-1]}", file=sys.stderr)
@@ -142,7 +143,7 @@ def cmd_check(args):
     statuses = []
     for p in paths:
         out = Path(args.out) / p.stem if args.out else None
-        outcome = run_scenario(p, out_dir=out, quiet=args.quiet, plots=bool(args.out))
+        outcome = run_scenario(p, out_dir=out, quiet=args.quiet, plots=bool(args.out), command=args.command_line)
         print_table(p.name, outcome)
         statuses.append(run_exit_status(outcome.result, outcome.passed))
         if outcome.result.status == "interrupted":
@@ -308,7 +309,7 @@ def cmd_sweep(args):
             out = Path(args.out) / sw.path.stem if args.out and len(sweeps) > 1 else \
                 Path(args.out) if args.out else REPO_ROOT / "results/sweeps" / sw.path.stem
             res = sweep_run.run_sweep(sw, out, ex, cache=None if args.no_cache else Path(args.cache),
-                                      fmu_dir=args.fmu_dir, progress=not args.quiet)
+                                      fmu_dir=args.fmu_dir, progress=not args.quiet, command=args.command_line)
             print(sweep_output.summary_line(sw, res, out), file=sys.stderr)
             if res.interrupted:
                 sig = getattr(res, "signal", None)
@@ -444,12 +445,15 @@ def make_parser():
     sub = parser.add_subparsers(dest="command", required=True)
     for add in (_add_build, _add_run, _add_info, _add_design, _add_report, _add_export_ssp, _add_sweep):
         add(sub)
+    parser.set_defaults(command_line=None)   # main() sets it: run.json's and sweep.json's provenance
     return parser
 
 
 def main(argv=None):
     """Run the command line; returns the exit status (2 for an error the user can fix)."""
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     args = make_parser().parse_args(argv)
+    args.command_line = shlex.join(["gimbal-cosim", *argv])
     try:
         return args.func(args) or EXIT_OK
     except GimbalCosimError as exc:

@@ -30,6 +30,7 @@ from .results import tube
 from .results.files import (PARTIAL_CSV, RowStream, prepare_out_dir, read_results_csv, results_array,
                             results_text, run_info, write_json, write_results_csv)
 from .results.plots import Judged, plot_results
+from .results.report import write_run_report
 from .scenario.loader import load_scenario
 from .scenario.yamlmarks import load_marked
 from .scenario.overrides import Overrides
@@ -304,12 +305,13 @@ def metrics_json(checks: list[Check]) -> list[dict]:
 
 def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: bool = True,
                  fmu_dir: str | Path | None = None, plots: bool = True, separate_processes: bool = True,
-                 overrides: Overrides | None = None) -> Outcome:
-    """Validate, run, judge and (with ``out_dir``) write everything.
+                 overrides: Overrides | None = None, command: str | None = None) -> Outcome:
+    """Validate, run, judge and (with ``out_dir``) write everything, report.html last.
 
     ``separate_processes=False`` runs the instances marked
     ``separate_process: true`` in this process too (a sweep's variants).
     ``overrides`` are set on top of the scenario file's values (:func:`load`).
+    ``command``: the command line that asked for the run, for run.json.
 
     Returns
     -------
@@ -338,7 +340,7 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
     if out is not None:   # what the run computed goes to disk before anything judges it
         with signals.held(limit=None):   # a signal now waits until the files are whole
             write_results_csv(out / "results.csv", names, data, types, text)
-            write_json(out / "run.json", run_info(system, execution, result) | {
+            write_json(out / "run.json", run_info(system, execution, result, command) | {
                 "signal": result.signal, "output_files": output_files(files, execution, result)})
             stream.unlink(missing_ok=True)   # results.csv holds all it held
         signals.check()
@@ -350,16 +352,22 @@ def run_scenario(path: str | Path, out_dir: str | Path | None = None, quiet: boo
     outcome = Outcome(system, result, names, data, checks, text=text, types=types)
     if out is not None:
         write_json(out / "metrics.json", metrics_json(checks))
+        written = []
         if plots and len(data) and result.status != "interrupted":   # an interrupted run ends soon
             try:
                 metrics = system.scenario.metrics   # evaluate() gives their checks first, in order
                 judged = ([Judged(m, c) for m, c in zip(metrics, checks)] if result.ok and derive_error is None
                           else [Judged(m) for m in metrics])
-                plot_results(out, names, data, system.scenario.plots, signal_units(system),
-                             f"{system.scenario.path.name}: {system.scenario.description}", types,
-                             judged, _levels(system))
+                written = plot_results(out, names, data, system.scenario.plots, signal_units(system),
+                                       f"{system.scenario.path.name}: {system.scenario.description}", types,
+                                       judged, _levels(system))
             except Exception as exc:  # a plot must not cost the run's files
                 log.error("plots of %s could not be drawn: %s", system.scenario.path.name, exc)
+        titles = {p.file: p.title for p in system.scenario.plots}
+        try:
+            write_run_report(out, [(f, titles.get(f) or Path(f).stem) for f in written])
+        except Exception as exc:  # nor the report, written last from the files above
+            log.error("report of %s could not be written: %s", system.scenario.path.name, exc)
         outcome.out_dir = out
     return outcome
 

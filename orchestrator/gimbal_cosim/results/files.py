@@ -29,6 +29,7 @@ import platform
 import sys
 import tempfile
 import time
+from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
@@ -259,8 +260,17 @@ def _version(dist):
         return None
 
 
-def run_info(system, execution, result):
-    """The run.json content: scenario, versions, FMU checksums, seeds, steps, timing."""
+def finished_at() -> str:
+    """Now, as run.json and sweep.json give the time a run finished: ISO 8601 with the local UTC offset."""
+    return datetime.now(timezone.utc).astimezone().isoformat(timespec="seconds")
+
+
+def run_info(system, execution, result, command=None):
+    """The run.json content: scenario, the command and its directory, when it finished, versions,
+    FMU checksums, seeds, steps, timing.
+
+    ``command``: the command line that ran it (``gimbal-cosim run ...``), None from Python.
+    """
     sc = system.scenario
     instances = {}
     seeds = {}
@@ -288,6 +298,9 @@ def run_info(system, execution, result):
     return {
         "scenario": str(sc.path),
         "description": sc.description,
+        "command": command,
+        "cwd": os.getcwd(),
+        "finished": finished_at(),
         "status": result.status,
         "message": result.message,
         "start_time": sc.start_time,

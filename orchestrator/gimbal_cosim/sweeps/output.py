@@ -9,18 +9,23 @@ standard deviation (n - 1), minimum, percentiles 5, 25, 50, 75, 95, maximum;
 the count of infinite values separately (a settling time of ``inf`` is "did
 not settle", not a number to average). ``results.md``: both as tables.
 ``plot.png``: every metric against the swept parameter, or histograms for a
-Monte Carlo sweep. ``sweep.json``: how the sweep ran.
+Monte Carlo sweep. ``sweep.json``: how the sweep ran. ``report.html``: all of
+it on one page (:mod:`.report`).
 """
 import csv
+import logging
 import math
+import os
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..results.files import atomic_write, write_json
+from ..results.files import atomic_write, finished_at, write_json
 from .spec import Sweep, Variant
+
+log = logging.getLogger("gimbal_cosim")
 
 PERCENTILES = (5, 25, 50, 75, 95)
 SUMMARY_FIELDS = ("metric", "n", "n_inf", "mean", "std", "min") + tuple(f"p{p}" for p in PERCENTILES) + ("max",)
@@ -39,6 +44,7 @@ class SweepResult:
     executor: str = ""
     workers: int = 1
     statuses: dict = field(default_factory=dict)
+    command: str | None = None    # the command line that ran the sweep (None: from Python)
 
     def count(self, *statuses: str) -> int:
         """Rows with one of ``statuses``."""
@@ -294,19 +300,30 @@ def metric_bounds(sweep: Sweep) -> dict[str, tuple[str, float | None, float | No
 
 # ------------------------------------------------------------------ all of it
 def write_all(out: Path, sweep: Sweep, result: SweepResult) -> None:
-    """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png."""
+    """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png, report.html.
+
+    The report comes last, from the others; a report that cannot be written
+    is logged as an error and costs none of them.
+    """
     out = Path(out)
     write_csv(out / "results.csv", sweep, result.rows)
     write_summary_csv(out / "summary.csv", summary(sweep, result.rows))
     text = markdown(sweep, result)
     atomic_write(out / "results.md", lambda f: f.write(text))
     info = {"sweep": str(sweep.path), "description": sweep.description, "scenario": str(sweep.scenario),
+            "command": result.command, "cwd": os.getcwd(), "finished": finished_at(),
             "variants": len(sweep.variants), "computed": result.computed, "cached": result.cached,
             "interrupted": result.interrupted, "statuses": result.statuses, "executor": result.executor,
             "workers": result.workers, "wall_time_s": result.wall_time,
             "fmus": {n: r.sha256 for n, r in sweep.system.instances.items()}}
     write_json(out / "sweep.json", info)
-    plot(out / "plot.png", sweep, result.rows)  # last: the slowest (matplotlib), the least needed
+    plot(out / "plot.png", sweep, result.rows)  # the slowest (matplotlib), the least needed but the report
+    from .report import write_sweep_report
+
+    try:
+        write_sweep_report(out, sweep, result, info)
+    except Exception as exc:  # every file above is written already
+        log.error("report of sweep %s could not be written: %s", sweep.path.name, exc)
 
 
 def summary_line(sweep: Sweep, result: SweepResult, out: str | Path) -> str:
@@ -316,7 +333,7 @@ def summary_line(sweep: Sweep, result: SweepResult, out: str | Path) -> str:
             f"{result.cached} cached; " + ", ".join(f"{n} {s}" for s, n in result.statuses.items() if n)
             + f") in {result.wall_time:.1f} s on {result.executor}"
             + ("; INTERRUPTED" if result.interrupted else "") + f"; wrote {out}/results.csv, results.md, "
-            "summary.csv, plot.png")
+            "summary.csv, plot.png, report.html")
 
 
 __all__ = ["SweepResult", "columns", "row_cells", "RowWriter", "write_csv", "read_csv", "statistics", "summary", "write_summary_csv",

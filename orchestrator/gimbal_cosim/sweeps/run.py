@@ -236,13 +236,13 @@ def variant_task(sweep: Sweep, variant: Variant, fmu_dir: str | Path | None = No
 
 def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | Path | None = None,
               fmu_dir: str | Path | None = None, progress: bool = True,
-              on_row: Callable[[Variant, dict], None] | None = None) -> SweepResult:
+              on_row: Callable[[Variant, dict], None] | None = None, command: str | None = None) -> SweepResult:
     """Run the variants of ``sweep`` not in the cache; write the results into ``out``.
 
     Rows are appended to ``out/results.csv`` as they finish, so Ctrl-C, a
     signal (or a crash of this process) keeps them; at the end the file is
-    rewritten in variant order with results.md, summary.csv, plot.png and
-    sweep.json. ``result.signal`` is the number of the signal that stopped
+    rewritten in variant order with results.md, summary.csv, plot.png,
+    sweep.json and report.html. ``result.signal`` is the number of the signal that stopped
     it (None: Ctrl-C by no signal, or not interrupted).
 
     Parameters
@@ -257,6 +257,8 @@ def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | P
         FMU directory for the workers (they must see it: a shared file system).
     on_row : callable, optional
         ``on_row(variant, row)`` after each finished row (tests interrupt through it).
+    command : str, optional
+        The command line that ran the sweep, for sweep.json and the report.
 
     Returns
     -------
@@ -270,7 +272,7 @@ def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | P
     by_hash = {}
     for v in sweep.variants:
         by_hash.setdefault(v.hash, []).append(v)
-    result = SweepResult({})
+    result = SweepResult({}, command=command)
     writer = sweep_output.RowWriter(out / "results.csv", sweep)
     todo = []
     for h, vs in by_hash.items():

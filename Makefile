@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test bench fmus clean
+.PHONY: demo test bench fmus browser clean
 
 # Reinstall when the packaging changes or a package is added (an editable
 # install maps only the packages that existed when it was made).
@@ -25,12 +25,22 @@ fmus: $(STAMP)
 	$(PY) -m gimbal_cosim build
 
 # The main job: the closed-loop tracking scenario (thesis Chapter 4): results.csv,
-# metrics.json, run.json, the plots and camera.mp4 in results/track_plane/.
+# metrics.json, run.json, the plots, camera.mp4 and report.html in results/track_plane/.
 demo: fmus
 	$(PY) -m gimbal_cosim run scenarios/track_plane.yaml --out results/track_plane
 
-test: fmus
+test: fmus browser
 	$(PY) -m pytest
+
+# The reports' browser test (tests/test_report.py) renders a report in Debian's chromium,
+# headless: installed here when it is missing and apt-get can (as root); without it the
+# test is skipped and says so.
+browser:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || \
+	{ test "$$(id -u)" = 0 && command -v apt-get >/dev/null 2>&1 && \
+	  echo "installing chromium for tests/test_report.py (apt-get install chromium)" && \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
+	echo "note: no chromium (apt-get install chromium): tests/test_report.py's browser test is skipped"
 
 # The bench extra (libcosimpy, the reference master bench_master.py compares
 # against) on top of the test install; reinstalled when the packaging changes.
@@ -46,6 +56,7 @@ bench: fmus $(BENCH_STAMP)
 	$(PY) bench/bench_design.py
 	$(PY) bench/bench_tracker.py
 	$(PY) bench/bench_tracking.py
+	$(PY) bench/bench_report.py
 	$(PY) bench/bench_sweep.py
 
 clean:

@@ -37,6 +37,18 @@ def text(node):
     return "".join(node.itertext()).strip()
 
 
+def no_network(doc):
+    """Every address in the page is a data: URI, an anchor or a file beside it (no scheme, no host)."""
+    from urllib.parse import urlsplit
+
+    for node in doc.iter():
+        for attr in ("src", "href"):
+            url = node.get(attr)
+            if url is not None:
+                parts = urlsplit(url)
+                assert parts.scheme in ("", "data") and not parts.netloc and not url.startswith("/"), url
+
+
 def clock_scenario(tmp_path, mt_dir, stop=0.05, extra=""):
     """MtClock for ``stop`` s in steps of 1 ms, with a met and an unmet bound on the peak of t_end (= stop)."""
     path = tmp_path / "clock.yaml"
@@ -118,6 +130,7 @@ def test_a_run_writes_a_strict_html5_report_with_its_verdicts_plots_and_provenan
     assert [a.get("href") for a in doc.findall(".//section[@id='provenance']//a")] == \
         ["results.csv", "metrics.json", "run.json"]
     assert not doc.findall(".//video")                 # no instance wrote a video
+    no_network(doc)
     assert not list(out.glob(".report.html.*"))        # no temporary file left
 
 
@@ -175,7 +188,7 @@ def test_check_writes_a_report_per_scenario(tmp_path, mt_dir, capsys):
 
 
 # ------------------------------------------------------------ a sweep's report
-def test_a_sweep_writes_a_strict_html5_report(tmp_path, mt_dir):
+def clock_sweep(tmp_path, mt_dir):
     """Three stop times against ``peak(t_end) <= 0.05``: 0.03 and 0.05 meet it, 0.08 does not."""
     (tmp_path / "base.yaml").write_text(textwrap.dedent(f"""\
         description: a clock
@@ -188,8 +201,13 @@ def test_a_sweep_writes_a_strict_html5_report(tmp_path, mt_dir):
             - {{metric: peak, signal: clock.t_end, max: 0.05}}
         """))
     sweep = tmp_path / "sweep.yaml"
-    sweep.write_text("description: stop times <and> more\nscenario: base.yaml\ngrid:\n  stop_time: [0.03, 0.05, 0.08]\n")
-    assert main(["sweep", str(sweep), "--sequential", "--quiet", "--no-cache", "--out", str(tmp_path / "out")]) == 0
+    sweep.write_text("description: stop times <and> more\nscenario: base.yaml\n"
+                     "grid:\n  stop_time: [0.03, 0.05, 0.08]\n")
+    return ["sweep", str(sweep), "--sequential", "--quiet", "--no-cache", "--out", str(tmp_path / "out")]
+
+
+def test_a_sweep_writes_a_strict_html5_report(tmp_path, mt_dir):
+    assert main(clock_sweep(tmp_path, mt_dir)) == 0
     doc = parse(tmp_path / "out" / REPORT)
     banner = doc.find(".//section[@id='verdict']")
     assert banner.get("data-verdict") == WARN
@@ -206,7 +224,23 @@ def test_a_sweep_writes_a_strict_html5_report(tmp_path, mt_dir):
     assert variants[2].find(".//span[@class='fail-value']") is not None
     head, data = doc.find(".//section[@id='plot']//img").get("src").split(",", 1)
     assert base64.b64decode(data) == (tmp_path / "out" / "plot.png").read_bytes()
+    no_network(doc)
     assert "gimbal-cosim sweep " in text(doc.find(".//section[@id='provenance']"))
+
+
+def test_a_sweep_report_that_cannot_be_written_costs_nothing_else(tmp_path, mt_dir, monkeypatch, caplog):
+    import gimbal_cosim.sweeps.run as sweep_run
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(sweep_run, "write_sweep_report", broken)
+    with caplog.at_level(logging.ERROR, logger="gimbal_cosim"):
+        assert main(clock_sweep(tmp_path, mt_dir)) == 0
+    for name in ("results.csv", "summary.csv", "results.md", "sweep.json", "plot.png"):
+        assert (tmp_path / "out" / name).is_file()
+    assert not (tmp_path / "out" / REPORT).exists()
+    assert "report of sweep sweep.yaml could not be written: [Errno 28] No space left on device" in caplog.text
 
 
 # ------------------------------------------------------------ in a browser
@@ -291,6 +325,8 @@ def test_the_run_report_renders_in_chromium_with_its_table_plots_and_video(track
     seen = json.loads(doc.get("data-probe"))
     rows = doc.findall(".//table[@class='expectations']/tbody/tr")
     assert [text(r.findall("td")[-1]) for r in rows] == ["pass", "FAIL"]
+    parse(out / REPORT)                                # strict HTML5 with a video in it too
+    no_network(doc)
     # every plot decoded at the PNG's own size
     pngs = [Image.open(io.BytesIO(base64.b64decode(i.get("src").split(",", 1)[1])))
             for i in doc.findall(".//section[@id='plots']//img")]

@@ -49,7 +49,7 @@ def _attributes(attrs: dict) -> str:
     return "".join(out)
 
 
-def el(tag: str, *children, **attrs) -> Markup:
+def el(tag: str, *children: object, **attrs: object) -> Markup:
     """``<tag attrs>children</tag>`` with every text child and attribute value escaped.
 
     Children: :class:`Markup` as it is, ``None``/``False`` left out, lists
@@ -65,12 +65,12 @@ def el(tag: str, *children, **attrs) -> Markup:
     return Markup(head + "".join(_children(children)) + f"</{tag}>")
 
 
-def join(*parts) -> Markup:
+def join(*parts: object) -> Markup:
     """Several children as one piece of markup (text parts escaped)."""
     return Markup("".join(_children(parts)))
 
 
-def number(x, digits: int = 4) -> str:
+def number(x: object, digits: int = 4) -> str:
     """A number for a table: ``digits`` significant digits, integers whole, ``inf`` and ``nan`` named, None "-"."""
     if x is None or x == "":
         return "-"
@@ -122,14 +122,14 @@ def definitions(items: Iterable[tuple]) -> Markup:
     return el("dl", [(el("dt", k), el("dd", v)) for k, v in items if v is not None])
 
 
-def banner(kind: str, headline, *lines) -> Markup:
+def banner(kind: str, headline: object, *lines: object) -> Markup:
     """The verdict at the top of a page: ``kind`` (:data:`PASS`, :data:`FAIL`, :data:`WARN`, :data:`INFO`)
     colours it."""
     return el("section", el("p", headline, class_="headline"), [el("p", line) for line in lines if line],
               class_=f"banner {kind}", id="verdict", data_verdict=kind)
 
 
-def page(title: str, body, lang: str = "en") -> str:
+def page(title: str, body: object, lang: str = "en") -> str:
     """A whole HTML5 document: ``title``, the style sheet, ``body`` (markup)."""
     head = el("head", el("meta", charset="utf-8"),
               el("meta", name="viewport", content="width=device-width, initial-scale=1"),

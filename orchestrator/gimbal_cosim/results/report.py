@@ -70,7 +70,7 @@ def verdict(info: dict, checks: list | None) -> tuple[str, str, list[str]]:
     return PASS, f"PASS: all {len(checks)} expectations met", []
 
 
-def bounds_text(lo, hi, unit: str = "") -> str:
+def bounds_text(lo: float | None, hi: float | None, unit: str = "") -> str:
     """A check's bounds: ``<= 19.2 mrad``, ``>= 0.5``, ``0.5 ... 2 s``, or "-" for none."""
     u = f" {unit}" if unit and unit != "1" else ""
     if lo is not None and hi is not None:
@@ -82,7 +82,7 @@ def bounds_text(lo, hi, unit: str = "") -> str:
     return "-"
 
 
-def bound_use(value, lo, hi) -> float | None:
+def bound_use(value: float | None, lo: float | None, hi: float | None) -> float | None:
     """How much of its bound a value uses: ``value / max`` (an upper bound > 0) or ``min / value``
     (a lower bound > 0); 1 is at the bound, above 1 beyond it. None where no ratio means that."""
     if not isinstance(value, (int, float)) or value != value:
@@ -110,8 +110,9 @@ def _expectations(checks: list | None) -> list:
         ok = bool(c.get("pass"))
         use = bound_use(value, lo, hi)
         use_cell = "-" if use is None else join(
-            f"{100 * use:.0f} %" if use < 10 else "> 999 %", el("span", el("span", style=f"width: {min(use, 1.0) * 100:.1f}%"),
-                                     class_="use" if use <= 1 else "use fail"))
+            f"{100 * use:.0f} %" if use < 10 else "> 999 %",
+            el("span", el("span", style=f"width: {min(use, 1.0) * 100:.1f}%"),
+               class_="use" if use <= 1 else "use fail"))
         name = el("code", c.get("name", "?"), title=_metric_description(c.get("name", "")))
         rows.append(([name, number(value, 6), "" if unit == "1" else unit, bounds_text(lo, hi, unit), use_cell,
                       el("span", "pass" if ok else "FAIL", class_=f"verdict {PASS if ok else FAIL}")],
@@ -129,7 +130,8 @@ def _plots(out: Path, plots) -> list:
         if not path.is_file():
             continue
         figures.append(el("figure", el("img", src=png_data_uri(path), alt=title or name),
-                          el("figcaption", title, " (", el("a", name, href=relative_url(path, out), class_="mono"), ")"),
+                          el("figcaption", title, " (", el("a", name, href=relative_url(path, out), class_="mono"),
+                             ")"),
                           id=f"plot-{k + 1}"))
     return figures or [el("p", "The run wrote no plots.", class_="note")]
 

@@ -9,11 +9,10 @@ standard deviation (n - 1), minimum, percentiles 5, 25, 50, 75, 95, maximum;
 the count of infinite values separately (a settling time of ``inf`` is "did
 not settle", not a number to average). ``results.md``: both as tables.
 ``plot.png``: every metric against the swept parameter, or histograms for a
-Monte Carlo sweep. ``sweep.json``: how the sweep ran. ``report.html``: all of
-it on one page (:mod:`.report`).
+Monte Carlo sweep. ``sweep.json``: how the sweep ran. (``report.html``, all
+of it on one page, is :mod:`.report`'s.)
 """
 import csv
-import logging
 import math
 import os
 from collections.abc import Iterable
@@ -23,9 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from ..results.files import atomic_write, finished_at, write_json
+from ..results.html import number
 from .spec import Sweep, Variant
-
-log = logging.getLogger("gimbal_cosim")
 
 PERCENTILES = (5, 25, 50, 75, 95)
 SUMMARY_FIELDS = ("metric", "n", "n_inf", "mean", "std", "min") + tuple(f"p{p}" for p in PERCENTILES) + ("max",)
@@ -150,21 +148,8 @@ def write_summary_csv(path: Path, stats: list) -> None:
 
 
 # ------------------------------------------------------------------ Markdown
-def fmt(v: object, digits: int = 4) -> str:
-    """A number for a Markdown table (``inf`` kept: "did not settle")."""
-    if v is None or v == "":
-        return "-"
-    if isinstance(v, str):
-        return v
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, int):
-        return str(v)
-    if math.isnan(v):
-        return "nan"
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    return f"{v:.{digits}g}"
+#: A number for a Markdown table (``inf`` kept: "did not settle"); the HTML report's formatting.
+fmt = number
 
 
 def short_labels(labels: list) -> list:
@@ -299,12 +284,8 @@ def metric_bounds(sweep: Sweep) -> dict[str, tuple[str, float | None, float | No
 
 
 # ------------------------------------------------------------------ all of it
-def write_all(out: Path, sweep: Sweep, result: SweepResult) -> None:
-    """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png, report.html.
-
-    The report comes last, from the others; a report that cannot be written
-    is logged as an error and costs none of them.
-    """
+def write_all(out: Path, sweep: Sweep, result: SweepResult) -> dict:
+    """results.csv (variant order), summary.csv, results.md, sweep.json, plot.png; returns sweep.json's content."""
     out = Path(out)
     write_csv(out / "results.csv", sweep, result.rows)
     write_summary_csv(out / "summary.csv", summary(sweep, result.rows))
@@ -317,13 +298,8 @@ def write_all(out: Path, sweep: Sweep, result: SweepResult) -> None:
             "workers": result.workers, "wall_time_s": result.wall_time,
             "fmus": {n: r.sha256 for n, r in sweep.system.instances.items()}}
     write_json(out / "sweep.json", info)
-    plot(out / "plot.png", sweep, result.rows)  # the slowest (matplotlib), the least needed but the report
-    from .report import write_sweep_report
-
-    try:
-        write_sweep_report(out, sweep, result, info)
-    except Exception as exc:  # every file above is written already
-        log.error("report of sweep %s could not be written: %s", sweep.path.name, exc)
+    plot(out / "plot.png", sweep, result.rows)  # last: the slowest (matplotlib), the least needed
+    return info
 
 
 def summary_line(sweep: Sweep, result: SweepResult, out: str | Path) -> str:

@@ -1,7 +1,8 @@
 """A sweep's report.html: how many variants met the expectations, the statistics, the plot, every variant, provenance.
 
 Made from the sweep's rows and its checked spec when the sweep's other files
-are written (:func:`gimbal_cosim.sweeps.output.write_all`); self-contained as
+are written (:func:`gimbal_cosim.sweeps.run.run_sweep`, after
+:func:`gimbal_cosim.sweeps.output.write_all`); self-contained as
 a run's report is (:mod:`gimbal_cosim.results.html`): the plot is a
 ``data:`` URI, and the page links to results.csv, summary.csv, results.md
 and sweep.json beside it.
@@ -23,7 +24,7 @@ MAX_ROWS = 2000
 SIBLINGS = ("results.csv", "summary.csv", "results.md", "sweep.json", "plot.png")
 
 
-def within(value, lo, hi) -> bool | None:
+def within(value: float | None, lo: float | None, hi: float | None) -> bool | None:
     """Whether a metric value meets its bounds (None: no value)."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return None

@@ -42,8 +42,11 @@ from ..master.errors import SignalInterrupt
 from . import output as sweep_output
 from .cache import ResultCache
 from .output import SweepResult
+from .report import write_sweep_report
 from .spec import Sweep, Variant
 from .worker import run_variant, worker_guard
+
+log = logging.getLogger("gimbal_cosim")
 
 #: How often a variant may lose its worker before it is given up (``lost``).
 ALLOWED_FAILURES = 2
@@ -319,7 +322,11 @@ def run_sweep(sweep: Sweep, out: str | Path, executor_: Executor, cache: str | P
                 late = signals.consume()
                 if late is not None and not result.interrupted:
                     result.interrupted, result.signal = True, late
-                sweep_output.write_all(out, sweep, result)
+                info = sweep_output.write_all(out, sweep, result)
+                try:   # last, from the files above, which a report that cannot be written does not cost
+                    write_sweep_report(out, sweep, result, info)
+                except Exception as exc:
+                    log.error("report of sweep %s could not be written: %s", sweep.path.name, exc)
                 late = signals.consume()
                 if late is not None and not result.interrupted:   # the files say it finished; it was stopped after
                     result.interrupted, result.signal = True, late

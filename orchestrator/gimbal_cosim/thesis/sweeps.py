@@ -390,8 +390,12 @@ interpolation), maximum. `OUT/results.md`: both as Markdown tables ("-" in an ov
 scenario's value). `OUT/plot.png`: every
 metric against the swept parameter (`plot.x`, default the first varied one; one line per
 combination of the others), or histograms when the sweep has random samples.
-`OUT/sweep.json`: how it ran (variants computed and cached, statuses, cluster, wall time, the
-FMUs' checksums).
+`OUT/sweep.json`: how it ran (the command and its directory, when it finished, variants
+computed and cached, statuses, cluster, wall time, the FMUs' checksums). `OUT/report.html`:
+all of it on one self-contained page, written last: a banner with how many variants met every
+expectation (and how many missed one, failed to run or were not run), per metric its unit,
+bounds, how many variants met it and the statistics, the plot (inline), every variant with its
+values (those out of bounds marked) and the provenance.
 
 Throughput: `bench/bench_sweep.py` (in `make bench`) times a grid of the 5 s inner position
 step with 1 and 2 workers and prints variants per minute and the scaling efficiency.

@@ -1,4 +1,4 @@
-# gimbal-cosim: the two README commands (make demo, make test) and make bench.
+# gimbal-cosim: the two README commands (make demo, make test), make bench and make win64.
 # Each target creates .venv/ when missing, installs the project into it,
 # rebuilds every FMU into fmus/ from the current sources, then runs its job.
 
@@ -7,7 +7,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test bench fmus clean
+.PHONY: demo test bench win64 fmus clean
 
 # Reinstall when the packaging changes or a package is added (an editable
 # install maps only the packages that existed when it was made).
@@ -47,6 +47,21 @@ bench: fmus $(BENCH_STAMP)
 	$(PY) bench/bench_tracker.py
 	$(PY) bench/bench_tracking.py
 	$(PY) bench/bench_sweep.py
+
+# The native FMUs in fmus/ with a win64 DLL each, cross-compiled by zig (the
+# win64 extra), then the DLLs' checks. zig's first run fills its cache
+# (~/.cache/zig) in about two minutes; later runs take seconds. make fmus,
+# demo and test rebuild fmus/ for this platform alone.
+WIN64_STAMP := $(VENV)/.installed-win64-stamp
+
+$(WIN64_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,win64]'
+	@touch $(WIN64_STAMP)
+
+win64: $(WIN64_STAMP)
+	@mkdir -p results
+	$(PY) -m gimbal_cosim build --win64
+	$(PY) -m pytest -q tests/test_win64.py
 
 clean:
 	rm -rf fmus/*.fmu results build *.egg-info

@@ -8,12 +8,14 @@ their files (not imported by package name), so a folder that is not a Python
 package (controller_src/native) declares itself the same way.
 """
 import importlib.util
+from functools import partial
 from pathlib import Path
 from typing import Protocol
 
 from gimbal_common.errors import BuildError
 
 from . import SPEC_MODULE
+from .native_fmu import NativeBuildError, NativeSpec, cross_targets, find_zig
 
 #: The repository the sources are in (the project is installed editable from it).
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -69,8 +71,18 @@ def discover(roots: list[Path] | None = None) -> list[BlockBuild]:
     return sorted(builds, key=lambda b: (b.order, b.name))
 
 
-def build_all(dest: str | Path, names: list[str] | None = None) -> list[Path]:
+def build_all(dest: str | Path, names: list[str] | None = None, cross=()) -> list[Path]:
     """Build the discovered blocks named in ``names`` (all when None) into ``dest``.
+
+    Parameters
+    ----------
+    dest : str or Path
+    names : list of str, optional
+    cross : sequence of str
+        Platforms to cross-compile the native blocks for besides the host
+        (:data:`~gimbal_build.native_fmu.CROSS_TARGETS` keys, e.g. ``("win64",)``).
+        Given, only the native blocks are built: a pythonfmu FMU is built for
+        the host alone, and naming one is an error.
 
     Returns
     -------
@@ -80,13 +92,26 @@ def build_all(dest: str | Path, names: list[str] | None = None) -> list[Path]:
     Raises
     ------
     BuildError
-        Naming every name in ``names`` that is no block, before building anything.
+        Before building anything, with every problem: each name in ``names``
+        that is no block (with ``cross``, no native block), an unknown
+        platform, a missing zig.
     """
     blocks = discover()
+    problems = []
+    if cross:
+        blocks = [b for b in blocks if isinstance(b, NativeSpec)]
+        for check in (partial(cross_targets, cross), find_zig):
+            try:
+                check()
+            except NativeBuildError as exc:
+                problems.append(str(exc))
     if names is not None:
+        kind = "native block" if cross else "block"
         unknown = sorted(set(names) - {b.name for b in blocks})
         if unknown:
-            raise BuildError(f"no block named {', '.join(unknown)} "
-                             f"(the blocks: {', '.join(b.name for b in blocks)})")
+            problems.append(f"no {kind} named {', '.join(unknown)} "
+                            f"(the {kind}s: {', '.join(b.name for b in blocks)})")
         blocks = [b for b in blocks if b.name in names]
-    return [b.build(Path(dest)) for b in blocks]
+    if problems:
+        raise BuildError("\n".join(problems))
+    return [b.build(Path(dest), cross=cross) if cross else b.build(Path(dest)) for b in blocks]

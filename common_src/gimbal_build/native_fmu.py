@@ -9,7 +9,7 @@ C sources (``sources/``, listed in ``<SourceFiles>`` so that
 
 The system C compiler is ``cc`` (or ``$CC``), called as
 
-    cc -shared -fPIC -O2 -ffp-contract=off -std=c11 -Wall -Wextra
+    cc -shared -O2 -ffp-contract=off -std=c11 -Wall -Wextra -fPIC
        -I <fmpy c-code> -I <generated headers> [-D...] SOURCES -o ID.so -lm
 
 ``-ffp-contract=off`` forbids fused multiply-adds, so every product and sum
@@ -18,6 +18,20 @@ to the last bit, docs/NATIVE.md). A missing compiler or a failed command
 raises :class:`NativeBuildError` naming the compiler, the command and its
 output.
 
+An FMU can carry binaries for further platforms (``cross``, the keys of
+:data:`CROSS_TARGETS`: ``win64``), cross-compiled with zig's C compiler (the
+``ziglang`` package, the ``win64`` extra) with the same flags:
+
+    python -m ziglang cc -target x86_64-windows-gnu -shared -O2 -ffp-contract=off
+       -std=c11 -Wall -Wextra -I ... SOURCES -o ID.dll
+
+The FMI headers declare every function ``__declspec(dllexport)`` on Windows,
+so the DLL exports exactly the fmi2 functions, undecorated; mingw-w64's C
+runtime is linked in and the DLL imports only KERNEL32 and the Universal C
+Runtime (``api-ms-win-crt-*``). zig keeps what it compiles (its C runtime,
+the first time: about two minutes) in its global cache, ``~/.cache/zig`` or
+``$ZIG_GLOBAL_CACHE_DIR``.
+
 :func:`build_native_fmu` builds one FMU from a :class:`NativeFmu`. A native
 block declares itself with a :class:`NativeSpec` (``BUILD`` in its
 ``fmu_build.py``), whose ``describe(work_dir)`` writes the generated files and
@@ -25,11 +39,13 @@ returns the :class:`NativeFmu`; that is how ``gimbal-cosim build`` builds
 ``ControllerC.fmu`` (controller_src/native/).
 """
 import hashlib
+import importlib.util
 import logging
 import os
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 import uuid
 import zipfile
@@ -48,14 +64,39 @@ log = logging.getLogger("gimbal_build")
 #: The FMI 2.0 headers (fmi2Functions.h, fmi2FunctionTypes.h, fmi2TypesPlatform.h).
 FMI2_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"
 
-#: The flags every native FMU is compiled with (module docstring).
-CFLAGS = ("-shared", "-fPIC", "-O2", "-ffp-contract=off", "-std=c11", "-Wall", "-Wextra")
+#: The flags every native FMU is compiled with, for every platform (module docstring).
+CFLAGS = ("-shared", "-O2", "-ffp-contract=off", "-std=c11", "-Wall", "-Wextra")
+#: The host build's further flags: position-independent code for an ELF or Mach-O library.
+HOST_CFLAGS = ("-fPIC",)
 
 _PLATFORMS = ("linux64", "darwin64")
 
 
 class NativeBuildError(BuildError):
     """A native FMU could not be built; the message names the compiler and the command."""
+
+
+@dataclass(frozen=True)
+class CrossTarget:
+    """A platform the native FMUs are cross-compiled for with zig's C compiler.
+
+    Attributes
+    ----------
+    platform : str
+        The FMI 2.0 platform, the folder under ``binaries/``.
+    triple : str
+        zig's ``-target``.
+    extension : str
+        The shared library's file extension.
+    """
+
+    platform: str
+    triple: str
+    extension: str
+
+
+#: The platforms a native FMU can carry besides the host's, by FMI 2.0 platform name.
+CROSS_TARGETS = {"win64": CrossTarget("win64", "x86_64-windows-gnu", ".dll")}
 
 
 @dataclass(frozen=True)
@@ -216,13 +257,43 @@ def find_compiler(cc: str | None = None) -> list[str]:
     return [path, *command[1:]]
 
 
-def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc: str | None = None) -> Path:
-    """Compile ``sources`` into the shared library ``output``; returns its path."""
-    command = [*find_compiler(cc), *CFLAGS, "-I", str(FMI2_HEADERS),
-               *(f"-I{d}" for d in include_dirs), *(f"-D{d}" for d in defines),
-               *(str(s) for s in sources), "-o", str(output), "-lm"]
+def find_zig() -> list[str]:
+    """zig's C compiler as a command list (``python -m ziglang cc``, the ``win64`` extra)."""
+    if importlib.util.find_spec("ziglang") is None:
+        raise NativeBuildError(
+            "cross-compiling the native FMUs needs zig's C compiler, the Python package ziglang, "
+            "which is not installed: `pip install -e '.[win64]'` (`make win64` installs it)")
+    return [sys.executable, "-m", "ziglang", "cc"]
+
+
+def cross_targets(platforms) -> list[CrossTarget]:
+    """The :data:`CROSS_TARGETS` named in ``platforms``; all unknown names are reported at once."""
+    unknown = sorted(set(platforms) - set(CROSS_TARGETS))
+    if unknown:
+        raise NativeBuildError(f"no cross-compilation for {', '.join(unknown)} "
+                               f"(the platforms: {', '.join(CROSS_TARGETS)})")
+    return [CROSS_TARGETS[p] for p in platforms]
+
+
+def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc: str | None = None,
+                    target: CrossTarget | None = None) -> Path:
+    """Compile ``sources`` into the shared library ``output``; returns its path.
+
+    ``target`` None compiles for the host with ``cc`` (:func:`find_compiler`);
+    a :class:`CrossTarget` cross-compiles with zig (:func:`find_zig`), ``cc``
+    unused. The command runs in ``output``'s directory, where zig also writes
+    the DLL's import library and debug database.
+    """
+    if target is None:
+        compiler, flags, libs = find_compiler(cc), (*CFLAGS, *HOST_CFLAGS), ("-lm",)
+    else:
+        compiler, flags, libs = [*find_zig(), "-target", target.triple], CFLAGS, ()
+    command = [*compiler, *flags, "-I", str(FMI2_HEADERS),
+               *(f"-I{Path(d).resolve()}" for d in include_dirs), *(f"-D{d}" for d in defines),
+               *(str(Path(s).resolve()) for s in sources), "-o", str(Path(output).resolve()), *libs]
     try:
-        proc = subprocess.run(command, capture_output=True, text=True, check=False)
+        proc = subprocess.run(command, capture_output=True, text=True, check=False,
+                              cwd=Path(output).resolve().parent)
     except OSError as exc:
         raise NativeBuildError(f"cannot run the C compiler {command[0]}: {exc}\n  command: "
                                f"{shlex.join(command)}") from exc
@@ -234,28 +305,53 @@ def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc
     return Path(output)
 
 
-def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None) -> Path:
+def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None, cross=()) -> Path:
     """Compile and package ``fmu`` (a :class:`NativeFmu`) into directory ``dest``.
+
+    Parameters
+    ----------
+    fmu : NativeFmu
+    dest : str or Path
+    cc : str, optional
+        The host's C compiler command (default ``$CC``, else ``cc``).
+    cross : sequence of str
+        Further platforms whose binaries the FMU carries (:data:`CROSS_TARGETS`
+        keys, e.g. ``("win64",)``), compiled from the same sources.
 
     Returns
     -------
     Path
         ``dest/<model_identifier>.fmu``, written only once complete.
+
+    Raises
+    ------
+    NativeBuildError
+        On an unknown platform or a missing zig, before anything is compiled;
+        when a compiler fails.
     """
     if fmpy.platform not in _PLATFORMS:
         raise NativeBuildError(f"native FMUs are built for {', '.join(_PLATFORMS)} only, "
                                f"not {fmpy.platform}")
+    targets = cross_targets(cross)
+    if targets:
+        find_zig()
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / f"{fmu.model_identifier}.fmu"
+    include_dirs = sorted({str(Path(h).resolve().parent) for h in fmu.headers})
     with tempfile.TemporaryDirectory(prefix="gimbal_native_") as tmp:
-        lib = Path(tmp) / f"{fmu.model_identifier}{fmpy.sharedLibraryExtension}"
-        include_dirs = sorted({str(Path(h).resolve().parent) for h in fmu.headers})
-        compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc)
+        libs = {}
+        for platform, extension, cross_target in ((fmpy.platform, fmpy.sharedLibraryExtension, None),
+                                                  *((t.platform, t.extension, t) for t in targets)):
+            out_dir = Path(tmp) / platform
+            out_dir.mkdir()
+            lib = out_dir / f"{fmu.model_identifier}{extension}"
+            libs[platform] = compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc, cross_target)
         partial = Path(tmp) / target.name
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", fmu.model_description)
-            z.write(lib, f"binaries/{fmpy.platform}/{lib.name}")
+            for platform, lib in libs.items():
+                z.write(lib, f"binaries/{platform}/{lib.name}")
             for path in (*fmu.sources, *fmu.headers):
                 z.write(path, f"sources/{Path(path).name}")
         shutil.move(str(partial), str(target))
@@ -284,8 +380,11 @@ class NativeSpec:
     order: int
     notes: str = ""
 
-    def build(self, dest: str | Path, cc: str | None = None) -> Path:
+    def build(self, dest: str | Path, cc: str | None = None, cross=()) -> Path:
         """Generate, compile and package the FMU into directory ``dest``; returns its path.
+
+        ``cc`` and ``cross`` (further platforms, e.g. ``("win64",)``) are
+        :func:`build_native_fmu`'s.
 
         Raises
         ------
@@ -297,4 +396,4 @@ class NativeSpec:
             if fmu.model_identifier != self.name:
                 raise NativeBuildError(f"{self.name}: describe() returned the model identifier "
                                        f"{fmu.model_identifier!r}")
-            return build_native_fmu(fmu, dest, cc)
+            return build_native_fmu(fmu, dest, cc, cross)

@@ -156,7 +156,7 @@ def cmd_check(args):
 def cmd_build(args):
     from gimbal_build.discovery import build_all
 
-    for f in build_all(args.dest, args.names or None):
+    for f in build_all(args.dest, args.names or None, cross=("win64",) if args.win64 else ()):
         print(f)
     return 0
 
@@ -336,6 +336,9 @@ def _add_run(sub):
 def _add_build(sub):
     p = sub.add_parser("build", help="build the FMUs into fmus/ from the current sources")
     p.add_argument("--dest", default=str(FMU_DIR), help="output directory")
+    p.add_argument("--win64", action="store_true",
+                   help="build the native (C) FMUs only, each with a win64 DLL beside the host's library, "
+                        "cross-compiled by zig (pip install -e '.[win64]'; docs/NATIVE.md)")
     p.add_argument("names", nargs="*", help="FMU names (default: all)")
     p.set_defaults(func=cmd_build)
 

@@ -40,13 +40,14 @@ import numpy as np
 import pefile
 import pytest
 from fmpy import read_model_description, supported_platforms
-from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from gimbal_build.discovery import REPO_ROOT, build_all, discover
 from gimbal_build.native_fmu import CROSS_TARGETS, FMI2_HEADERS, NativeBuildError, NativeSpec, find_zig
 from gimbal_common.errors import BuildError
 from gimbal_cosim.cli import EXIT_BAD_INPUT, main
+
+from fmi_instance import Instance
 
 HERE = Path(__file__).resolve().parent
 FMU_DIR = REPO_ROOT / "fmus"
@@ -251,27 +252,14 @@ def _steps(md, n, seed):
     return inputs, steps
 
 
-def _fmpy_run(path, md, inputs, steps, outputs, tmp_dir):
+def _fmpy_run(path, inputs, steps, outputs):
     """The linux64 library's outputs after each step, through fmpy, as the host runs the DLL."""
-    unzipped = tmp_dir / "unzipped"
-    with zipfile.ZipFile(path) as z:
-        z.extractall(unzipped)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="linux64")
-    fmu.instantiate()
-    try:
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
-        rows = []
+    rows = []
+    with Instance(path, name="linux64") as fmu:
+        fmu.initialize()
         for t, h, u in steps:
-            if inputs:
-                fmu.setReal([v.valueReference for v in inputs], u)
-            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            rows.append(fmu.getReal([v.valueReference for v in outputs]))
-        fmu.terminate()
-    finally:
-        fmu.freeInstance()
+            fmu.step(t, h, dict(zip((v.name for v in inputs), u)))
+            rows.append(fmu.get([v.name for v in outputs]))
     return rows
 
 
@@ -288,7 +276,7 @@ def test_the_dll_runs_under_wine_as_the_linux_library_runs(block, tmp_path, requ
                       ",".join(str(v.valueReference) for v in outputs)], stdin)
     assert proc.returncode == 0, proc.stderr
     got = [[float.fromhex(x) for x in line.split()] for line in proc.stdout.splitlines()]
-    want = _fmpy_run(path, md, inputs, steps, outputs, tmp_path)
+    want = _fmpy_run(path, inputs, steps, outputs)
     assert len(got) == len(want) == len(steps)
     assert any(any(y != 0.0 for y in row) for row in want)  # the run exercises the outputs
     got, want = np.array(got), np.array(want)

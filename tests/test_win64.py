@@ -283,7 +283,5 @@ def test_the_dll_runs_under_wine_as_the_linux_library_runs(block, tmp_path, requ
     # Not to the bit: the DLL's libm (zig's compiler-rt, musl's exp) and glibc's differ in the
     # last bit for some arguments, and the block's state carries such a difference on.
     err = np.abs(got - want) / (1e-12 + 1e-9 * np.abs(want))
-    assert err.max() <= 1.0, f"largest scaled error {err.max()} at (step, output) {np.unravel_index(err.argmax(), err.shape)}"
-    print(f"{block.name}: {np.count_nonzero(got != want)} of {got.size} outputs differ; largest |difference| "
-          f"{np.abs(got - want).max():.3g}, relative {np.max(np.abs(got - want) / np.maximum(np.abs(want), 1e-300)):.3g}; "
-          f"first differing step {np.flatnonzero((got != want).any(axis=1))[:1]}")
+    worst = np.unravel_index(err.argmax(), err.shape)
+    assert err.max() <= 1.0, f"largest scaled error {err.max()} at step {worst[0]}, {outputs[worst[1]].name}"

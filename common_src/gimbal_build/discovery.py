@@ -8,6 +8,7 @@ their files (not imported by package name), so a folder that is not a Python
 package (controller_src/native) declares itself the same way.
 """
 import importlib.util
+from collections.abc import Sequence
 from functools import partial
 from pathlib import Path
 from typing import Protocol
@@ -71,7 +72,7 @@ def discover(roots: list[Path] | None = None) -> list[BlockBuild]:
     return sorted(builds, key=lambda b: (b.order, b.name))
 
 
-def build_all(dest: str | Path, names: list[str] | None = None, cross=()) -> list[Path]:
+def build_all(dest: str | Path, names: list[str] | None = None, cross: Sequence[str] = ()) -> list[Path]:
     """Build the discovered blocks named in ``names`` (all when None) into ``dest``.
 
     Parameters

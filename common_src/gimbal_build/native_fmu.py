@@ -49,7 +49,7 @@ import sys
 import tempfile
 import uuid
 import zipfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
@@ -266,7 +266,7 @@ def find_zig() -> list[str]:
     return [sys.executable, "-m", "ziglang", "cc"]
 
 
-def cross_targets(platforms) -> list[CrossTarget]:
+def cross_targets(platforms: Sequence[str]) -> list[CrossTarget]:
     """The :data:`CROSS_TARGETS` named in ``platforms``; all unknown names are reported at once."""
     unknown = sorted(set(platforms) - set(CROSS_TARGETS))
     if unknown:
@@ -305,7 +305,8 @@ def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc
     return Path(output)
 
 
-def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None, cross=()) -> Path:
+def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None,
+                     cross: Sequence[str] = ()) -> Path:
     """Compile and package ``fmu`` (a :class:`NativeFmu`) into directory ``dest``.
 
     Parameters
@@ -380,7 +381,7 @@ class NativeSpec:
     order: int
     notes: str = ""
 
-    def build(self, dest: str | Path, cc: str | None = None, cross=()) -> Path:
+    def build(self, dest: str | Path, cc: str | None = None, cross: Sequence[str] = ()) -> Path:
         """Generate, compile and package the FMU into directory ``dest``; returns its path.
 
         ``cc`` and ``cross`` (further platforms, e.g. ``("win64",)``) are

@@ -9,7 +9,7 @@ C sources (``sources/``, listed in ``<SourceFiles>`` so that
 
 The system C compiler is ``cc`` (or ``$CC``), called as
 
-    cc -shared -O2 -ffp-contract=off -std=c11 -Wall -Wextra -fPIC
+    cc -shared -O2 -ffp-contract=off -std=c11 -Wall -Wextra -fPIC -fvisibility=hidden
        -I <fmpy c-code> -I <generated headers> [-D...] SOURCES -o ID.so -lm
 
 ``-ffp-contract=off`` forbids fused multiply-adds, so every product and sum
@@ -23,7 +23,7 @@ An FMU can carry binaries for further platforms (``cross``, the keys of
 ``ziglang`` package, the ``win64`` extra) with the same flags:
 
     python -m ziglang cc -target x86_64-windows-gnu -shared -O2 -ffp-contract=off
-       -std=c11 -Wall -Wextra -I ... SOURCES -o ID.dll
+       -std=c11 -Wall -Wextra -fvisibility=hidden -I ... SOURCES -o ID.dll
 
 The FMI headers declare every function ``__declspec(dllexport)`` on Windows,
 so the DLL exports exactly the fmi2 functions, undecorated; mingw-w64's C
@@ -69,6 +69,10 @@ CFLAGS = ("-shared", "-O2", "-ffp-contract=off", "-std=c11", "-Wall", "-Wextra")
 #: The host build's further flags: position-independent code for an ELF or Mach-O library.
 HOST_CFLAGS = ("-fPIC",)
 
+#: Added for an FMU's library: only the fmi2 functions (``FMI2_Export`` in fmi2Functions.h)
+#: are exported, so two native FMUs in one process never bind to each other's symbols.
+FMU_CFLAGS = ("-fvisibility=hidden",)
+
 _PLATFORMS = ("linux64", "darwin64")
 
 
@@ -106,7 +110,8 @@ class Variable:
     ``start`` is None for no start attribute (an Enumeration's is its item's
     value); ``unit`` None or "1" for none. ``declaredType`` is the
     :class:`~gimbal_common.enumerations.Enumeration` of an ``Enumeration``
-    variable (written into ``<TypeDefinitions>``), None otherwise.
+    variable (written into ``<TypeDefinitions>``), None otherwise. ``min`` and
+    ``max`` (None for none) are a Real's or an Integer's declared range.
     """
 
     name: str
@@ -119,6 +124,8 @@ class Variable:
     description: str = ""
     initial: str = None
     declaredType: Enumeration = None
+    min: float = None
+    max: float = None
 
     def __post_init__(self):
         if (self.type == "Enumeration") != (self.declaredType is not None):
@@ -167,7 +174,8 @@ def _text(value):
 
 def model_description(model_name: str, model_identifier: str, guid: str, description: str,
                       variables, unit_bases: dict, cosimulation: dict | None = None, source_files=(),
-                      log_categories=(), author: str = "gimbal-cosim") -> str:
+                      log_categories=(), author: str = "gimbal-cosim",
+                      default_experiment: dict | None = None) -> str:
     """The ``modelDescription.xml`` text of a co-simulation FMU.
 
     Parameters
@@ -187,6 +195,9 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
         C files listed in ``<SourceFiles>`` (shipped in ``sources/``).
     log_categories : sequence of (name, description)
     author : str
+    default_experiment : dict, optional
+        ``<DefaultExperiment>`` attributes (``startTime``, ``stopTime``,
+        ``tolerance``, ``stepSize``; numbers), e.g. ``{"stepSize": 0.001}``.
 
     Returns
     -------
@@ -215,6 +226,8 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
         cats = SubElement(root, "LogCategories")
         for name, text in log_categories:
             SubElement(cats, "Category", name=name, description=text)
+    if default_experiment:
+        SubElement(root, "DefaultExperiment", {k: _text(float(v)) for k, v in default_experiment.items()})
     mvs = SubElement(root, "ModelVariables")
     outputs = []
     for index, v in enumerate(variables, start=1):
@@ -230,6 +243,10 @@ def model_description(model_name: str, model_identifier: str, guid: str, descrip
             typed["start"] = _text(float(v.start) if v.type == "Real" else v.start)
         if v.unit and v.unit != "1":
             typed["unit"] = v.unit
+        for bound in ("min", "max"):
+            value = getattr(v, bound)
+            if value is not None:
+                typed[bound] = repr(float(value)) if v.type == "Real" else str(int(value))
         if v.declaredType is not None:
             typed = {"declaredType": v.declaredType.name, **typed}
         SubElement(sv, v.type, typed)
@@ -276,19 +293,21 @@ def cross_targets(platforms: Sequence[str]) -> list[CrossTarget]:
 
 
 def compile_library(sources, output: str | Path, include_dirs=(), defines=(), cc: str | None = None,
-                    target: CrossTarget | None = None) -> Path:
-    """Compile ``sources`` into the shared library ``output``; returns its path.
+                    flags=(), target: CrossTarget | None = None) -> Path:
+    """Compile ``sources`` into the shared library ``output`` (:data:`CFLAGS`, then ``flags``);
+    returns its path.
 
-    ``target`` None compiles for the host with ``cc`` (:func:`find_compiler`);
-    a :class:`CrossTarget` cross-compiles with zig (:func:`find_zig`), ``cc``
-    unused. The command runs in ``output``'s directory, where zig also writes
-    the DLL's import library and debug database.
+    ``target`` None compiles for the host with ``cc`` (:func:`find_compiler`,
+    adding :data:`HOST_CFLAGS`); a :class:`CrossTarget` cross-compiles with
+    zig (:func:`find_zig`), ``cc`` unused. The command runs in ``output``'s
+    directory, where zig also writes the DLL's import library and debug
+    database.
     """
     if target is None:
-        compiler, flags, libs = find_compiler(cc), (*CFLAGS, *HOST_CFLAGS), ("-lm",)
+        compiler, platform_flags, libs = find_compiler(cc), HOST_CFLAGS, ("-lm",)
     else:
-        compiler, flags, libs = [*find_zig(), "-target", target.triple], CFLAGS, ()
-    command = [*compiler, *flags, "-I", str(FMI2_HEADERS),
+        compiler, platform_flags, libs = [*find_zig(), "-target", target.triple], (), ()
+    command = [*compiler, *CFLAGS, *platform_flags, *flags, "-I", str(FMI2_HEADERS),
                *(f"-I{Path(d).resolve()}" for d in include_dirs), *(f"-D{d}" for d in defines),
                *(str(Path(s).resolve()) for s in sources), "-o", str(Path(output).resolve()), *libs]
     try:
@@ -347,7 +366,8 @@ def build_native_fmu(fmu: NativeFmu, dest: str | Path, cc: str | None = None,
             out_dir = Path(tmp) / platform
             out_dir.mkdir()
             lib = out_dir / f"{fmu.model_identifier}{extension}"
-            libs[platform] = compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc, cross_target)
+            libs[platform] = compile_library(fmu.sources, lib, include_dirs, fmu.defines, cc, FMU_CFLAGS,
+                                             cross_target)
         partial = Path(tmp) / target.name
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", fmu.model_description)
@@ -374,12 +394,16 @@ class NativeSpec:
         Place of the block in the build and in docs/BLOCKS.md (ascending).
     notes : str
         Markdown for docs/BLOCKS.md: the block's role, wiring and what a replacement must do.
+    block : object, optional
+        The :class:`gimbal_build.native_block.NativeBlock` the spec was made from (its
+        tables and C names, for the tests of its physics module), None otherwise.
     """
 
     name: str
     describe: Callable[[Path], NativeFmu]
     order: int
     notes: str = ""
+    block: object = None
 
     def build(self, dest: str | Path, cc: str | None = None, cross: Sequence[str] = ()) -> Path:
         """Generate, compile and package the FMU into directory ``dest``; returns its path.

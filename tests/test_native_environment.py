@@ -1,12 +1,15 @@
 """The Environment's C physics module (plant_src/gimbal_environment/native) against the Python package.
 
 The module is built as a plain shared library with its internals exported
-(tests/native/environment_probe.c) and called through ctypes. The
-references are independent of the C: CPython's ``random.Random``, ``repr``,
-``format`` and ``float``, the Python model (:class:`EnvironmentModel`) and
-its ``validate``. Outputs must be bit-identical (the C does the Python's
-operations in the same order, without fused multiply-adds, with the same
-libm); messages must be equal character for character.
+(tests/native/environment_probe.c, ``NativeBlock.compile_model`` of
+EnvironmentC) and called through ctypes with the generated
+``EnvironmentParams`` (``NativeBlock.params_ctype``). The references are
+independent of the C: CPython's ``random.Random`` and ``float``, the Python
+model (:class:`EnvironmentModel`) and its ``validate``. Outputs must be
+bit-identical (the C does the Python's operations in the same order, without
+fused multiply-adds, with the same libm); messages must be equal character
+for character. (Python's ``repr`` and ``.6g`` in C, gimbal_check.c, are
+tested in tests/test_native_layer.py.)
 """
 import ctypes
 import math
@@ -16,17 +19,18 @@ from pathlib import Path
 
 import pytest
 
+from gimbal_build.discovery import find
 from gimbal_common.enumerations import Enumeration
-from gimbal_common.errors import ParameterError
-from gimbal_environment import DEFAULTS, OUTPUT_NAMES, PARAMETERS, EnvironmentModel, validate
+from gimbal_environment import OUTPUT_NAMES, PARAMETERS, EnvironmentModel
 from gimbal_environment.motion import PRESET_NAMES, PRESETS
-from gimbal_environment.native import build
 from gimbal_environment.target import (MAX_PATH_LENGTH, MAX_SEGMENTS, SEGMENT_ARGS, WAYPOINT_TOLERANCE_M,
                                        _number, make_path, piece_state)
 
+from environment_cases import fmi_values, python_problems, random_config, random_path
+
 PROBE = Path(__file__).resolve().parent / "native" / "environment_probe.c"
-KINDS = {row[0]: row[4] for row in PARAMETERS}
-Params = build.params_structure()
+BLOCK = find("EnvironmentC").block
+Params = BLOCK.params_ctype()
 N_OUT = len(OUTPUT_NAMES)
 
 
@@ -45,25 +49,13 @@ class Native:
         lib.probe_params_size.restype = lib.probe_model_size.restype = ctypes.c_size_t
         lib.probe_default_params.argtypes = [ctypes.POINTER(Params)]
         lib.probe_random_draws.argtypes = [ctypes.c_ulonglong, ctypes.c_int, dp]
-        lib.probe_format.argtypes = [ctypes.c_double, ctypes.c_int, ctypes.c_char_p, ctypes.c_size_t]
         lib.probe_number.argtypes = [ctypes.c_char_p, ctypes.c_size_t, dp]
-        lib.probe_run_steps.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double]
-        lib.probe_run_steps.restype = ctypes.c_double
         self.model_size = lib.probe_model_size()
 
     def params(self, values=None):
-        """EnvironmentParams: the generated defaults, then ``values`` as an FMI host sets them
-        (a String cut at the array's size - 1 bytes)."""
-        p = Params()
-        self.lib.probe_default_params(ctypes.byref(p))
-        for name, value in (values or {}).items():
-            kind = KINDS[name]
-            if isinstance(kind, Enumeration) and isinstance(value, str):
-                value = kind.value(value)
-            elif kind == "string":
-                value = value.encode()[:build.STRING_SIZES[name] - 1]
-            setattr(p, name, value)
-        return p
+        """EnvironmentParams of ``values`` over the defaults, as the FMI layer keeps them (a
+        target_path longer than its field cut to the field's size - 1 bytes)."""
+        return BLOCK.c_params(values)
 
     def check(self, values, size=1 << 17):
         why = ctypes.create_string_buffer(size)
@@ -85,11 +77,6 @@ class Native:
         self.lib.environment_step(m, t, h, None, y)
         return tuple(y)
 
-    def format(self, x, g6=False):
-        buf = ctypes.create_string_buffer(64)
-        self.lib.probe_format(x, int(g6), buf, 64)
-        return buf.value.decode()
-
     def number(self, token):
         data = token.encode()
         value = ctypes.c_double()
@@ -98,24 +85,7 @@ class Native:
 
 @pytest.fixture(scope="module")
 def native(tmp_path_factory):
-    out = tmp_path_factory.mktemp("native_environment") / "libenvironment_probe.so"
-    return Native(build.compile_library(out, (PROBE,)))
-
-
-def fmi_values(overrides):
-    """Every parameter in table order, as the Environment FMU hands them to validate."""
-    values = dict(DEFAULTS, **overrides)
-    values["preset"] = PRESET_NAMES.value(values["preset"]) if isinstance(values["preset"], str) \
-        else values["preset"]
-    return values
-
-
-def python_problems(values):
-    try:
-        validate(values)
-    except ParameterError as err:
-        return err.problems
-    return []
+    return Native(BLOCK.compile_model(tmp_path_factory.mktemp("native_environment"), model_sources=[PROBE]))
 
 
 def assert_same_check(native, overrides):
@@ -141,8 +111,10 @@ def assert_bit_identical(c, py, what):
 
 # ------------------------------------------------------- generated struct and defaults
 def test_params_struct_and_defaults_are_the_table(native):
+    """The generated environment_params.h: its struct is the ctypes one, its defaults the table's."""
     assert native.lib.probe_params_size() == ctypes.sizeof(Params)
-    p = native.params()
+    p = Params()
+    native.lib.probe_default_params(ctypes.byref(p))
     for name, default, _unit, _text, kind in PARAMETERS:
         value = getattr(p, name)
         if isinstance(kind, Enumeration):
@@ -151,7 +123,7 @@ def test_params_struct_and_defaults_are_the_table(native):
             assert value.decode() == default
         else:
             assert value == default and type(value) is type(default), name
-    assert build.STRING_SIZES["target_path"] == MAX_PATH_LENGTH + 2
+    assert Params.target_path.size == BLOCK.string_size("target_path") == MAX_PATH_LENGTH + 2
 
 
 def test_preset_tables_are_motion_presets(native):
@@ -176,36 +148,6 @@ def test_random_equals_cpython_for_many_seeds(native):
         want = random.Random(seed)
         for i in range(n):
             assert out[i] == want.random(), f"seed {seed}, draw {i}"
-
-
-# ---------------------------------------------------------- Python's number formatting
-def _random_doubles(rng, n):
-    special = [0.0, -0.0, math.inf, -math.inf, math.nan, 5e-324, -5e-324, 2.2250738585072014e-308,
-               1.7976931348623157e308, 0.1, 0.3, 1 / 3, 2 / 3, 1e16, 1e16 - 2, 9999999999999998.0,
-               1e-4, 1e-5, 9.999999999999999e-05, 123456.5, 1234565.0, 0.000123456789, 2.5, 25.0]
-    for k in range(-30, 31):
-        for base in (10.0**k, 2.0**(3 * k)):
-            special += [base, math.nextafter(base, 0.0), math.nextafter(base, math.inf), -base]
-    out = list(special)
-    for i in range(n):
-        form = i % 4
-        if form == 0:
-            x = struct.unpack("<d", struct.pack("<Q", rng.getrandbits(64)))[0]
-        elif form == 1:
-            x = rng.choice((-1.0, 1.0)) * 10.0**rng.uniform(-25.0, 25.0)
-        elif form == 2:
-            x = round(rng.uniform(-1e4, 1e4), rng.randrange(0, 8))
-        else:
-            x = rng.randrange(-10**8, 10**8) / 2.0**rng.randrange(0, 30)
-        out.append(x)
-    return out
-
-
-def test_repr_and_g6_equal_python(native):
-    for x in _random_doubles(random.Random(5), 40000):
-        assert native.format(x) == repr(x)
-        if math.isfinite(x):
-            assert native.format(x, g6=True) == f"{x:.6g}", repr(x)
 
 
 # ----------------------------------------------------------------- float()'s grammar
@@ -252,67 +194,6 @@ def test_random_tokens_read_as_float_reads_them(native):
 
 
 # ----------------------------------------------------------------- random valid paths
-SPACES = (" ", " ", "  ", "\t", " \x0b", "\x0c ", "\x1c", "\r\n")
-
-
-def _spell(rng, x):
-    """A text float() reads as about x (several spellings, underscores, signs, exponents)."""
-    form = rng.randrange(6)
-    if form == 0:
-        return repr(x)
-    if form == 1:
-        return f"{x:.3f}"
-    if form == 2:
-        return f"{x:.5E}"
-    if form == 3:
-        text = f"{x:+.2f}"
-        return text.replace("0.", ".") if abs(x) < 1 else text
-    if form == 4:
-        return f"{int(x):_}" if abs(x) >= 1000 else f"{int(x)}."
-    return f"{x:.12g}"
-
-
-def _case(rng, word):
-    return "".join(c.upper() if rng.random() < 0.3 else c for c in word)
-
-
-def random_path(rng, n=None, kinds=("straight", "turn", "to")):
-    """A random target_path text from the grammar: kinds, spellings, blanks, case, spaces."""
-    segments = []
-    for _ in range(rng.randrange(0, 9) if n is None else n):
-        kind = rng.choice(kinds)
-        if kind == "to":
-            numbers = [rng.uniform(-8000, 8000), rng.uniform(-8000, 8000), rng.uniform(-3000, 0)]
-        else:
-            numbers = [rng.choice((0.0, rng.uniform(0, 40), rng.uniform(0, 1e-3), rng.uniform(0, 300)))]
-            if kind == "turn":
-                numbers.append(rng.choice((0.0, rng.uniform(-30, 30), rng.uniform(-1, 1))))
-        sep = rng.choice(SPACES)
-        segments.append(rng.choice(("", " ", "\t")) + _case(rng, kind) + sep
-                        + sep.join(_spell(rng, x) for x in numbers) + rng.choice(("", " ")))
-        if rng.random() < 0.1:
-            segments.append(rng.choice(("", " ", "\t ")))
-    return ";".join(segments) + rng.choice(("", "", ";", "; "))
-
-
-def random_config(rng):
-    preset = rng.choice(PRESET_NAMES.names)
-    values = {"preset": preset, "scale": rng.choice((1.0, 0.0, 0.5, rng.uniform(0, 3))),
-              "seed": rng.choice((0, 0, 1, 2**31 - 1, rng.randrange(1, 2**31)))}
-    if preset == "custom" or rng.random() < 0.3:  # a named preset ignores them
-        for axis in ("roll", "pitch", "yaw"):
-            for i in (1, 2, 3):
-                values[f"{axis}_amp_{i}"] = rng.choice((0.0, rng.uniform(0, 0.3)))
-                values[f"{axis}_freq_{i}"] = rng.choice((0.0, rng.uniform(0, 1.5)))
-                values[f"{axis}_phase_{i}"] = rng.uniform(-10, 10)
-    for axis in "xyz":
-        values[f"target_{axis}0"] = rng.uniform(-9000, 9000)
-        values[f"target_v{axis}0"] = rng.choice((0.0, rng.uniform(-120, 120)))
-    values["target_vy0"] = rng.uniform(20, 120)  # never at rest: every `to` can be flown
-    values["target_path"] = random_path(rng)
-    return fmi_values(values)
-
-
 def sample_times(rng, model, n):
     times = [0.0, -1.5, 600.0] + [rng.uniform(0, 600) for _ in range(n)] + [rng.uniform(-20, 0) for _ in range(5)]
     for start in model.path.starts:  # piece boundaries: at, just before and just after

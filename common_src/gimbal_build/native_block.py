@@ -15,11 +15,15 @@ kind)``, ``INPUTS`` and ``OUTPUTS`` rows ``(name, unit, description)``,
   declared types, ranges and descriptions; plus a ``<DefaultExperiment>``;
 * ``<prefix>_params.h``: the ``<Block>Params`` struct (one field per
   parameter: ``double``, ``int`` for an Integer or an Enumeration's value,
-  ``char[STRING_SIZE]`` for a String), ``<prefix>_default_params`` with the
-  table's defaults, each Enumeration's items, the declared ranges and the
+  ``char[...]`` for a String, :data:`STRING_SIZE` bytes or, for a String
+  whose length the block checks, its longest valid text + 2),
+  ``<prefix>_default_params`` with the table's defaults, each Enumeration's
+  items, the declared ranges, the length limits of the Strings and the
   indices of the inputs (``u``) and outputs (``y``);
 * ``<prefix>_fmi2.c``: the adapter, the variable table (indexed by value
-  reference) and the hooks that call the module, as ``gf_block``.
+  reference) and the hooks that call the module, as ``gf_block``;
+* the block's own generated headers (``headers``: data the C reads from the
+  Python package, such as the Environment's presets and path grammar).
 
 The GUID is a hash of the description and every C file, so it changes
 exactly when one of them does. :meth:`NativeBlock.spec` declares the block to
@@ -44,7 +48,8 @@ LAYER_HEADERS = (LAYER_DIR / "gimbal_fmi2.h", LAYER_DIR / "gimbal_check.h")
 #: What a physics module itself uses of them (its checks' messages).
 CHECK_SOURCES = (LAYER_DIR / "gimbal_check.c",)
 
-#: Bytes of a String parameter's field (its longest value is one less).
+#: Bytes of a String parameter's field (its longest value is one less), unless the block
+#: checks its length (:attr:`NativeBlock.string_limits`).
 STRING_SIZE = 1024
 
 #: The co-simulation capabilities of every native FMU (the layer's).
@@ -110,6 +115,17 @@ class NativeBlock:
         The ``<DefaultExperiment>`` step, s.
     tables : str
         Where the tables come from, for the generated files' first line.
+    string_limits : dict
+        ``{name: bytes}``: the longest text the Python block accepts for a String
+        parameter whose length it checks (its ``validate`` refuses a longer one). The
+        field holds that many bytes + 2: a longer text set through FMI is kept cut
+        to one byte more than the limit, so the block's check still sees it too long
+        and reports it in the Python block's words. The other Strings have
+        :data:`STRING_SIZE` bytes, and a text that does not fit is refused on set.
+    headers : dict
+        ``{file name: function returning its text}``: further headers generated for
+        the block (written beside ``<prefix>_params.h``, shipped in ``sources/``,
+        part of the GUID).
     """
 
     name: str
@@ -125,6 +141,8 @@ class NativeBlock:
     lazy_from: int = None
     step_size: float = 1e-3
     tables: str = ""
+    string_limits: dict = field(default_factory=dict)
+    headers: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for row in self.outputs:
@@ -133,6 +151,10 @@ class NativeBlock:
         unknown = set(self.implemented or ()) - {row[0] for row in self.parameters}
         if unknown:
             raise NativeBuildError(f"{self.name}: implemented names no parameter: {', '.join(sorted(unknown))}")
+        unknown = set(self.string_limits) - {row[0] for row in self.parameters if row[4] == "string"}
+        if unknown:
+            raise NativeBuildError(f"{self.name}: string_limits names no String parameter: "
+                                   f"{', '.join(sorted(unknown))}")
 
     # ------------------------------------------------------------- names
     @property
@@ -151,6 +173,11 @@ class NativeBlock:
     @property
     def params_header_name(self) -> str:
         return f"{self.prefix}_params.h"
+
+    def string_size(self, name: str) -> int:
+        """Bytes of the String parameter ``name``'s field (``string_limits``)."""
+        limit = self.string_limits.get(name)
+        return STRING_SIZE if limit is None else int(limit) + 2
 
     def rows(self) -> list:
         """The PARAMETERS rows the C block has, in table order."""
@@ -177,8 +204,9 @@ class NativeBlock:
                 out.append(Variable(name, vr, "Integer", start=int(default), min=lo, max=hi, **common))
             else:
                 _kind_of(kind)
-                if len(default.encode()) >= STRING_SIZE:
-                    raise NativeBuildError(f"{self.name}: the default of {name} is longer than {STRING_SIZE - 1}")
+                room = self.string_limits.get(name, self.string_size(name) - 1)
+                if len(default.encode()) > room:
+                    raise NativeBuildError(f"{self.name}: the default of {name} is longer than {room} bytes")
                 out.append(Variable(name, vr, "String", start=default, **common))
             vr += 1
         for name, unit, text in self.inputs:
@@ -209,12 +237,14 @@ class NativeBlock:
         lines = [self._generated_by(), f"#ifndef {guard}", f"#define {guard}", ""]
         if any(_kind_of(k) == "string" for *_r, k in rows):
             lines += ["#include <stdio.h>", ""]
-        lines += ["/* The parameters, named as in the table; String fields hold at most "
-                  f"{STRING_SIZE - 1} bytes. */", "typedef struct {"]
+        lines += ["/* The parameters, named as in the table; a String field holds at most its size - 1 bytes. */",
+                  "typedef struct {"]
         for name, _default, unit, text, kind in rows:
             c_kind = _kind_of(kind)
-            size = f"[{STRING_SIZE}]" if c_kind == "string" else ""
+            size = f"[{self.string_size(name)}]" if c_kind == "string" else ""
             what = kind.name if isinstance(kind, Enumeration) else unit
+            if name in self.string_limits:
+                what = f"at most {self.string_limits[name]} bytes, a longer text kept cut to one more"
             lines.append(f"    {_C_TYPES[c_kind]} {name}{size}; /* {_comment(what)}: {_comment(text)} */")
         lines += [f"}} {stem}Params;", "", "/* The table's defaults. */",
                   f"static inline void {self.prefix}_default_params({stem}Params *p)", "{"]
@@ -249,6 +279,11 @@ class NativeBlock:
         if bounds:
             lines.append("/* Declared ranges (the table's RANGES). */")
             lines += [f"#define {up}_{name.upper()}_{which} {float(value)!r}" for name, (which, value) in bounds]
+            lines.append("")
+        limits = [(name, self.string_limits[name]) for name, *_r in rows if name in self.string_limits]
+        if limits:
+            lines.append("/* The longest text of each String whose length the block checks, bytes. */")
+            lines += [f"#define {up}_{name.upper()}_MAX_LENGTH {int(limit)}" for name, limit in limits]
             lines.append("")
         for letter, what, table in (("U", "INPUTS", self.inputs), ("Y", "OUTPUTS", self.outputs)):
             lines += [f"/* The {what.lower()}' indices in {letter.lower()}, in the table's order. */", "enum {"]
@@ -287,16 +322,17 @@ class NativeBlock:
             v = by_vr.get(vr)
             if v is None:
                 name = self.parameters[vr][0]
-                lines.append(f"    {{NULL, GF_REAL, GF_PARAMETER, 0, 0, 0.0}}, /* {vr}: {name}, not implemented */")
+                lines.append(f"    {{NULL, GF_REAL, GF_PARAMETER, 0, 0, 0, 0.0}}, /* {vr}: {name}, not implemented */")
             elif v.causality == "parameter":
                 kind = {"Real": "GF_REAL", "String": "GF_STRING"}.get(v.type, "GF_INTEGER")
                 size = f"sizeof(({par} *)0)->{v.name}" if v.type == "String" else "0"
+                cut = int(v.name in self.string_limits)
                 lines.append(f"    {{{_c_string(v.name)}, {kind}, GF_PARAMETER, offsetof({par}, {v.name}), "
-                             f"{size}, 0.0}}, /* {vr} */")
+                             f"{size}, {cut}, 0.0}}, /* {vr} */")
             else:
                 letter, causality = ("U", "GF_INPUT") if v.name in inputs else ("Y", "GF_OUTPUT")
-                lines.append(f"    {{{_c_string(v.name)}, GF_REAL, {causality}, {up}_{letter}_{v.name.upper()}, 0, "
-                             f"{float(v.start)!r}}}, /* {vr} */")
+                lines.append(f"    {{{_c_string(v.name)}, GF_REAL, {causality}, {up}_{letter}_{v.name.upper()}, "
+                             f"0, 0, {float(v.start)!r}}}, /* {vr} */")
         eager = f"{up}_N_EAGER_OUTPUTS" if lazy else f"{up}_N_OUTPUTS"
         lines += ["};", "",
                   "GF_HIDDEN const GfBlock gf_block = {",
@@ -308,11 +344,17 @@ class NativeBlock:
                   "};", ""]
         return "\n".join(lines)
 
-    def write_params_header(self, directory: str | Path) -> Path:
-        """Write ``<prefix>_params.h`` into ``directory``; returns its path."""
-        path = Path(directory) / self.params_header_name
-        path.write_text(self.params_header())
-        return path
+    def write_headers(self, directory: str | Path) -> tuple:
+        """Write ``<prefix>_params.h`` and the block's own :attr:`headers` into ``directory``;
+        returns their paths, ``<prefix>_params.h`` first."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for name, text in ((self.params_header_name, self.params_header), *self.headers.items()):
+            path = directory / name
+            path.write_text(text())
+            paths.append(path)
+        return tuple(paths)
 
     # ------------------------------------------------------------ building
     def _sources(self, adapter: Path | None = None):
@@ -322,37 +364,49 @@ class NativeBlock:
     def describe(self, work_dir: str | Path) -> NativeFmu:
         """Write the generated C files into ``work_dir``; the :class:`NativeFmu` to build."""
         work_dir = Path(work_dir)
-        work_dir.mkdir(parents=True, exist_ok=True)
-        header = self.write_params_header(work_dir)
+        headers = self.write_headers(work_dir)
         adapter = work_dir / f"{self.prefix}_fmi2.c"
-        fixed = (*LAYER_SOURCES, *LAYER_HEADERS, self.model_source, self.model_header)
-        guid = stable_guid(self.model_description(""), header.read_text(), self.adapter_source(""),
-                           *(p.read_text() for p in fixed))
+        fixed = (*headers, *LAYER_SOURCES, *LAYER_HEADERS, self.model_source, self.model_header)
+        guid = stable_guid(self.model_description(""), self.adapter_source(""), *(p.read_text() for p in fixed))
         adapter.write_text(self.adapter_source(guid))
         return NativeFmu(self.name, self.model_description(guid), self._sources(adapter),
-                         (*LAYER_HEADERS, self.model_header, header))
+                         (*LAYER_HEADERS, self.model_header, *headers))
 
     def spec(self, order: int, notes: str = "") -> NativeSpec:
         """The block's ``BUILD`` for ``gimbal-cosim build``."""
         return NativeSpec(name=self.name, describe=self.describe, order=order, notes=notes, block=self)
 
     # ----------------------------------------------- the module in the tests
-    def compile_model(self, directory: str | Path, extra_sources=()) -> Path:
-        """The physics module (with ``extra_sources``) as a plain shared library in ``directory``."""
+    def compile_model(self, directory: str | Path, extra_sources=(), model_sources=None) -> Path:
+        """The physics module (with ``extra_sources``) as a plain shared library in ``directory``.
+
+        ``model_sources`` replaces ``<prefix>_model.c``: a test probe that includes the
+        module's source, to call its internal functions.
+        """
         directory = Path(directory)
-        self.write_params_header(directory)
-        return compile_library([self.model_source, *CHECK_SOURCES, *extra_sources],
+        self.write_headers(directory)
+        sources = [self.model_source] if model_sources is None else list(model_sources)
+        return compile_library([*sources, *CHECK_SOURCES, *extra_sources],
                                directory / f"lib{self.prefix}_model.so", [directory, self.native_dir, LAYER_DIR])
 
     def params_ctype(self) -> type:
-        """A :class:`ctypes.Structure` laid out as ``<Block>Params``."""
-        ctype = {"real": ctypes.c_double, "integer": ctypes.c_int, "string": ctypes.c_char * STRING_SIZE}
-        return type(f"{self.type_stem}Params", (ctypes.Structure,),
-                    {"_fields_": [(row[0], ctype[_kind_of(row[4])]) for row in self.rows()]})
+        """The :class:`ctypes.Structure` laid out as ``<Block>Params`` (one class per block)."""
+        made = self.__dict__.get("_params_ctype")
+        if made is None:
+            def ctype(name, kind):
+                kind = _kind_of(kind)
+                return ctypes.c_char * self.string_size(name) if kind == "string" else \
+                    ctypes.c_double if kind == "real" else ctypes.c_int
+
+            made = type(f"{self.type_stem}Params", (ctypes.Structure,),
+                        {"_fields_": [(row[0], ctype(row[0], row[4])) for row in self.rows()]})
+            object.__setattr__(self, "_params_ctype", made)  # frozen: kept beside the fields
+        return made
 
     def c_params(self, values: dict | None = None):
         """A ``<Block>Params`` (:meth:`params_ctype`) of the defaults with ``values`` over them; an
-        Enumeration by item name or value, a String as text."""
+        Enumeration by item name or value, a String as text, kept as fmi2SetString keeps it (UTF-8;
+        one of ``string_limits`` cut to its field's size - 1 bytes)."""
         struct = self.params_ctype()()
         for name, default, _unit, _text, kind in self.rows():
             value = (values or {}).get(name, default)
@@ -360,5 +414,7 @@ class NativeBlock:
                 value = kind.value(value) if isinstance(value, str) else int(value)
             elif _kind_of(kind) == "string":
                 value = value.encode()
+                if name in self.string_limits:
+                    value = value[:self.string_size(name) - 1]
             setattr(struct, name, value)
         return struct

@@ -23,6 +23,9 @@ int probe_check(const ProbeParams *p, char *why, size_t size)
     if (p->shape < 0 || p->shape >= PROBE_SHAPE_COUNT) {
         n += gc_problem(why, size, "shape", "must be one of %s, got %d", PROBE_SHAPE_LISTING, p->shape);
     }
+    if (strlen(p->tag) > PROBE_TAG_MAX_LENGTH) {
+        n += gc_problem(why, size, "tag", "longer than %d bytes", PROBE_TAG_MAX_LENGTH);
+    }
     return n;
 }
 

@@ -6,25 +6,39 @@
  * each message the one of the Python block's ParameterError, numbers
  * included: gc_repr writes a double as Python's repr() does, so
  * "must be > 0, got -1.0" reads the same from both.
+ *
+ * Every function here takes `why` of `size` bytes, a C string, and cuts
+ * what does not fit, so that a smaller buffer holds the first bytes of
+ * the same text; `why` NULL (or `size` 0) only counts.
  */
 #ifndef GIMBAL_CHECK_H
 #define GIMBAL_CHECK_H
 
 #include <stddef.h>
 
-/* Python's repr() of a double, e.g. "0.83", "1e-05", "1000000.0", "-inf", "nan". */
+/* A number as Python prints it. */
 typedef struct {
     char text[48];
 } GcRepr;
 
+/* Python's repr() of a double, e.g. "0.83", "1e-05", "1000000.0", "-inf", "nan". */
 GcRepr gc_repr(double x);
 
-/* Appends "name: <message formatted from format>" to `why` (size bytes, a
-   C string), after "; " when `why` is not empty; text beyond `size` is cut.
-   Returns 1, the number of problems added. */
+/* Python's f"{x:.<precision>g}" of a finite double (1 <= precision <= 17), e.g. "5000", "-1500.5", "1.23457e+06". */
+GcRepr gc_format_g(double x, int precision);
+
+/* Appends "name: <message formatted from format>" to `why`, after "; " when
+   `why` is not empty. Returns 1, the number of problems added. */
 int gc_problem(char *why, size_t size, const char *name, const char *format, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+/* Appends more text, formatted from format, to the last problem (a message built in pieces). */
+void gc_append(char *why, size_t size, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
 #endif
     ;
 

@@ -7,7 +7,8 @@
  *   terminated, and failed after a bad parameter set; a call out of order
  *   returns fmi2Error with a logged message naming the call and the phase.
  * - Values: Real parameters, inputs and outputs; Integer (and Enumeration)
- *   and String parameters, a String copied into its fixed field on set.
+ *   and String parameters, a String copied into its fixed field on set
+ *   (one too long for it refused, or kept cut and refused by the check).
  *   Parameters are fixed once initialised; outputs cannot be set.
  * - Initialisation: in initialization mode the outputs follow the current
  *   parameters and inputs through the block's observe (when its check
@@ -350,11 +351,15 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
             return fmi2Error;
         }
         n = strlen(value[i]);
-        if (n >= v->size) {
+        if (n >= v->size && !v->cut) {
             error(c, "fmi2SetString: %s: %zu characters, at most %zu fit", v->name, n, v->size - 1);
             return fmi2Error;
         }
-        memcpy(c->params + v->offset, value[i], n + 1);
+        if (n >= v->size) {
+            n = v->size - 1; /* longer than the check allows: refused at fmi2ExitInitializationMode */
+        }
+        memcpy(c->params + v->offset, value[i], n);
+        c->params[v->offset + n] = '\0';
     }
     return fmi2OK;
 }
@@ -534,6 +539,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
 {
     Component *c = (Component *)comp;
     char why[WHY_SIZE];
+    const char *more;
     int problems;
     if (!allowed(c, "fmi2ExitInitializationMode", PHASE_INITIALIZATION)) {
         return fmi2Error;
@@ -542,10 +548,11 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
     problems = B->check(c->params, why, sizeof why);
     if (problems > 0) {
         c->h->phase = PHASE_FAILED;
+        more = strlen(why) + 1 < sizeof why ? "" : " ... (cut)"; /* the list filled the buffer */
         if (problems == 1) {
-            error(c, "invalid parameter %s", why);
+            error(c, "invalid parameter %s%s", why, more);
         } else {
-            error(c, "%d invalid parameters: %s", problems, why);
+            error(c, "%d invalid parameters: %s%s", problems, why, more);
         }
         return fmi2Error;
     }

@@ -21,13 +21,18 @@ typedef enum { GF_PARAMETER, GF_INPUT, GF_OUTPUT } GfCausality;
 /* One ScalarVariable. A parameter is the field at byte `offset` of the
    block's Params struct (double, int, or char[size] for a String); an input
    or output is element `offset` of the double arrays u and y that the hooks
-   take, starting at `start`. A name of NULL marks an unused value reference. */
+   take, starting at `start`. A name of NULL marks an unused value reference.
+   A String that does not fit its field is refused by fmi2SetString, unless
+   `cut`: the block's check refuses every text longer than size - 2 bytes, so
+   the text is kept cut to size - 1 bytes, still too long, and the check
+   reports it at fmi2ExitInitializationMode in the Python block's words. */
 typedef struct {
     const char *name;
     GfType type;
     GfCausality causality;
     size_t offset;
     size_t size;
+    int cut;
     double start;
 } GfVariable;
 

@@ -3,192 +3,57 @@
  * target's flight, operation by operation as gimbal_environment's Python.
  * Each function names the Python function it reproduces.
  */
+#include "environment_model.h"
+
 #include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "environment_model.h"
+#include "gimbal_check.h"
 
 /* math.pi, and math.radians's factor (CPython: x * (pi / 180.0)) */
 #define ENV_PI 3.14159265358979323846
 static const double DEG_TO_RAD = ENV_PI / 180.0;
 
-#define ENV_STR_(x) #x
-#define ENV_STR(x) ENV_STR_(x)
+/* target.MAX_PATH_LENGTH: the longest target_path text, bytes */
+#define PATH_LIMIT ENVIRONMENT_TARGET_PATH_MAX_LENGTH
 
-/* ------------------------------------------------------------ problems */
+/* ------------------------------------------------------ problems of target_path */
 
-/* The "name: message; name: message" text of environment_check; buf NULL counts only. */
-typedef struct {
-    char *buf;
-    size_t size;
-    size_t len;
-    int count;
-} Problems;
-
-static void put(Problems *pr, const char *s, size_t n)
+/* Appends Python's repr of the ASCII str s[0..n) to the last problem in why: quotes,
+ * backslash escapes, \xhh for the other control characters. */
+static void append_repr_text(char *why, size_t size, const char *s, size_t n)
 {
-    if (pr == NULL || pr->buf == NULL || pr->size == 0) return;
-    size_t room = pr->size - 1 - pr->len;
-    if (n > room) n = room;
-    memcpy(pr->buf + pr->len, s, n);
-    pr->len += n;
-    pr->buf[pr->len] = '\0';
-}
-
-static void put_text(Problems *pr, const char *s) { put(pr, s, strlen(s)); }
-
-static void put_format(Problems *pr, const char *format, ...)
-{
-    char tmp[128];
-    va_list args;
-    va_start(args, format);
-    int n = vsnprintf(tmp, sizeof tmp, format, args);
-    va_end(args);
-    if (n > 0) put(pr, tmp, (size_t)n < sizeof tmp ? (size_t)n : sizeof tmp - 1);
-}
-
-/* A new problem of parameter `name`: the separator, then "name: ". */
-static void begin(Problems *pr, const char *name)
-{
-    if (pr == NULL) return;
-    if (pr->count++ > 0) put_text(pr, "; ");
-    put_text(pr, name);
-    put_text(pr, ": ");
-}
-
-/* Python's repr of an ASCII str: quotes, backslash escapes, \xhh for control characters. */
-static void put_repr_text(Problems *pr, const char *s, size_t n)
-{
-    char quote = (memchr(s, '\'', n) != NULL && memchr(s, '"', n) == NULL) ? '"' : '\'';
-    put(pr, &quote, 1);
+    char chunk[256];
+    size_t k = 0;
+    const char quote = (memchr(s, '\'', n) != NULL && memchr(s, '"', n) == NULL) ? '"' : '\'';
+    if (why == NULL || size == 0) return;
+    chunk[k++] = quote;
     for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)s[i];
-        if (c == (unsigned char)quote || c == '\\') {
-            char esc[2] = {'\\', (char)c};
-            put(pr, esc, 2);
-        } else if (c == '\t') {
-            put_text(pr, "\\t");
-        } else if (c == '\n') {
-            put_text(pr, "\\n");
-        } else if (c == '\r') {
-            put_text(pr, "\\r");
-        } else if (c < 0x20 || c == 0x7f) {
-            put_format(pr, "\\x%02x", c);
-        } else {
-            put(pr, (const char *)&s[i], 1);
+        const unsigned char c = (unsigned char)s[i];
+        char esc[8];
+        int e;
+        if (c == (unsigned char)quote || c == '\\')
+            e = snprintf(esc, sizeof esc, "\\%c", c);
+        else if (c == '\t' || c == '\n' || c == '\r')
+            e = snprintf(esc, sizeof esc, "\\%c", c == '\t' ? 't' : c == '\n' ? 'n' : 'r');
+        else if (c < 0x20 || c == 0x7f)
+            e = snprintf(esc, sizeof esc, "\\x%02x", c);
+        else
+            e = snprintf(esc, sizeof esc, "%c", c);
+        if (k + (size_t)e + 2 > sizeof chunk) {
+            chunk[k] = '\0';
+            gc_append(why, size, "%s", chunk);
+            k = 0;
         }
+        memcpy(chunk + k, esc, (size_t)e);
+        k += (size_t)e;
     }
-    put(pr, &quote, 1);
-}
-
-/* --------------------------------------------------- numbers as Python prints them */
-
-/* The k significant digits of ax > 0 (correctly rounded by printf) into d; the decimal
- * exponent of the first. Only digits are read, so the locale's decimal point does not matter. */
-static int digits_of(double ax, int k, char *d)
-{
-    char buf[48];
-    const char *c;
-    int n = 0;
-    snprintf(buf, sizeof buf, "%.*e", k - 1, ax);
-    for (c = buf; *c && *c != 'e'; c++)
-        if (*c >= '0' && *c <= '9') d[n++] = *c;
-    d[n] = '\0';
-    return *c == 'e' ? atoi(c + 1) : 0;
-}
-
-/* m * 10^e10 reads back (strtod, correctly rounded) as ax. */
-static int reads_back(unsigned long long m, int e10, double ax)
-{
-    char buf[48];
-    snprintf(buf, sizeof buf, "%llue%d", m, e10);
-    return strtod(buf, NULL) == ax;
-}
-
-/* The shortest digits that read back as ax > 0, the nearest of them (Python's repr, dtoa
- * mode 0), without trailing zeros, into d (>= 24 bytes); returns decpt: ax = 0.d * 10^decpt.
- * For k digits the candidates are the nearest k-digit decimal and its two neighbours (one of
- * these is in the rounding interval if any k-digit decimal is). */
-static int shortest_digits(double ax, char *d)
-{
-    for (int k = 1; k <= 17; k++) {
-        char dig[24];
-        int e10 = digits_of(ax, k, dig) - (k - 1);
-        unsigned long long m = strtoull(dig, NULL, 10);
-        unsigned long long candidates[3] = {m, m - 1, m + 1};
-        for (int c = 0; c < 3; c++) {
-            if (candidates[c] == 0 || !reads_back(candidates[c], e10, ax)) continue;
-            int n = snprintf(d, 24, "%llu", candidates[c]);
-            int decpt = n + e10;
-            while (n > 1 && d[n - 1] == '0') d[--n] = '\0';
-            return decpt;
-        }
-    }
-    return 0; /* not reached: 17 digits always read back */
-}
-
-/* Digits d (no trailing zeros) with decimal point position decpt, laid out as Python does:
- * scientific when decpt < -3 or decpt > fixed_max (repr: 16; '.6g': 6), else fixed, with
- * ".0" after an integer when add_dot_0 (repr). */
-static void put_digits(Problems *pr, int negative, const char *d, int decpt, int fixed_max, int add_dot_0)
-{
-    int n = (int)strlen(d);
-    if (negative) put_text(pr, "-");
-    if (decpt < -3 || decpt > fixed_max) {
-        put(pr, d, 1);
-        if (n > 1) {
-            put_text(pr, ".");
-            put(pr, d + 1, (size_t)(n - 1));
-        }
-        int e = decpt - 1;
-        put_format(pr, "e%c%02d", e < 0 ? '-' : '+', e < 0 ? -e : e);
-    } else if (decpt <= 0) {
-        put_text(pr, "0.");
-        for (int i = 0; i < -decpt; i++) put_text(pr, "0");
-        put(pr, d, (size_t)n);
-    } else if (decpt >= n) {
-        put(pr, d, (size_t)n);
-        for (int i = n; i < decpt; i++) put_text(pr, "0");
-        if (add_dot_0) put_text(pr, ".0");
-    } else {
-        put(pr, d, (size_t)decpt);
-        put_text(pr, ".");
-        put(pr, d + decpt, (size_t)(n - decpt));
-    }
-}
-
-/* repr(x) of a Python float. */
-static void put_repr(Problems *pr, double x)
-{
-    if (isnan(x)) {
-        put_text(pr, "nan");
-    } else if (isinf(x)) {
-        put_text(pr, x < 0 ? "-inf" : "inf");
-    } else if (x == 0.0) {
-        put_text(pr, signbit(x) ? "-0.0" : "0.0");
-    } else {
-        char d[24];
-        int decpt = shortest_digits(fabs(x), d);
-        put_digits(pr, x < 0, d, decpt, 16, 1);
-    }
-}
-
-/* f"{x:.6g}" of a finite Python float. */
-static void put_g6(Problems *pr, double x)
-{
-    if (x == 0.0) {
-        put_text(pr, signbit(x) ? "-0" : "0");
-        return;
-    }
-    char d[24];
-    int decpt = digits_of(fabs(x), 6, d) + 1;
-    int n = (int)strlen(d);
-    while (n > 1 && d[n - 1] == '0') d[--n] = '\0';
-    put_digits(pr, x < 0, d, decpt, 6, 0);
+    chunk[k++] = quote;
+    chunk[k] = '\0';
+    gc_append(why, size, "%s", chunk);
 }
 
 /* ------------------------------------------- random.Random(seed).random() (CPython) */
@@ -277,7 +142,8 @@ static void random_draws(unsigned long long seed, int n, double *out)
 
 /* ------------------------------------------------------------------ motion */
 
-/* motion.evaluate: angles, rates, accelerations at t into y[0..8]. */
+/* motion.evaluate: angles, rates, accelerations at t into y (the outputs' places; the axes
+ * follow each other, roll first, as tables.py checks). */
 static void evaluate(const double terms[ENV_N_AXES][ENV_N_COMPONENTS][3], double t, double *y)
 {
     for (int axis = 0; axis < ENV_N_AXES; axis++) {
@@ -290,9 +156,9 @@ static void evaluate(const double terms[ENV_N_AXES][ENV_N_COMPONENTS][3], double
             v = v + amp * w * cos(arg);
             a = a - w * w * s;
         }
-        y[axis] = x;
-        y[ENV_N_AXES + axis] = v;
-        y[2 * ENV_N_AXES + axis] = a;
+        y[ENVIRONMENT_Y_ROLL + axis] = x;
+        y[ENVIRONMENT_Y_ROLL_RATE + axis] = v;
+        y[ENVIRONMENT_Y_ROLL_ACC + axis] = a;
     }
 }
 
@@ -302,14 +168,14 @@ static void motion_terms(const EnvironmentParams *p, double terms[ENV_N_AXES][EN
 {
     double base[ENV_N_AXES][ENV_N_COMPONENTS][3];
     double phases[ENV_N_AXES * ENV_N_COMPONENTS];
-    if (p->preset == ENV_PRESET_CUSTOM) {
+    if (p->preset == ENVIRONMENT_PRESET_CUSTOM) {
 #define X(a, i, amp, freq, phase) \
         base[a][i][0] = p->amp;   \
         base[a][i][1] = p->freq;  \
         base[a][i][2] = p->phase;
         ENV_CUSTOM_COMPONENTS(X)
 #undef X
-    } else if (p->preset >= 0 && p->preset < ENV_N_PRESETS) {
+    } else if (p->preset >= 0 && p->preset < ENVIRONMENT_PRESET_COUNT) {
         memcpy(base, ENV_PRESET_TABLES[p->preset], sizeof base);
     } else {
         memset(base, 0, sizeof base); /* not a checked parameter set */
@@ -359,11 +225,11 @@ static size_t digit_part(const char *s, size_t n, size_t i)
 static int py_number(const char *s, size_t n, double *value)
 {
     static const long EXPONENT_CAP = 1000000; /* far beyond any double; keeps the sum in range */
-    char buf[ENV_MAX_PATH_LENGTH + 32];
+    char buf[PATH_LIMIT + 32];
     size_t i = 0, len = 0, mark;
     long exponent = 0, fraction = 0;
     int int_digits, frac_digits = 0;
-    if (n > ENV_MAX_PATH_LENGTH) return 0;
+    if (n > PATH_LIMIT) return 0;
     if (i < n && (s[i] == '+' || s[i] == '-')) {
         if (s[i] == '-') buf[len++] = '-';
         i++;
@@ -440,18 +306,18 @@ static void strip(const char **s, size_t *n)
     while (*n > 0 && is_space((unsigned char)(*s)[*n - 1])) (*n)--;
 }
 
-/* f"segment {index} {text!r}: " of a problem of target_path. */
-static void begin_segment(Problems *pr, const Segment *seg)
+/* A problem of target_path about seg, begun as f"segment {index} {text!r}: "; 1. */
+static int segment_problem(char *why, size_t size, const Segment *seg)
 {
-    begin(pr, "target_path");
-    put_format(pr, "segment %d ", seg->index);
-    put_repr_text(pr, seg->text, seg->len);
-    put_text(pr, ": ");
+    gc_problem(why, size, "target_path", "segment %d ", seg->index);
+    append_repr_text(why, size, seg->text, seg->len);
+    gc_append(why, size, ": ");
+    return 1;
 }
 
 /* One ';'-separated piece [s, s + n) of the (stripped, lower-case) text with its 1-based
- * index: target.parse_path's checks, each problem into pr (may be NULL). */
-static int parse_segment(const char *s, size_t n, int index, Segment *seg, Problems *pr)
+ * index: target.parse_path's checks, a bad segment's problem into why (may be NULL). */
+static int parse_segment(const char *s, size_t n, int index, Segment *seg, char *why, size_t size)
 {
     const char *tokens[4];
     size_t lengths[4], i = 0;
@@ -477,74 +343,70 @@ static int parse_segment(const char *s, size_t n, int index, Segment *seg, Probl
         if (strlen(KINDS[k].name) == lengths[0] && memcmp(KINDS[k].name, tokens[0], lengths[0]) == 0)
             seg->kind = k;
     if (seg->kind < 0) {
-        begin_segment(pr, seg);
-        put_text(pr, "unknown kind ");
-        put_repr_text(pr, tokens[0], lengths[0]);
-        put_text(pr, " (" ENV_SEGMENT_GRAMMAR ")");
+        segment_problem(why, size, seg);
+        gc_append(why, size, "unknown kind ");
+        append_repr_text(why, size, tokens[0], lengths[0]);
+        gc_append(why, size, " (%s)", ENV_SEGMENT_GRAMMAR);
         return SEGMENT_BAD;
     }
     const KindInfo *kind = &KINDS[seg->kind];
     if (count - 1 != kind->count) {
-        begin_segment(pr, seg);
-        put_format(pr, "%s takes %d number(s) (", kind->name, kind->count);
-        for (int a = 0; a < kind->count; a++) {
-            if (a > 0) put_text(pr, " ");
-            put_text(pr, kind->args[a]);
-        }
-        put_format(pr, "), got %d", count - 1);
+        segment_problem(why, size, seg);
+        gc_append(why, size, "%s takes %d number(s) (", kind->name, kind->count);
+        for (int a = 0; a < kind->count; a++) gc_append(why, size, "%s%s", a > 0 ? " " : "", kind->args[a]);
+        gc_append(why, size, "), got %d", count - 1);
         return SEGMENT_BAD;
     }
     int bad = 0;
     for (int a = 0; a < kind->count; a++)
         if (!py_number(tokens[a + 1], lengths[a + 1], &seg->args[a])) {
             if (bad++ == 0) {
-                begin_segment(pr, seg);
-                put_text(pr, "not a finite number: ");
+                segment_problem(why, size, seg);
+                gc_append(why, size, "not a finite number: ");
             } else {
-                put_text(pr, ", ");
+                gc_append(why, size, ", ");
             }
-            put_text(pr, kind->args[a]);
-            put_text(pr, " = ");
-            put_repr_text(pr, tokens[a + 1], lengths[a + 1]);
+            gc_append(why, size, "%s = ", kind->args[a]);
+            append_repr_text(why, size, tokens[a + 1], lengths[a + 1]);
         }
     if (bad) return SEGMENT_BAD;
     if ((seg->kind == KIND_STRAIGHT || seg->kind == KIND_TURN) && seg->args[0] < 0.0) {
-        begin_segment(pr, seg);
-        put_text(pr, "duration T must be >= 0 s, got ");
-        put_repr(pr, seg->args[0]);
+        segment_problem(why, size, seg);
+        gc_append(why, size, "duration T must be >= 0 s, got %s", gc_repr(seg->args[0]).text);
         return SEGMENT_BAD;
     }
     return SEGMENT_OK;
 }
 
-/* The next ';'-separated piece of text[*from, len) parsed, or 0 after the last one. */
+/* The next ';'-separated piece of text[*from, len) parsed (its problem into why, may be
+ * NULL), or 0 after the last one. */
 static int next_segment(const char *text, size_t len, size_t *from, int *index, Segment *seg,
-                        Problems *pr, int *status)
+                        char *why, size_t size, int *status)
 {
     if (*from > len) return 0;
     size_t end = *from;
     while (end < len && text[end] != ';') end++;
-    *status = parse_segment(text + *from, end - *from, ++*index, seg, pr);
+    *status = parse_segment(text + *from, end - *from, ++*index, seg, why, size);
     *from = end + 1;
     return 1;
 }
 
-/* target.parse_path's problems of the stripped, lower-case text (the segment count first). */
-static void syntax_problems(const char *text, size_t len, Problems *pr)
+/* target.parse_path's problems of the stripped, lower-case text (the segment count first);
+ * their number. */
+static int syntax_problems(const char *text, size_t len, char *why, size_t size)
 {
     Segment seg;
     size_t from = 0;
-    int index = 0, status, count = 0;
-    while (next_segment(text, len, &from, &index, &seg, NULL, &status))
+    int index = 0, status, count = 0, problems = 0;
+    while (next_segment(text, len, &from, &index, &seg, NULL, 0, &status))
         count += status != SEGMENT_BLANK;
-    if (count > ENV_MAX_SEGMENTS) {
-        begin(pr, "target_path");
-        put_format(pr, "%d segments, at most %d allowed", count, ENV_MAX_SEGMENTS);
-    }
+    if (count > ENV_MAX_SEGMENTS)
+        problems += gc_problem(why, size, "target_path", "%d segments, at most %d allowed", count, ENV_MAX_SEGMENTS);
     from = 0;
     index = 0;
-    while (next_segment(text, len, &from, &index, &seg, pr, &status))
-        continue;
+    while (next_segment(text, len, &from, &index, &seg, why, size, &status))
+        problems += status == SEGMENT_BAD;
+    return problems;
 }
 
 /* ------------------------------------------------------------ flight path */
@@ -599,18 +461,18 @@ static void push(Pieces *list, EnvironmentPiece pc)
 }
 
 /* target.compile_path over the well-formed segments of the text; its problems (a `to` that
- * cannot be flown, skipped) into pr (may be NULL). */
-static void compile_path(const char *text, size_t len, const double position[3], const double velocity[3],
-                         Pieces *list, Problems *pr)
+ * cannot be flown, skipped) into why (may be NULL); their number. */
+static int compile_path(const char *text, size_t len, const double position[3], const double velocity[3],
+                        Pieces *list, char *why, size_t size)
 {
     Segment seg;
     size_t from = 0;
-    int index = 0, status;
+    int index = 0, status, problems = 0;
     double t = 0.0;
     list->n = 1;
     list->last = make_piece(0.0, position, velocity, 0.0);
     if (list->out != NULL && list->capacity > 0) list->out[0] = list->last;
-    while (next_segment(text, len, &from, &index, &seg, NULL, &status)) {
+    while (next_segment(text, len, &from, &index, &seg, NULL, 0, &status)) {
         if (status != SEGMENT_OK) continue;
         const EnvironmentPiece last = list->last;
         double here[6];
@@ -629,19 +491,14 @@ static void compile_path(const char *text, size_t len, const double position[3],
             const double dx = seg.args[0] - here[0], dy = seg.args[1] - here[1], dz = seg.args[2] - here[2];
             const double distance = sqrt(dx * dx + dy * dy + dz * dz);
             if (speed == 0.0) {
-                begin_segment(pr, &seg);
-                put_text(pr, "the speed is 0 m/s at the start of this segment, "
-                             "so the point is never reached");
+                problems += segment_problem(why, size, &seg);
+                gc_append(why, size, "the speed is 0 m/s at the start of this segment, so the point is never reached");
                 continue;
             }
             if (distance <= ENV_WAYPOINT_TOLERANCE_M) {
-                begin_segment(pr, &seg);
-                put_text(pr, "the point is the current position (");
-                for (int k = 0; k < 3; k++) {
-                    if (k > 0) put_text(pr, ", ");
-                    put_g6(pr, here[k]);
-                }
-                put_text(pr, ") m, no direction to fly");
+                problems += segment_problem(why, size, &seg);
+                gc_append(why, size, "the point is the current position (%s, %s, %s) m, no direction to fly",
+                          gc_format_g(here[0], 6).text, gc_format_g(here[1], 6).text, gc_format_g(here[2], 6).text);
                 continue;
             }
             const double leg[3] = {speed * dx / distance, speed * dy / distance, speed * dz / distance};
@@ -656,6 +513,7 @@ static void compile_path(const char *text, size_t len, const double position[3],
         piece_state(&last, t - last.t0, end);
         push(list, make_piece(t, end, end + 3, 0.0));
     }
+    return problems;
 }
 
 /* target.target_state: the piece by bisect_right over the start times; before 0 the
@@ -685,13 +543,15 @@ static size_t text_length(const char *s, size_t size)
     return n;
 }
 
-/* target.text_problems: the message, or NULL for a readable text. */
-static const char *unreadable(const char *raw, size_t n)
+/* target.text_problems of the text as given (n bytes): its problem into why (may be NULL)
+ * and 1, or 0 for a readable text. */
+static int unreadable(const char *raw, size_t n, char *why, size_t size)
 {
-    if (n > ENV_MAX_PATH_LENGTH) return "longer than " ENV_STR(ENV_MAX_PATH_LENGTH) " bytes";
+    if (n > PATH_LIMIT) return gc_problem(why, size, "target_path", "longer than %d bytes", PATH_LIMIT);
     for (size_t i = 0; i < n; i++)
-        if ((unsigned char)raw[i] >= 0x80) return "not ASCII text (the segments are written in ASCII)";
-    return NULL;
+        if ((unsigned char)raw[i] >= 0x80)
+            return gc_problem(why, size, "target_path", "not ASCII text (the segments are written in ASCII)");
+    return 0;
 }
 
 /* The text as params.validate passes it on (merge): stripped and lower-case; its length. */
@@ -706,48 +566,29 @@ static size_t normalised(const char *raw, size_t n, char *out)
 
 int environment_check(const EnvironmentParams *p, char *why, size_t size)
 {
-    Problems pr = {why, size, 0, 0};
+    int n = 0;
     if (why != NULL && size > 0) why[0] = '\0';
-    /* gimbal_common.params.merge: the values' types */
-#define REAL(name)                                  \
-    if (!isfinite(p->name)) {                       \
-        begin(&pr, #name);                          \
-        put_text(&pr, "must be finite, got ");      \
-        put_repr(&pr, p->name);                     \
-    }
-#define ENUM(name, count, listing)                         \
-    if (p->name < 0 || p->name >= (count)) {               \
-        begin(&pr, #name);                                 \
-        put_text(&pr, "must be one of " listing ", got "); \
-        put_format(&pr, "%d", p->name);                    \
-    }
-    ENV_MERGE_CHECKS(REAL, ENUM)
-#undef REAL
-#undef ENUM
+    /* gimbal_common.params.merge, in table order: the values' types (preset is the one
+     * Enumeration) */
+#define NONE(name)
+#define FINITE(name) n += gc_finite(why, size, #name, p->name, "must be finite");
+#define ITEM(name) n += gc_item(why, size, #name, p->name, ENVIRONMENT_PRESET_COUNT, ENVIRONMENT_PRESET_LISTING);
+    ENVIRONMENT_PARAMETERS(FINITE, NONE, NONE, ITEM)
+#undef NONE
+#undef FINITE
+#undef ITEM
     /* params.validate: the ranges */
-#define X(name)                                   \
-    if (isfinite(p->name) && p->name < 0.0) {     \
-        begin(&pr, #name);                        \
-        put_text(&pr, "must be >= 0, got ");      \
-        put_repr(&pr, p->name);                   \
-    }
+#define X(name) n += gc_non_negative(why, size, #name, p->name);
     ENV_NON_NEGATIVE(X)
 #undef X
-    if (p->seed < 0) {
-        begin(&pr, "seed");
-        put_format(&pr, "must be >= 0, got %d", p->seed);
-    }
+    if (p->seed < 0) n += gc_problem(why, size, "seed", "must be >= 0, got %d", p->seed);
     /* target_path: the text as given, then its segments against the start state */
-    const size_t n = text_length(p->target_path, sizeof p->target_path);
-    const char *why_unreadable = unreadable(p->target_path, n);
-    if (why_unreadable != NULL) {
-        begin(&pr, "target_path");
-        put_text(&pr, why_unreadable);
-        return pr.count;
-    }
-    char text[ENV_MAX_PATH_LENGTH + 1];
-    const size_t len = normalised(p->target_path, n, text);
-    syntax_problems(text, len, &pr);
+    const size_t length = text_length(p->target_path, sizeof p->target_path);
+    const int bad_text = unreadable(p->target_path, length, why, size);
+    if (bad_text) return n + bad_text;
+    char text[PATH_LIMIT + 1];
+    const size_t len = normalised(p->target_path, length, text);
+    n += syntax_problems(text, len, why, size);
     double position[3], velocity[3];
     int finite = 1;
 #define X(i, name) finite &= isfinite(position[i] = p->name) != 0;
@@ -758,15 +599,15 @@ int environment_check(const EnvironmentParams *p, char *why, size_t size)
 #undef X
     if (finite) {
         Pieces list = {.out = NULL};
-        compile_path(text, len, position, velocity, &list, &pr);
+        n += compile_path(text, len, position, velocity, &list, why, size);
     }
-    return pr.count;
+    return n;
 }
 
 void environment_init(EnvironmentModel *m, const EnvironmentParams *p)
 {
     double position[3], velocity[3];
-    char text[ENV_MAX_PATH_LENGTH + 1];
+    char text[PATH_LIMIT + 1];
     memset(m, 0, sizeof *m);
     motion_terms(p, m->terms);
 #define X(i, name) position[i] = p->name;
@@ -776,10 +617,10 @@ void environment_init(EnvironmentModel *m, const EnvironmentParams *p)
     ENV_VELOCITY(X)
 #undef X
     size_t n = text_length(p->target_path, sizeof p->target_path);
-    size_t len = unreadable(p->target_path, n) == NULL ? normalised(p->target_path, n, text) : 0;
+    size_t len = unreadable(p->target_path, n, NULL, 0) ? 0 : normalised(p->target_path, n, text);
     text[len] = '\0';
     Pieces list = {.out = m->pieces, .capacity = ENV_MAX_PIECES};
-    compile_path(text, len, position, velocity, &list, NULL);
+    compile_path(text, len, position, velocity, &list, NULL, 0);
     m->n_pieces = list.n < ENV_MAX_PIECES ? list.n : ENV_MAX_PIECES;
     environment_observe(m, 0.0, NULL, NULL);
 }
@@ -789,7 +630,7 @@ void environment_observe(EnvironmentModel *m, double t, const double *u, double 
     (void)u;
     m->t = t;
     evaluate(m->terms, t, m->y);
-    target_state(m, t, m->y + 3 * ENV_N_AXES);
+    target_state(m, t, m->y + ENVIRONMENT_Y_TARGET_X);
     if (y != NULL) memcpy(y, m->y, sizeof m->y);
 }
 

@@ -15,17 +15,22 @@
  *   - the target: target.py's path grammar and messages, compile_path into
  *     at most ENV_MAX_PIECES pieces held in the model, target_state at t;
  *   - environment_check: every check of params.validate, with its parameter
- *     names and messages (numbers formatted as Python's repr and '.6g').
+ *     names and messages (numbers as Python's repr and '.6g' write them:
+ *     gimbal_check.h).
  *
  * target_path is read as the host gave it (not stripped): at most
- * ENV_MAX_PATH_LENGTH bytes, ASCII; whoever copies a longer text into the
- * char array must cut it at sizeof - 1 bytes and terminate it, so that it is
- * still seen as too long. The model keeps no text.
+ * ENVIRONMENT_TARGET_PATH_MAX_LENGTH bytes, ASCII; its field has two bytes
+ * more, and a longer text is kept cut to one byte more than the limit (the
+ * FMI layer does so), so that it is still seen as too long. The model keeps
+ * no text.
  *
- * Generated headers (plant_src/gimbal_environment/native/build.py):
- * environment_params.h (EnvironmentParams, environment_default_params) and
- * environment_tables.h (presets, check lists, path limits, grammar).
- * Cross-checked against the Python model by tests/test_native_environment.py.
+ * Generated headers: environment_params.h (gimbal_build.native_block:
+ * EnvironmentParams, environment_default_params, the preset items, the
+ * output indices, the path's length limit) and environment_tables.h
+ * (gimbal_environment.native.tables: presets, check lists, path limits,
+ * grammar). Cross-checked against the Python model by
+ * tests/test_native_environment.py, as EnvironmentC.fmu by
+ * tests/test_native_environment_fmu.py.
  */
 #ifndef ENVIRONMENT_MODEL_H
 #define ENVIRONMENT_MODEL_H
@@ -50,7 +55,7 @@ typedef struct {
     int n_pieces;                                  /* >= 1; pieces[0].t0 == 0 */
     EnvironmentPiece pieces[ENV_MAX_PIECES];       /* t0 strictly increasing */
     double t;                                      /* time of y, s */
-    double y[ENV_N_OUTPUTS];                       /* outputs at t, model.OUTPUTS order */
+    double y[ENVIRONMENT_N_OUTPUTS];               /* outputs at t, model.OUTPUTS order */
 } EnvironmentModel;
 
 /* The number of problems of p; writes them into why (size bytes, always
@@ -61,7 +66,7 @@ int environment_check(const EnvironmentParams *p, char *why, size_t size);
 /* Build the model from checked parameters and move it to t = 0. */
 void environment_init(EnvironmentModel *m, const EnvironmentParams *p);
 
-/* The outputs at time t (s) into y (ENV_N_OUTPUTS, may be NULL); no inputs (u unused). */
+/* The outputs at time t (s) into y (ENVIRONMENT_N_OUTPUTS, may be NULL); no inputs (u unused). */
 void environment_observe(EnvironmentModel *m, double t, const double *u, double *y);
 
 /* The outputs at t + h (s), the end of the communication step from t. */

@@ -12,11 +12,12 @@ computes for the same inputs.
 The checker loads a pythonfmu FMU into a C program: libpython is preloaded
 and PYTHONPATH names this environment's site-packages (numpy, OpenCV,
 filterpy: the FMUs' requirements), as the checker's own README says;
-the native FMUs (ControllerC.fmu, ActuatorsC.fmu) need neither. The exit status holds a fixed
-fault: pythonfmu 0.7.0 resets its interpreter's owner after that pointer was
-destroyed at exit, and the heap it corrupted made a host that ran
-GimbalPlant.fmu abort (SIGABRT in numpy's libgfortran at exit);
-gimbal_common.host_exit orders the reset before the destruction.
+the native FMUs (ControllerC.fmu, ActuatorsC.fmu, EnvironmentC.fmu) need
+neither. The exit status holds a fixed fault: pythonfmu 0.7.0 resets its
+interpreter's owner after that pointer was destroyed at exit, and the heap
+it corrupted made a host that ran GimbalPlant.fmu abort (SIGABRT in numpy's
+libgfortran at exit); gimbal_common.host_exit orders the reset before the
+destruction.
 
 Skipped, with the reason, where the checker is not installed (in
 ../shared/tools, tests/shared_tools.py; ``FMUCHECK`` names another), or
@@ -50,7 +51,7 @@ DEFAULT_RUN = (1e-3, 0.2)
 #: FMU -> the plain model its run is compared with (a native block: its Python twin's).
 MODELS = {"GimbalPlant": PlantModel, "Actuators": ActuatorModel, "Environment": EnvironmentModel,
           "Controller": ControllerModel, "ControllerC": ControllerModel, "Tracker": TrackerModel,
-          "ActuatorsC": ActuatorModel}
+          "ActuatorsC": ActuatorModel, "EnvironmentC": EnvironmentModel}
 
 #: Held inputs of the actuators' runs (torque commands N m, angles rad, rates rad/s), so
 #: that the comparison covers the current loops, the ripple and the friction.

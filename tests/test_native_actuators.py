@@ -24,7 +24,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 
 from gimbal_actuators import INPUTS, OUTPUTS, PARAMETERS, ActuatorModel
 from gimbal_actuators.params import DEFAULTS, FRICTION_MODELS, validate
@@ -35,6 +34,7 @@ from gimbal_cosim.results import tube
 from gimbal_cosim.runner import run_scenario
 
 from fmi_instance import Instance
+from native_twins import assert_same_columns, assert_same_interface, columns
 
 HERE = Path(__file__).resolve().parent
 BLOCK = find("ActuatorsC").block
@@ -226,44 +226,12 @@ def test_the_c_check_names_the_python_problems(lib):
 
 
 # ==================================================================== the FMU
-def _declared(v):
-    t = v.declaredType
-    return None if t is None else (t.name, t.description, tuple((i.name, i.value, i.description) for i in t.items))
-
-
-def _start(v):
-    """A start value as the pythonfmu twin writes it: a Real to 16 significant digits."""
-    if v.start is None:
-        return None
-    return float(f"{float(v.start):.16g}") if v.type == "Real" else v.start
-
-
-def _bound(v, name):
-    value = getattr(v, name)
-    return None if value is None else float(value)
-
-
 def test_actuators_c_has_the_actuators_interface(fmu_dir):
-    """Variable by variable: name, valueReference, type, causality, variability, initial,
-    unit, start (pythonfmu writes 16 significant digits; ActuatorsC the exact default),
-    declared type with its items, range, description; the same units; a default experiment
-    of 1 ms; the capabilities of a native block."""
-    c = read_model_description(str(fmu_dir / "ActuatorsC.fmu"))
-    py = read_model_description(str(fmu_dir / "Actuators.fmu"))
-    assert [v.name for v in c.modelVariables] == [v.name for v in py.modelVariables]
-    for v, w in zip(c.modelVariables, py.modelVariables):
-        for attr in ("valueReference", "type", "causality", "variability", "initial", "unit", "description"):
-            assert getattr(v, attr) == getattr(w, attr), (v.name, attr)
-        assert _start(v) == _start(w), v.name
-        assert _declared(v) == _declared(w), v.name
-        assert (_bound(v, "min"), _bound(v, "max")) == (_bound(w, "min"), _bound(w, "max")), v.name
+    """Actuators.fmu's variables, variable by variable (native_twins.assert_same_interface);
+    a Real's start is the exact default, not pythonfmu's 16 digits."""
+    c = assert_same_interface(fmu_dir / "ActuatorsC.fmu", fmu_dir / "Actuators.fmu", "ActuatorsC")
     starts = {v.name: v.start for v in c.modelVariables if v.causality == "parameter"}
     assert float(starts["sigma0_motor_outer"]) == DEFAULTS["sigma0_motor_outer"]  # exact, not 16 digits
-    assert {u.name for u in c.unitDefinitions} == {u.name for u in py.unitDefinitions}
-    assert c.defaultExperiment.stepSize == "0.001"
-    cs = c.coSimulation
-    assert (cs.modelIdentifier, cs.needsExecutionTool) == ("ActuatorsC", False)
-    assert cs.canHandleVariableCommunicationStepSize and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
 
 
 def _run(instance, rows, t0, h=1e-3):
@@ -344,10 +312,6 @@ def test_state_get_set_serialize_and_reset(fmu_dir):
         assert np.array_equal(_run(a, u, 0.0), want)
 
 
-def _columns(outcome):
-    return {n: outcome.data[:, i] for i, n in enumerate(outcome.names)}
-
-
 def test_the_closed_loop_with_actuators_c_is_the_pythonfmu_one(fmu_dir, tmp_path):
     """scenarios/pi_step_outer_0p5.yaml with ActuatorsC in place of Actuators (an include
     that names the FMU and nothing else) meets the same expectations, lies in the
@@ -361,10 +325,8 @@ def test_the_closed_loop_with_actuators_c_is_the_pythonfmu_one(fmu_dir, tmp_path
     c, py = run_scenario(native, fmu_dir=fmu_dir), run_scenario(SCENARIO, fmu_dir=fmu_dir)
     assert c.result.ok and py.result.ok, (c.result.message, py.result.message)
     assert c.passed, [(k.label, k.value, k.detail) for k in c.checks if not k.passed]
-    cc, pc = _columns(c), _columns(py)
-    assert set(cc) == set(pc) and np.array_equal(cc["time"], pc["time"])
+    cc, pc = columns(c.names, c.data), columns(py.names, py.data)
     res = tube.compare(cc["time"], cc["plant.eta"], pc["time"], pc["plant.eta"], time_tol=0.002, value_tol=1e-5)
     assert res.passed, (res.max_excess, res.first_violation_time)
-    for name in cc:
-        assert np.array_equal(cc[name], pc[name]), name
+    assert_same_columns(cc, pc)
     assert np.ptp(pc["plant.eta"]) > 0.4 and np.ptp(pc["actuators.motor_torque_outer"]) > 100.0

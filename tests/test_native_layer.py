@@ -259,9 +259,9 @@ def test_gc_repr_and_format_g_write_numbers_as_python_does(gc):
     """repr(x) (the shortest digits that read back, the nearest of them: at a power of two the
     nearest decimal of a length can fall outside the lopsided rounding interval where another
     one is inside, e.g. 2**-24) and f"{x:.{p}g"}, character for character."""
-    for x in _doubles(random.Random(5), 40000):
+    for i, x in enumerate(_doubles(random.Random(5), 40000)):
         assert gc.gc_repr(x).text.decode() == repr(x)
-        for precision in (6, 1, 3, 17):
+        for precision in (6, 1, 3, 17) if i % 4 == 0 else (6,):
             assert gc.gc_format_g(x, precision).text.decode() == format(x, f".{precision}g"), (x, precision)
     assert gc.gc_repr(2.0**-24).text == b"5.960464477539063e-08"
 

@@ -344,16 +344,20 @@ class NativeBlock:
                   "};", ""]
         return "\n".join(lines)
 
+    def write_params_header(self, directory: str | Path) -> Path:
+        """Write ``<prefix>_params.h`` into ``directory``; returns its path."""
+        path = Path(directory) / self.params_header_name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(self.params_header())
+        return path
+
     def write_headers(self, directory: str | Path) -> tuple:
         """Write ``<prefix>_params.h`` and the block's own :attr:`headers` into ``directory``;
         returns their paths, ``<prefix>_params.h`` first."""
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
-        paths = []
-        for name, text in ((self.params_header_name, self.params_header), *self.headers.items()):
-            path = directory / name
-            path.write_text(text())
-            paths.append(path)
+        paths = [self.write_params_header(directory)]
+        for name, text in self.headers.items():
+            paths.append(Path(directory) / name)
+            paths[-1].write_text(text())
         return tuple(paths)
 
     # ------------------------------------------------------------ building

@@ -32,6 +32,10 @@ from collections import namedtuple
 
 from .kinematics import base_to_outer, outer_to_inner
 
+#: Penetration over which the end stops' stiffness and damping build up, rad
+#: (:func:`end_stop_torque`).
+STOP_RAMP = 1e-3
+
 #: Inertia tensors (rotor inertia included) and first mass moments ``m r``.
 Constants = namedtuple("Constants", [
     "Oxx", "Oyy", "Ozz", "Oxy", "Oxz", "Oyz",
@@ -192,7 +196,7 @@ def gyro_rates(ceta, seta, deta, deps, w):
     return w[2] + deta, -seta * w[0] + ceta * w[1] + deps
 
 
-def end_stop_torque(eps, deps, eps_min, eps_max, k_stop, c_stop, ramp=1e-3):
+def end_stop_torque(eps, deps, eps_min, eps_max, k_stop, c_stop, ramp=STOP_RAMP):
     """Torque of the inner axis end stops (N m): a stiff, damped one-sided bumper.
 
     Zero inside ``[eps_min, eps_max]``. Beyond a stop, with penetration ``d``

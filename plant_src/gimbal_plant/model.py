@@ -88,6 +88,7 @@ class PlantModel:
     CONTACT_SPLIT = 16
     CONTACT_MARGIN = 1e-4  # rad, covers the acceleration over one substep
     RESTING_RATE = 0.01  # rad/s, below it a gimbal in contact is resting on the stop
+    STEP_SLACK = 1e-9  # h / max_step this little above an integer n (rounding) takes n substeps
 
     def __init__(self, params=None):
         self.p = p = validate(params)
@@ -147,7 +148,7 @@ class PlantModel:
     def _substeps(self, h):
         split = self._split.get(h)
         if split is None:
-            n = max(1, math.ceil(h / self.p["max_step"] - 1e-9))
+            n = max(1, math.ceil(h / self.p["max_step"] - self.STEP_SLACK))
             split = self._split[h] = (n, h / n)
         return split
 

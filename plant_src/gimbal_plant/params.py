@@ -69,6 +69,11 @@ DEFAULTS = {name: default for name, default, *_ in PARAMETERS}
 #: millisecond (a 1 ms step in about 20 ms), where a smaller one would hang the run.
 RANGES = {"max_step": (1e-6, None)}
 
+#: The triangle inequality of principal moments holds within this relative slack.
+TRIANGLE_SLACK = 1e-12
+#: Decimals of the principal moments in the tensor messages.
+MOMENT_DECIMALS = 6
+
 _POSITIVE = ("Ixx_outer", "Iyy_outer", "Izz_outer", "Ixx_inner", "Iyy_inner", "Izz_inner",
              "m_outer", "m_inner", "max_step", "k_stop")
 _NON_NEGATIVE = ("I_rotor_outer", "I_rotor_inner", "g", "gyro_arw", "c_stop")
@@ -83,10 +88,10 @@ def _tensor_problem(p, body):
                   [p[f"Ixz_{body}"], p[f"Iyz_{body}"], p[f"Izz_{body}"]]])
     lam = np.linalg.eigvalsh(J)
     if lam[0] <= 0.0:
-        return f"inertia tensor is not positive definite (principal moments {lam.round(6).tolist()} kg m^2)"
-    if lam[0] + lam[1] < lam[2] * (1.0 - 1e-12):
+        return f"inertia tensor is not positive definite (principal moments {lam.round(MOMENT_DECIMALS).tolist()} kg m^2)"
+    if lam[0] + lam[1] < lam[2] * (1.0 - TRIANGLE_SLACK):
         return ("principal moments violate the triangle inequality "
-                f"{lam.round(6).tolist()} kg m^2 (no rigid body has them)")
+                f"{lam.round(MOMENT_DECIMALS).tolist()} kg m^2 (no rigid body has them)")
     return None
 
 

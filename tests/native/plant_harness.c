@@ -2,11 +2,13 @@
  * Test and benchmark entry points of the native plant (tests/test_native_plant.py),
  * compiled into the plant's shared library for ctypes only, never into an FMU:
  * the model's size, the generator's state after seeding, a normal stream
- * from any PCG64 state, and a timed loop of steps inside C.
+ * from any PCG64 state, the ziggurat tables it uses, and a timed loop of
+ * steps inside C.
  */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include <time.h>
 
+#include "np_ziggurat.h"
 #include "plant_model.h"
 
 size_t harness_model_size(void)
@@ -40,6 +42,14 @@ void harness_normals(uint64_t st[4], size_t n, double *out)
     }
     st[0] = g.state_hi;
     st[1] = g.state_lo;
+}
+
+/* Layer idx of the ziggurat tables np_random.c is built with. */
+void harness_ziggurat(int idx, uint64_t *ki, double *wi, double *fi)
+{
+    *ki = NP_ZIG_KI[idx];
+    *wi = NP_ZIG_WI[idx];
+    *fi = NP_ZIG_FI[idx];
 }
 
 /* The generator state inside a model: (state high, state low, inc high, inc low). */

@@ -349,9 +349,9 @@ def test_the_ziggurat_decisions_are_numpys_at_their_edges(lib):
     """At the tightest points of every layer's decisions, where a table entry one bit off or an
     expression rounded otherwise would decide the other way, C and NumPy agree: the
     rectangle's bound (rabs = ki - 1, ki), the width (rabs = 1), and the wedge test
-    fi[i] + (fi[i-1] - fi[i]) U < exp(-x^2/2) at an x whose density lies just above fi[i],
-    with U the last that accepts and the first that rejects (computed from the C's tables in
-    Python's doubles)."""
+    fi[i] + (fi[i-1] - fi[i]) U < exp(-x^2/2) at an x whose density lies just above fi[i]
+    (U small) and one just below fi[i-1] (U near 1), with U the last that accepts and the
+    first that rejects (computed from the C's tables in Python's doubles)."""
     draw = ForcedDraw(lib)
     top, u_scale = 2**52 - 1, 1.0 / 2**53
     tables = []
@@ -371,13 +371,24 @@ def test_the_ziggurat_decisions_are_numpys_at_their_edges(lib):
             x = rabs * wi
             return math.exp(-0.5 * x * x)
 
+        def wedge(k):
+            return (f_prev - fi) * (k * u_scale) + fi
+
+        # the outer edge: a density just above fi[i], U small
         rabs_e = top if density(top) > fi else least(ki, top, lambda n: not density(n) > fi) - 1
         e = density(rabs_e)
-        k_star = least(1, 2**53 - 1, lambda k: not (f_prev - fi) * (k * u_scale) + fi < e)
+        k_star = least(1, 2**53 - 1, lambda k: not wedge(k) < e)
         for k in (0, k_star - 1, k_star):
             draw.assert_same(idx, rabs_e, k << 11)
         if rabs_e < top:
             draw.assert_same(idx, rabs_e + 1, 0)
+        # the inner edge: a density just below fi[i-1], U near 1
+        rabs_in = least(ki, top, lambda n: density(n) < f_prev)
+        e = density(rabs_in)
+        if not wedge(2**53 - 1) < e:
+            k_star = least(1, 2**53 - 1, lambda k: not wedge(k) < e)
+            for k in (k_star - 1, k_star):
+                draw.assert_same(idx, rabs_in, k << 11)
 
 
 # ------------------------------------------------------------------------ the checks

@@ -21,14 +21,15 @@ word's top 53 bits over 2**53) and accept ``x`` when
 * ``r``: the tail's value for ``U1 = 0``, where the tail returns ``r + 0``;
   the tail's ``1/r``: the one double near ``1/r`` that predicts the tail's
   values ``r + (-inv_r) log1p(-U1)`` for a few hundred chosen ``U1``.
-* ``fi[idx]``: with ``fi[idx-1]`` known (``fi[0] = 1``, the density at 0),
-  find an ``x`` whose ``e = exp(-x*x/2)`` lies just above ``fi[idx]``, then by
+* ``fi[idx]``: with ``fi[idx-1]`` known (``fi[0] = 1``, the density at 0,
+  checked at ``x = 0`` with ``U`` near 1, where layer 1 reads it), find an
+  ``x`` whose ``e = exp(-x*x/2)`` lies just above ``fi[idx]``, then by
   bisection the least ``U`` that rejects it. Each double near the estimate
   predicts that threshold exactly (the arithmetic is IEEE double, as NumPy's
   C); exactly one must predict the measured one, or the derivation fails.
 
 Every table entry is thereby fixed by NumPy's observed decisions, not assumed.
-About 40 000 calls, well under a second; run when the native plant is built.
+About 30 000 calls, under a second or so; run when the native plant is built.
 """
 import math
 
@@ -62,7 +63,6 @@ class _Probe:
     def __init__(self):
         self.bg = np.random.PCG64(0)
         self.gen = np.random.Generator(self.bg)
-        self.calls = 0
 
     def normal(self, first: int, second: int = 0):
         """``standard_normal()`` when the next outputs are ``first`` and ``second``.
@@ -83,7 +83,6 @@ class _Probe:
         self.bg.state = {"bit_generator": "PCG64", "state": {"state": s0, "inc": inc},
                          "has_uint32": 0, "uinteger": 0}
         value = float(self.gen.standard_normal())
-        self.calls += 1
         end = self.bg.state["state"]["state"]
         state = s1
         for words in range(1, self.MAX_WORDS):
@@ -118,6 +117,21 @@ def _wedge_value(d: float, f: float, k: int) -> float:
     return d * (k * (1.0 / 9007199254740992.0)) + f
 
 
+def _threshold(rejects):
+    """The least ``k`` in ``[1, 2**53)`` for which ``rejects(k)`` (monotone), None if none."""
+    top = (1 << 53) - 1
+    return _least(1, top, rejects) if rejects(top) else None
+
+
+def _near(value, n=16):
+    """``value`` and the ``n`` doubles either side of it."""
+    out = [value]
+    for _ in range(n):
+        out.append(math.nextafter(out[-1], math.inf))
+        out.insert(0, math.nextafter(out[0], -math.inf))
+    return out
+
+
 def _fi_entry(probe: _Probe, idx: int, wi: float, ki: int, f_prev: float) -> float:
     """``fi[idx]`` (module docstring), given ``fi[idx-1] = f_prev``."""
     def accepts(rabs, k):
@@ -136,34 +150,36 @@ def _fi_entry(probe: _Probe, idx: int, wi: float, ki: int, f_prev: float) -> flo
     x = rabs_e * wi
     e = math.exp(-0.5 * x * x)
     # The least U that rejects this x: fi[idx] + (fi[idx-1] - fi[idx]) U >= e.
-    k_star = _least(1, (1 << 53) - 1, lambda k: not accepts(rabs_e, k))
+    k_star = _threshold(lambda k: not accepts(rabs_e, k))
+    if k_star is None:
+        raise ZigguratError(f"layer {idx}: no U rejects an x at the layer's outer edge")
     # Candidates around the estimate from U; each predicts its own threshold.
-    d_est = f_prev - e
-    estimate = e - d_est * (k_star / 9007199254740992.0)
-    candidates = [estimate]
-    for _ in range(16):
-        candidates.append(math.nextafter(candidates[-1], math.inf))
-        candidates.insert(0, math.nextafter(candidates[0], -math.inf))
-    matches = []
-    for f in candidates:
-        if not f < e:
-            continue
-        d = f_prev - f
-        predicted = _least(1, (1 << 53) - 1, lambda k: not _wedge_value(d, f, k) < e)
-        if predicted == k_star:
-            matches.append(f)
+    estimate = e - (f_prev - e) * (k_star / 9007199254740992.0)
+    matches = [f for f in _near(estimate)
+               if f < e and _threshold(lambda k: not _wedge_value(f_prev - f, f, k) < e) == k_star]
     if len(matches) != 1:
         raise ZigguratError(f"layer {idx}: {len(matches)} candidates for fi match NumPy's decisions")
     return matches[0]
 
 
+def _check_top_density(probe: _Probe, f1: float):
+    """Check ``fi[0] = 1`` (the density at 0), which only layer 1's wedge test
+    reads, as ``fi[0] - fi[1]``: at ``x = 0`` (density 1) the least ``U`` that
+    rejects depends on it; 1 must be the one double near 1 predicting NumPy's."""
+    def rejects(k):
+        return probe.normal(_word(1, 0), _uniform_word(k))[1] != 2
+
+    measured = _threshold(rejects)
+    matches = [f0 for f0 in _near(1.0)
+               if _threshold(lambda k: not _wedge_value(f0 - f1, f1, k) < 1.0) == measured]
+    if matches != [1.0]:
+        raise ZigguratError(f"layer 0: the density at 0 is not 1 ({matches} fit NumPy's decisions)")
+
+
 def _tail_inverse(probe: _Probe, tail: int, r: float, n: int = 400) -> float:
     """The tail's ``1/r`` (module docstring): the one double near ``1/r`` that
     predicts every accepted tail value ``r + (-inv_r) log1p(-U1)``."""
-    candidates = [1.0 / r]
-    for _ in range(8):
-        candidates.append(math.nextafter(candidates[-1], math.inf))
-        candidates.insert(0, math.nextafter(candidates[0], -math.inf))
+    candidates = _near(1.0 / r, 8)
     accepted = 0
     for j in range(n):
         log_u = -0.5 - 3.5 * j / n  # log1p(-U1) from -0.5 to -4
@@ -215,4 +231,5 @@ def derive_tables():
     fi.append(1.0)
     for idx in range(1, N_LAYERS):
         fi.append(_fi_entry(probe, idx, wi[idx], ki[idx], fi[idx - 1]))
+    _check_top_density(probe, fi[1])
     return {"ki": ki, "wi": wi, "fi": fi, "r": r, "inv_r": inv_r}

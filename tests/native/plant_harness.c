@@ -61,13 +61,14 @@ void harness_model_rng(const PlantModel *m, uint64_t out[4])
     out[3] = m->rng.inc_lo;
 }
 
-/* Wall time of n plant_advance (all_outputs = 0) or plant_step (1) calls with u held, ns per call. */
+/* CPU time of the calling thread (so that a loaded machine does not inflate it) per call of
+ * n plant_advance (all_outputs = 0) or plant_step (1) calls with u held, ns. */
 double harness_time_steps(PlantModel *m, long n, double h, const double *u, int all_outputs)
 {
     struct timespec t0, t1;
     double y[PLANT_N_OUTPUTS], t = 0.0;
     long i;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
     for (i = 0; i < n; i++) {
         if (all_outputs) {
             plant_step(m, t, h, u, y);
@@ -76,6 +77,6 @@ double harness_time_steps(PlantModel *m, long n, double h, const double *u, int 
         }
         t += h;
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
     return ((double)(t1.tv_sec - t0.tv_sec) * 1e9 + (double)(t1.tv_nsec - t0.tv_nsec)) / (double)n;
 }

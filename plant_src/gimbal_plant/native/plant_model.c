@@ -318,11 +318,12 @@ void plant_advance(PlantModel *m, double t, double h, const double *u, double *y
 {
     const double lo = m->p.eps_min, hi = m->p.eps_max;
     double x[4], q, hs, sigma;
-    long n, i, j;
+    long long n, i;
+    int j;
     (void)t;
-    /* PlantModel._substeps */
+    /* PlantModel._substeps (a count beyond 1e18, hours of stepping, is cut there) */
     q = ceil(h / m->p.max_step - PLANT_STEP_SLACK);
-    n = q > 1.0 ? (long)q : 1;
+    n = q > 1.0 ? (q < 1e18 ? (long long)q : 1000000000000000000LL) : 1;
     hs = h / (double)n;
     hold_inputs(m, u);
     memcpy(x, m->x, sizeof x);

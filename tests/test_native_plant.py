@@ -3,8 +3,8 @@
 The C module is built as a plain shared library with a test harness
 (tests/native/plant_harness.c) and called through ctypes. Every expected value
 comes from an independent implementation: the Python PlantModel (the
-reference), NumPy's own SeedSequence, PCG64 and standard_normal,
-numpy.linalg.eigvalsh (through params.validate) and Python's repr.
+reference), NumPy's own SeedSequence, PCG64 and standard_normal, and
+numpy.linalg.eigvalsh with Python's messages (through params.validate).
 """
 import ctypes
 import math
@@ -29,7 +29,7 @@ M128 = (1 << 128) - 1
 
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
-    path = build.build_library(tmp_path_factory.mktemp("native_plant") / "plant.so", [HARNESS])
+    path = build.build_library(tmp_path_factory.mktemp("native_plant"), [HARNESS])
     lib = ctypes.CDLL(str(path))
     p, d, s = ctypes.c_void_p, ctypes.c_double, ctypes.c_size_t
     signatures = {
@@ -37,16 +37,12 @@ def lib(tmp_path_factory):
         "plant_init": ([p, p], None),
         "plant_observe": ([p, d, Doubles, Doubles], None),
         "plant_advance": ([p, d, d, Doubles, Doubles], None),
-        "plant_state_outputs": ([p, Doubles], None),
-        "plant_outputs": ([p, Doubles], None),
+        "plant_lazy_outputs": ([p, Doubles], None),
         "plant_step": ([p, d, d, Doubles, Doubles], None),
-        "py_repr_double": ([d, ctypes.c_char_p, s], s),
         "np_seed_sequence_words": ([ctypes.POINTER(ctypes.c_uint32), s, Words], None),
         "harness_model_size": ([], s),
-        "harness_params_size": ([], s),
         "harness_seeded_state": ([ctypes.c_uint32, Words], None),
         "harness_normals": ([Words, s, Doubles], None),
-        "harness_model_rng": ([p, Words], None),
         "harness_ziggurat": ([ctypes.c_int, Words, Doubles, Doubles], None),
     }
     for name, (args, res) in signatures.items():
@@ -66,13 +62,8 @@ class NativePlant:
         self.lib = lib
         self.size = lib.harness_model_size()
         self.buf = ctypes.create_string_buffer(self.size)
-        self.params = build.PlantParamsC.from_dict(values)
+        self.params = build.BLOCK.c_params(values)
         lib.plant_init(self.buf, ctypes.byref(self.params))
-
-    def y(self):
-        y = (ctypes.c_double * N_OUT)()
-        self.lib.plant_outputs(self.buf, y)
-        return tuple(y)
 
     def step(self, t, h, u):
         y = (ctypes.c_double * N_OUT)()
@@ -80,14 +71,12 @@ class NativePlant:
         return tuple(y)
 
     def advance(self, t, h, u):
-        y = (ctypes.c_double * N_STEP_OUTPUTS)()
+        """The outputs of plant_advance, then the same array completed by plant_lazy_outputs."""
+        y = (ctypes.c_double * N_OUT)()
         self.lib.plant_advance(self.buf, t, h, doubles(u), y)
-        return tuple(y)
-
-    def state_outputs(self):
-        y = (ctypes.c_double * (N_OUT - N_STEP_OUTPUTS))()
-        self.lib.plant_state_outputs(self.buf, y)
-        return tuple(y)
+        eager = tuple(y[:N_STEP_OUTPUTS])
+        self.lib.plant_lazy_outputs(self.buf, y)
+        return eager, tuple(y)
 
     def observe(self, t, u):
         y = (ctypes.c_double * N_OUT)()
@@ -175,15 +164,16 @@ def test_one_step_equals_the_python_model(lib):
     for _ in range(300):
         values = random_params(rng)
         py, c = PlantModel(values), NativePlant(lib, values)
-        assert_close(c.y(), py.y)
+        assert_close(c.observe(0.0, (0.0,) * N_IN), py.y)
         u0 = random_inputs(rng)
         assert_close(c.observe(0.0, u0), py.observe(0.0, u0))
         u, h = random_inputs(rng), random_step(rng, values["max_step"])
         saved = c.saved()
         assert_close(c.step(0.0, h, u), py.step(0.0, h, u))
         c.restore(saved)
-        lazy = c.advance(0.0, h, u) + c.state_outputs()
-        assert_close(lazy, py.y)
+        eager, y = c.advance(0.0, h, u)
+        assert_close(eager, py.y[:N_STEP_OUTPUTS])
+        assert_close(y, py.y)
 
 
 def sinusoid_inputs(k, h, torque, motion=((0.1, 0.13), (0.05, 0.21), (0.2, 0.07))):
@@ -215,7 +205,8 @@ def test_long_runs_are_bit_identical(lib, case):
               "random": lambda: random_params(rng),
               "varying_h": lambda: random_params(rng)}[case]()
     torque = {"defaults": 20.0, "free": 0.0, "impacts": 400.0}.get(case, 150.0)
-    motion = ((0.3, 0.5), (0.2, 0.37), (0.5, 0.23)) if case == "free" else ((0.1, 0.13), (0.05, 0.21), (0.2, 0.07))
+    motion = (((0.3, 0.5), (0.2, 0.37), (0.5, 0.23)) if case == "free"
+              else ((0.1, 0.13), (0.05, 0.21), (0.2, 0.07)))
     py, c = PlantModel(values), NativePlant(lib, values)
     t, contacts = 0.0, 0
     for k in range(2000 if case in ("random", "varying_h") else 3000):
@@ -223,7 +214,8 @@ def test_long_runs_are_bit_identical(lib, case):
         u = sinusoid_inputs(k, 1e-3, torque, motion)
         yp = py.step(t, h, u)
         yc = c.step(t, h, u)
-        assert (bits(yc) == bits(yp)).all(), (k, [(n, a, b) for n, a, b in zip(OUTPUT_NAMES, yc, yp) if a != b])
+        assert (bits(yc) == bits(yp)).all(), (k, [(n, a, b) for n, a, b in zip(OUTPUT_NAMES, yc, yp)
+                                                  if a != b])
         contacts += yp[-1] != 0.0
         t += h
     if case == "impacts":
@@ -394,7 +386,7 @@ def test_the_ziggurat_decisions_are_numpys_at_their_edges(lib):
 # ------------------------------------------------------------------------ the checks
 def c_problems(lib, values, size=4096):
     why = ctypes.create_string_buffer(size)
-    n = lib.plant_check(ctypes.byref(build.PlantParamsC.from_dict(values)), why, size)
+    n = lib.plant_check(ctypes.byref(build.BLOCK.c_params(values)), why, size)
     return n, why.value.decode()
 
 
@@ -418,7 +410,8 @@ INVALID = (
     + [{name: v} for name in params._NON_NEGATIVE for v in (-1e-9, -2.0)]
     + [{"max_step": 5e-7}, {"max_step": 1e-6 * (1 - 1e-15)}, {"seed": -1}, {"seed": -(2**31)},
        {"eps_min": 0.5, "eps_max": 0.5}, {"eps_min": 1.0, "eps_max": -1.0},
-       {"Ixx_inner": 1.0, "Iyy_inner": 1.0, "Izz_inner": 3.0, "Ixy_inner": 0.0, "Ixz_inner": 0.0, "Iyz_inner": 0.0},
+       {"Ixx_inner": 1.0, "Iyy_inner": 1.0, "Izz_inner": 3.0, "Ixy_inner": 0.0, "Ixz_inner": 0.0,
+        "Iyz_inner": 0.0},
        {"Ixx_outer": 2.0, "Iyy_outer": 2.0, "Izz_outer": 2.0, "Ixy_outer": 2.0},
        {"Ixx_outer": math.nan, "Ixx_inner": -1.0, "m_outer": 0.0, "g": -9.81, "seed": -5,
         "eps_min": 2.0, "max_step": 1e-7, "Ixy_inner": 40.0}]
@@ -437,7 +430,7 @@ def test_valid_parameters_pass_and_messages_are_cut_to_the_buffer(lib):
     overrides = {"m_outer": -1.0, "k_stop": 0.0}
     n, full = python_problems(overrides)
     assert c_problems(lib, as_values(overrides), size=12) == (n, full[:11])
-    assert lib.plant_check(ctypes.byref(build.PlantParamsC.from_dict(as_values(overrides))), None, 0) == n
+    assert c_problems(lib, as_values(overrides), size=1) == (n, "")
 
 
 def tensor_cases():
@@ -458,7 +451,8 @@ def tensor_cases():
         q, _r = np.linalg.qr(rng.normal(size=(3, 3)))
         scale = rng.uniform(0.5, 20.0)
         for lam in ([1e-9 * scale, scale, 1.2 * scale], [-1e-9 * scale, scale, 1.2 * scale],
-                    [0.4 * scale, 0.6 * scale, scale / (1 - 0.5e-12)], [0.4 * scale, 0.6 * scale, scale / (1 - 2e-12)],
+                    [0.4 * scale, 0.6 * scale, scale / (1 - 0.5e-12)],
+                    [0.4 * scale, 0.6 * scale, scale / (1 - 2e-12)],
                     [0.4 * scale, 0.6 * scale, scale * (1 - 1e-9)]):
             cases.append(q @ np.diag(lam) @ q.T)
     return cases
@@ -474,27 +468,3 @@ def test_inertia_tensor_verdicts_and_moments_equal_numpys(lib):
         assert c_problems(lib, as_values(overrides)) == expected, j
         verdicts["positive" if "positive definite" in expected[1] else "triangle" if expected[1] else ""] += 1
     assert min(verdicts.values()) >= 50, verdicts
-
-
-# ---------------------------------------------------------------------- number text
-def repr_cases():
-    rng = np.random.default_rng(99)
-    patterns = rng.integers(0, 2**64, 10000, dtype=np.uint64).view(np.float64)
-    decimals = [round(float(v), int(d)) for v, d in zip(rng.uniform(-1e6, 1e6, 3000), rng.integers(0, 12, 3000))]
-    powers = [math.ldexp(1.0, e) for e in range(-1074, 1024)]
-    edges = [1e16, 1e-4, 1e-5, 9999999999999998.0, 1e15, 0.1, 5e-324, 2.2250738585072014e-308,
-             1.7976931348623157e308, 0.0, -0.0, math.inf, -math.inf, math.nan, 123456789.0, 1e22, 1e23]
-    edges += [math.nextafter(v, d) for v in (1e16, 1e-4, 1e-5, 1e15) for d in (0.0, math.inf)]
-    integers = [float(v) for v in rng.integers(1, 10**17, 1000)]
-    return [*patterns.tolist(), *decimals, *powers, *[-p for p in powers[::7]], *edges, *integers]
-
-
-def test_repr_of_doubles_equals_pythons(lib):
-    buf = ctypes.create_string_buffer(64)
-    wrong = []
-    for x in repr_cases():
-        n = lib.py_repr_double(x, buf, 64)
-        text = buf.value.decode()
-        if text != repr(x) or n != len(text):
-            wrong.append((x, text))
-    assert not wrong, wrong[:10]

@@ -16,11 +16,6 @@ size_t harness_model_size(void)
     return sizeof(PlantModel);
 }
 
-size_t harness_params_size(void)
-{
-    return sizeof(PlantParams);
-}
-
 /* numpy.random.PCG64(seed).state: (state high, state low, inc high, inc low). */
 void harness_seeded_state(uint32_t seed, uint64_t out[4])
 {
@@ -50,15 +45,6 @@ void harness_ziggurat(int idx, uint64_t *ki, double *wi, double *fi)
     *ki = NP_ZIG_KI[idx];
     *wi = NP_ZIG_WI[idx];
     *fi = NP_ZIG_FI[idx];
-}
-
-/* The generator state inside a model: (state high, state low, inc high, inc low). */
-void harness_model_rng(const PlantModel *m, uint64_t out[4])
-{
-    out[0] = m->rng.state_hi;
-    out[1] = m->rng.state_lo;
-    out[2] = m->rng.inc_hi;
-    out[3] = m->rng.inc_lo;
 }
 
 /* CPU time of the calling thread (so that a loaded machine does not inflate it) per call of

@@ -9,8 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "gimbal_check.h"
 #include "plant_model.h"
-#include "py_repr.h"
 
 /* ------------------------------------------------------------ kinematics */
 /* kinematics.base_angular_velocity, base_angular_acceleration, gravity_in_base
@@ -262,8 +262,8 @@ static void rk4(const PlantModel *m, double *x, double h, double te, double tp)
     }
 }
 
-/* PlantModel._step_outputs: angles, rates and the gyros (noise of standard deviation sigma). */
-static void step_outputs(PlantModel *m, double sigma)
+/* PlantModel._step_outputs: angles, rates and the gyros (noise of standard deviation sigma) into y. */
+static void step_outputs(PlantModel *m, double sigma, double *y)
 {
     double eta = m->x[0], deta = m->x[2], deps = m->x[3];
     double ceta = cos(eta), seta = sin(eta);
@@ -276,12 +276,12 @@ static void step_outputs(PlantModel *m, double sigma)
         g_o += sigma * n0;
         g_i += sigma * n1;
     }
-    m->y_step[0] = m->x[0];
-    m->y_step[1] = m->x[1];
-    m->y_step[2] = m->x[2];
-    m->y_step[3] = m->x[3];
-    m->y_step[4] = g_o;
-    m->y_step[5] = g_i;
+    y[PLANT_Y_ETA] = m->x[0];
+    y[PLANT_Y_EPS] = m->x[1];
+    y[PLANT_Y_ETA_DOT] = m->x[2];
+    y[PLANT_Y_EPS_DOT] = m->x[3];
+    y[PLANT_Y_GYRO_OUTER] = g_o;
+    y[PLANT_Y_GYRO_INNER] = g_i;
 }
 
 static void hold_inputs(PlantModel *m, const double *u)
@@ -301,17 +301,15 @@ void plant_init(PlantModel *m, const PlantParams *p)
     m->x[2] = p->eta_dot0;
     m->x[3] = p->eps_dot0;
     np_pcg64_seed(&m->rng, (uint32_t)p->seed);
-    plant_observe(m, 0.0, zeros, NULL);
+    hold_inputs(m, zeros);
 }
 
 void plant_observe(PlantModel *m, double t, const double *u, double *y)
 {
     (void)t;
     hold_inputs(m, u);
-    step_outputs(m, 0.0);
-    if (y != NULL) {
-        plant_outputs(m, y);
-    }
+    step_outputs(m, 0.0, y);
+    plant_lazy_outputs(m, y);
 }
 
 void plant_advance(PlantModel *m, double t, double h, const double *u, double *y)
@@ -343,74 +341,34 @@ void plant_advance(PlantModel *m, double t, double h, const double *u, double *y
     }
     memcpy(m->x, x, sizeof x);
     sigma = m->p.gyro_arw > 0.0 ? m->p.gyro_arw / sqrt(h) : 0.0;
-    step_outputs(m, sigma);
-    if (y != NULL) {
-        memcpy(y, m->y_step, sizeof m->y_step);
-    }
+    step_outputs(m, sigma, y);
 }
 
-void plant_state_outputs(const PlantModel *m, double *y)
+void plant_lazy_outputs(PlantModel *m, double *y)
 {
     double eta = m->x[0], eps = m->x[1], deta = m->x[2], deps = m->x[3];
     double ceta = cos(eta), seta = sin(eta), ceps = cos(eps), seps = sin(eps);
     double r[3][3], q[4];
     inner_attitude(m->u[PLANT_U_YAW], m->u[PLANT_U_PITCH], m->u[PLANT_U_ROLL], eta, eps, r);
     quaternion_from_matrix(r, q);
-    y[0] = r[0][0];
-    y[1] = r[1][0];
-    y[2] = r[2][0];
-    y[3] = q[0];
-    y[4] = q[1];
-    y[5] = q[2];
-    y[6] = q[3];
-    y[7] = kinetic_energy(&m->c, ceta, seta, ceps, seps, deta, deps, m->w);
-    y[8] = end_stop_torque(&m->p, eps, deps);
-}
-
-void plant_outputs(const PlantModel *m, double *y)
-{
-    memcpy(y, m->y_step, sizeof m->y_step);
-    plant_state_outputs(m, y + PLANT_N_STEP_OUTPUTS);
+    y[PLANT_Y_LOS_X] = r[0][0];
+    y[PLANT_Y_LOS_Y] = r[1][0];
+    y[PLANT_Y_LOS_Z] = r[2][0];
+    y[PLANT_Y_Q_W] = q[0];
+    y[PLANT_Y_Q_X] = q[1];
+    y[PLANT_Y_Q_Y] = q[2];
+    y[PLANT_Y_Q_Z] = q[3];
+    y[PLANT_Y_KINETIC_ENERGY] = kinetic_energy(&m->c, ceta, seta, ceps, seps, deta, deps, m->w);
+    y[PLANT_Y_STOP_TORQUE] = end_stop_torque(&m->p, eps, deps);
 }
 
 void plant_step(PlantModel *m, double t, double h, const double *u, double *y)
 {
-    plant_advance(m, t, h, u, NULL);
-    plant_outputs(m, y);
+    plant_advance(m, t, h, u, y);
+    plant_lazy_outputs(m, y);
 }
 
 /* ---------------------------------------------------------------- checks */
-/* The problems, "name: message" joined by "; ", as far as they fit. */
-typedef struct {
-    char *buf;
-    size_t size, used;
-    int count;
-} Problems;
-
-static void problem(Problems *out, const char *name, const char *message)
-{
-    if (out->size > 0 && out->used < out->size) {
-        int n = snprintf(out->buf + out->used, out->size - out->used, "%s%s: %s",
-                         out->count > 0 ? "; " : "", name, message);
-        if (n > 0) {
-            out->used += (size_t)n;
-        }
-        if (out->used >= out->size) {
-            out->used = out->size;
-        }
-    }
-    out->count++;
-}
-
-/* "must be <relation> <bound>, got <value>" with Python's reprs. */
-static void bound_problem(Problems *out, const char *name, const char *relation, const char *bound, double value)
-{
-    char text[96], got[32];
-    py_repr_double(value, got, sizeof got);
-    snprintf(text, sizeof text, "must be %s %s, got %s", relation, bound, got);
-    problem(out, name, text);
-}
-
 /* Eigenvalues of the symmetric 3x3 matrix j, ascending: cyclic Jacobi
  * rotations until the off-diagonal vanishes to the last bit. */
 static void eigvalsh3(const double j[3][3], double lam[3])
@@ -470,99 +428,74 @@ static void eigvalsh3(const double j[3][3], double lam[3])
 /* numpy's round(x, MOMENT_DECIMALS).tolist() as Python prints it: "[a, b, c]". */
 static void moments_text(const double lam[3], char *text, size_t size)
 {
-    double scale = 1.0, v;
-    char r[3][32];
+    double scale = 1.0;
     int k;
     for (k = 0; k < PLANT_MOMENT_DECIMALS; k++) {
         scale *= 10.0;
     }
-    for (k = 0; k < 3; k++) {
-        v = rint(lam[k] * scale) / scale;
-        py_repr_double(v, r[k], sizeof r[k]);
-    }
-    snprintf(text, size, "[%s, %s, %s]", r[0], r[1], r[2]);
+    snprintf(text, size, "[%s, %s, %s]", gc_repr(rint(lam[0] * scale) / scale).text,
+             gc_repr(rint(lam[1] * scale) / scale).text, gc_repr(rint(lam[2] * scale) / scale).text);
 }
 
-/* params._tensor_problem: why the tensor is not physical, or NULL. */
-static const char *tensor_problem(double xx, double yy, double zz, double xy, double xz, double yz,
-                                  char *text, size_t size)
+/* params._tensor_problem of one body's tensor: the number of problems added (0 or 1). */
+static int tensor_problem(char *why, size_t size, const char *name, double xx, double yy, double zz,
+                          double xy, double xz, double yz)
 {
     const double j[3][3] = {{xx, xy, xz}, {xy, yy, yz}, {xz, yz, zz}};
     double lam[3];
-    char moments[112];
+    char moments[160];
+    if (!(isfinite(xx) && isfinite(yy) && isfinite(zz) && isfinite(xy) && isfinite(xz) && isfinite(yz)
+          && xx > 0 && yy > 0 && zz > 0)) {
+        return 0;  /* reported as not finite or not positive */
+    }
     eigvalsh3(j, lam);
     moments_text(lam, moments, sizeof moments);
     if (lam[0] <= 0.0) {
-        snprintf(text, size, "inertia tensor is not positive definite (principal moments %s kg m^2)", moments);
-        return text;
+        return gc_problem(why, size, name, "inertia tensor is not positive definite "
+                          "(principal moments %s kg m^2)", moments);
     }
     if (lam[0] + lam[1] < lam[2] * (1.0 - PLANT_TRIANGLE_SLACK)) {
-        snprintf(text, size, "principal moments violate the triangle inequality %s kg m^2 "
-                 "(no rigid body has them)", moments);
-        return text;
+        return gc_problem(why, size, name, "principal moments violate the triangle inequality %s kg m^2 "
+                          "(no rigid body has them)", moments);
     }
-    return NULL;
+    return 0;
 }
 
+/* params.validate, in its order: each real finite (gimbal_plant.params' type loop, table
+   order), then the positive ones, the non-negative ones, the declared lower bounds, the
+   seed, the stops' order and both inertia tensors. */
 int plant_check(const PlantParams *p, char *why, size_t size)
 {
-    Problems out = {why, size, 0, 0};
-    char text[256], got[32];
-    int outer_ok, inner_ok;
-    if (why != NULL && size > 0) {
-        why[0] = '\0';
+    int n = 0;
+    why[0] = '\0';
+#define NONE(name)
+#define FINITE(name) n += gc_finite(why, size, #name, p->name, "must be finite");
+    PLANT_PARAMETERS(FINITE, NONE, NONE, NONE)
+#undef FINITE
+#define POSITIVE(name) n += gc_positive(why, size, #name, p->name);
+    PLANT_POSITIVE(POSITIVE)
+#undef POSITIVE
+#define NON_NEGATIVE(name) n += gc_non_negative(why, size, #name, p->name);
+    PLANT_NON_NEGATIVE(NON_NEGATIVE)
+#undef NON_NEGATIVE
+#define AT_LEAST(name, low)                                                                  \
+    if (isfinite(p->name) && p->name > 0.0 && p->name < (low)) {                             \
+        n += gc_problem(why, size, #name, "must be >= %s, got %s", gc_repr(low).text,        \
+                        gc_repr(p->name).text);                                              \
     }
-    /* every real finite (a non-finite one skips the checks below) */
-#define X(name)                                                             \
-    if (!isfinite(p->name)) {                                               \
-        py_repr_double(p->name, got, sizeof got);                           \
-        snprintf(text, sizeof text, "must be finite, got %s", got);         \
-        problem(&out, #name, text);                                         \
-    }
-    PLANT_REALS(X)
-#undef X
-#define X(name)                                                             \
-    if (isfinite(p->name) && !(p->name > 0.0)) {                            \
-        bound_problem(&out, #name, ">", "0", p->name);                      \
-    }
-    PLANT_POSITIVE(X)
-#undef X
-#define X(name)                                                             \
-    if (isfinite(p->name) && p->name < 0.0) {                               \
-        bound_problem(&out, #name, ">=", "0", p->name);                     \
-    }
-    PLANT_NON_NEGATIVE(X)
-#undef X
-#define X(name, low, low_text)                                              \
-    if (isfinite(p->name) && p->name > 0.0 && p->name < (low)) {            \
-        bound_problem(&out, #name, ">=", low_text, p->name);                \
-    }
-    PLANT_RANGES(X)
-#undef X
+    PLANT_LOW_BOUNDS(AT_LEAST)
+#undef AT_LEAST
+#undef NONE
     if (p->seed < 0) {
-        snprintf(text, sizeof text, "must be >= 0, got %d", p->seed);
-        problem(&out, "seed", text);
+        n += gc_problem(why, size, "seed", "must be >= 0, got %d", p->seed);
     }
     if (isfinite(p->eps_min) && isfinite(p->eps_max) && !(p->eps_min < p->eps_max)) {
-        char hi[32];
-        py_repr_double(p->eps_min, got, sizeof got);
-        py_repr_double(p->eps_max, hi, sizeof hi);
-        snprintf(text, sizeof text, "must be below eps_max (%s >= %s)", got, hi);
-        problem(&out, "eps_min", text);
+        n += gc_problem(why, size, "eps_min", "must be below eps_max (%s >= %s)", gc_repr(p->eps_min).text,
+                        gc_repr(p->eps_max).text);
     }
-#define ALL_FINITE(b) (isfinite(p->Ixx_##b) && isfinite(p->Iyy_##b) && isfinite(p->Izz_##b)        \
-                       && isfinite(p->Ixy_##b) && isfinite(p->Ixz_##b) && isfinite(p->Iyz_##b)     \
-                       && p->Ixx_##b > 0 && p->Iyy_##b > 0 && p->Izz_##b > 0)
-    outer_ok = ALL_FINITE(outer);
-    inner_ok = ALL_FINITE(inner);
-#undef ALL_FINITE
-    if (outer_ok && tensor_problem(p->Ixx_outer, p->Iyy_outer, p->Izz_outer, p->Ixy_outer, p->Ixz_outer,
-                                   p->Iyz_outer, text, sizeof text) != NULL) {
-        problem(&out, "I*_outer", text);
-    }
-    if (inner_ok && tensor_problem(p->Ixx_inner, p->Iyy_inner, p->Izz_inner, p->Ixy_inner, p->Ixz_inner,
-                                   p->Iyz_inner, text, sizeof text) != NULL) {
-        problem(&out, "I*_inner", text);
-    }
-    return out.count;
+    n += tensor_problem(why, size, "I*_outer", p->Ixx_outer, p->Iyy_outer, p->Izz_outer, p->Ixy_outer,
+                        p->Ixz_outer, p->Iyz_outer);
+    n += tensor_problem(why, size, "I*_inner", p->Ixx_inner, p->Iyy_inner, p->Izz_inner, p->Ixy_inner,
+                        p->Ixz_inner, p->Iyz_inner);
+    return n;
 }

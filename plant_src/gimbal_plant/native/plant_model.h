@@ -4,9 +4,12 @@
  * operation so that it returns the Python model's numbers, bit for bit when
  * compiled with -ffp-contract=off against the same libm (docs/NATIVE.md).
  *
- * Plain C11, no FMI types, no globals, no allocation. The parameter struct
- * (plant_params.h) and the model's constants and check lists
- * (plant_tables.h) are generated from the Python tables by build.py.
+ * Plain C11, no FMI types, no globals, no allocation: the physics module of
+ * the native-block contract (docs/NATIVE.md), with lazy outputs. Generated
+ * from the Python tables by build.py: plant_params.h (gimbal_build's
+ * NativeBlock: PlantParams, the input and output indices, the declared
+ * ranges) and plant_tables.h (the model's constants and validate's lists);
+ * the gyro noise is np_random.h's.
  *
  * Units: rad, rad/s, rad/s^2, N m, s, J, as in model.py INPUTS and OUTPUTS.
  */
@@ -45,8 +48,6 @@ typedef struct {
  * w, a, gb : double[3]
  *     Base angular velocity (rad/s), acceleration (rad/s^2) and gravity
  *     (m/s^2) in the base frame, from u.
- * y_step : double[PLANT_N_STEP_OUTPUTS]
- *     The first outputs at the current time (angles, rates, gyros with noise).
  * rng : NpPcg64
  *     The gyro noise generator, numpy.random.PCG64(seed)'s state.
  */
@@ -56,7 +57,6 @@ typedef struct {
     double x[4];
     double u[PLANT_N_INPUTS];
     double w[3], a[3], gb[3];
-    double y_step[PLANT_N_STEP_OUTPUTS];
     NpPcg64 rng;
 } PlantModel;
 
@@ -80,7 +80,7 @@ int plant_check(const PlantParams *p, char *why, size_t size);
 
 /*
  * PlantModel(params) after a successful plant_check: the state from the
- * initial values, the generator seeded, and observe(0, zeros).
+ * initial values, the generator seeded, the inputs zero.
  */
 void plant_init(PlantModel *m, const PlantParams *p);
 
@@ -93,7 +93,7 @@ void plant_init(PlantModel *m, const PlantParams *p);
  * t : double
  *     s; the plant is time-invariant, t does not enter.
  * u : const double[PLANT_N_INPUTS]
- * y : double[PLANT_N_OUTPUTS] or NULL
+ * y : double[PLANT_N_OUTPUTS]
  *     Receives all outputs, noise free.
  */
 void plant_observe(PlantModel *m, double t, const double *u, double *y);
@@ -104,25 +104,20 @@ void plant_observe(PlantModel *m, double t, const double *u, double *y);
  * end-stop contact split PLANT_CONTACT_SPLIT times; the gyros draw their
  * noise (two standard normals per step when gyro_arw > 0).
  *
- * y : double[PLANT_N_STEP_OUTPUTS] or NULL
- *     Receives the first outputs at t + h; the others are
- *     plant_state_outputs of the same state.
+ * y : double[PLANT_N_OUTPUTS]
+ *     Receives the outputs before PLANT_N_EAGER_OUTPUTS (angles, rates,
+ *     gyros) at t + h; plant_lazy_outputs gives the others.
  */
 void plant_advance(PlantModel *m, double t, double h, const double *u, double *y);
 
 /*
- * PlantModel.state_outputs: the outputs after the first
- * PLANT_N_STEP_OUTPUTS (boresight, attitude quaternion, kinetic energy, end
- * stop torque) from the state and the held inputs.
- *
- * y : double[PLANT_N_OUTPUTS - PLANT_N_STEP_OUTPUTS]
+ * PlantModel.state_outputs: the outputs from PLANT_N_EAGER_OUTPUTS on
+ * (boresight, attitude quaternion, kinetic energy, end stop torque) from the
+ * state and the held inputs, into y[PLANT_Y_LOS_X] ... y[PLANT_Y_STOP_TORQUE].
  */
-void plant_state_outputs(const PlantModel *m, double *y);
+void plant_lazy_outputs(PlantModel *m, double *y);
 
-/* PlantModel.y: all outputs at the current time, y : double[PLANT_N_OUTPUTS]. */
-void plant_outputs(const PlantModel *m, double *y);
-
-/* PlantModel.step: plant_advance, then all outputs at t + h into y (PLANT_N_OUTPUTS). */
+/* PlantModel.step: plant_advance, then plant_lazy_outputs: all outputs at t + h. */
 void plant_step(PlantModel *m, double t, double h, const double *u, double *y);
 
 #endif

@@ -126,6 +126,10 @@ class NativeBlock:
         ``{file name: function returning its text}``: further headers generated for
         the block (written beside ``<prefix>_params.h``, shipped in ``sources/``,
         part of the GUID).
+    sources, source_headers : tuple of Path
+        Further C files of the physics module besides ``<prefix>_model.c`` (the
+        plant's NumPy-compatible generator) and the headers they come with:
+        compiled into the FMU and the test library, shipped in ``sources/``.
     """
 
     name: str
@@ -143,6 +147,8 @@ class NativeBlock:
     tables: str = ""
     string_limits: dict = field(default_factory=dict)
     headers: dict = field(default_factory=dict)
+    sources: tuple = ()
+    source_headers: tuple = ()
 
     def __post_init__(self):
         for row in self.outputs:
@@ -363,18 +369,19 @@ class NativeBlock:
     # ------------------------------------------------------------ building
     def _sources(self, adapter: Path | None = None):
         """The C files compiled into the FMU, in <SourceFiles> order."""
-        return (*LAYER_SOURCES, self.model_source, adapter or Path(f"{self.prefix}_fmi2.c"))
+        return (*LAYER_SOURCES, self.model_source, *self.sources, adapter or Path(f"{self.prefix}_fmi2.c"))
 
     def describe(self, work_dir: str | Path) -> NativeFmu:
         """Write the generated C files into ``work_dir``; the :class:`NativeFmu` to build."""
         work_dir = Path(work_dir)
         headers = self.write_headers(work_dir)
         adapter = work_dir / f"{self.prefix}_fmi2.c"
-        fixed = (*headers, *LAYER_SOURCES, *LAYER_HEADERS, self.model_source, self.model_header)
+        fixed = (*headers, *LAYER_SOURCES, *LAYER_HEADERS, self.model_source, self.model_header,
+                 *self.sources, *self.source_headers)
         guid = stable_guid(self.model_description(""), self.adapter_source(""), *(p.read_text() for p in fixed))
         adapter.write_text(self.adapter_source(guid))
         return NativeFmu(self.name, self.model_description(guid), self._sources(adapter),
-                         (*LAYER_HEADERS, self.model_header, *headers))
+                         (*LAYER_HEADERS, self.model_header, *self.source_headers, *headers))
 
     def spec(self, order: int, notes: str = "") -> NativeSpec:
         """The block's ``BUILD`` for ``gimbal-cosim build``."""
@@ -390,7 +397,7 @@ class NativeBlock:
         directory = Path(directory)
         self.write_headers(directory)
         sources = [self.model_source] if model_sources is None else list(model_sources)
-        return compile_library([*sources, *CHECK_SOURCES, *extra_sources],
+        return compile_library([*sources, *self.sources, *CHECK_SOURCES, *extra_sources],
                                directory / f"lib{self.prefix}_model.so", [directory, self.native_dir, LAYER_DIR])
 
     def params_ctype(self) -> type:

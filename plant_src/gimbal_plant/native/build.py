@@ -20,8 +20,8 @@ typed twice:
     (:mod:`.ziggurat`), as hexadecimal float literals (exact).
 
 The physics is ``plant_model.c`` with ``np_random.c`` (:data:`SOURCES`,
-:data:`HEADERS`: a NativeBlock compiles only ``<prefix>_model.c`` into an
-FMU so far) and the layer's ``gimbal_check.c``.
+:data:`HEADERS`, the block's ``sources``) and the layer's ``gimbal_check.c``;
+``fmu_build.py`` declares the FMU, GimbalPlantC.fmu.
 """
 from pathlib import Path
 
@@ -94,10 +94,11 @@ def ziggurat_header(tables: dict | None = None) -> str:
 BLOCK = NativeBlock(name="GimbalPlantC", prefix="plant", description=DESCRIPTION, native_dir=HERE,
                     parameters=params.PARAMETERS, inputs=INPUTS, outputs=OUTPUTS, ranges=params.RANGES,
                     lazy_from=N_STEP_OUTPUTS, tables="gimbal_plant's tables",
-                    headers={"plant_tables.h": tables_header, "np_ziggurat.h": ziggurat_header})
+                    headers={"plant_tables.h": tables_header, "np_ziggurat.h": ziggurat_header},
+                    sources=SOURCES, source_headers=HEADERS)
 
 
 def build_library(directory, extra_sources=()) -> Path:
     """The physics module (with ``extra_sources``, e.g. a test harness) as a plain shared library
     in ``directory``, which also receives the generated headers; returns the library's path."""
-    return BLOCK.compile_model(directory, (*SOURCES, *extra_sources))
+    return BLOCK.compile_model(directory, extra_sources)

@@ -1,18 +1,20 @@
 # The standard wiring of gimbal-cosim: every block at its standard rate.
 # Scenarios include this file and override what they need (a few lines).
 # Platform motion -> plant <-> actuators; closed_loop.yaml adds the controller
-# and tracking.yaml the tracker.
+# and tracking.yaml the tracker. The three blocks are the native C FMUs, the
+# twins of the pythonfmu blocks bit for bit (docs/NATIVE.md); a scenario runs the
+# pythonfmu blocks instead by including pythonfmu.yaml after this file.
 description: standard system (environment, actuators, plant)
 instances:
   environment:
-    fmu: ../../fmus/Environment.fmu
+    fmu: ../../fmus/EnvironmentC.fmu
     step: 0.001
     parameters: {preset: rough}
   actuators:
-    fmu: ../../fmus/Actuators.fmu
+    fmu: ../../fmus/ActuatorsC.fmu
     step: 0.001
   plant:
-    fmu: ../../fmus/GimbalPlant.fmu
+    fmu: ../../fmus/GimbalPlantC.fmu
     step: 0.001
 connections:
   - environment.roll -> plant.roll

@@ -4,16 +4,16 @@
 include: closed_loop.yaml
 description: tracking loop (environment, tracker, controller, actuators, plant)
 instances:
-  # Both run in worker processes (docs/SCENARIOS.md, separate_process): the tracker's
-  # frame is computed on the second core while the 1 kHz blocks take their 20 steps,
-  # and the environment, which has no inputs, streams its outputs ahead. Same numbers
-  # as in one process (tests/test_remote.py); a sweep runs them in-process.
+  # The tracker runs in a worker process (docs/SCENARIOS.md, separate_process): its
+  # frame is computed on the second core while the 1 kHz blocks take their 20 steps.
+  # Same numbers as in one process (tests/test_remote.py); a sweep runs it in-process.
   tracker:
     fmu: ../../fmus/Tracker.fmu
     step: 0.02
     separate_process: true
-  environment:
-    separate_process: true
+  # The cascade PI of the native controller (the LQI modes are Controller.fmu's only).
+  controller:
+    fmu: ../../fmus/ControllerC.fmu
 connections:
   - environment.roll -> tracker.roll
   - environment.pitch -> tracker.pitch

@@ -1,14 +1,19 @@
-"""Benchmarks of the plant and actuator blocks (``make bench``).
+"""Benchmarks of the blocks (``make bench``): native C FMUs against their pythonfmu twins.
 
 Prints microseconds per 1 ms communication step:
 
-* the plain model functions (``PlantModel.step``, ``ActuatorModel.step``);
-* each FMU alone through fmpy, with the raw ctypes calls the master uses
-  (one setReal, doStep, one getReal per step) and with fmpy's FMU2Slave API;
-* the open-loop torque-step scenario run by the master (three FMUs).
+* the plain Python models (``PlantModel.step``, ``ActuatorModel.step``,
+  ``EnvironmentModel.step``);
+* each block's FMU alone through the master's own calls (``Slave.write`` of
+  the inputs, ``do_step``, ``Slave.read`` of the outputs the standard system
+  connects), the native one and the pythonfmu one, and their ratio;
+* the plant and the actuators together, native, against the goal of 10 us;
+* the open-loop torque-step scenario run by the master (three FMUs), native
+  and on the pythonfmu blocks.
 
 Best of several repeats, wall-clock ``time.perf_counter``; the machine's other
-load shows up in the figures, so read them as indicative.
+load shows up in the figures, so read them as indicative (``bench_tracking.py``
+prints a machine-speed yardstick).
 """
 import math
 import time
@@ -77,74 +82,98 @@ def bench_plain(plant_params):
     return best_us(plant), best_us(act)
 
 
-def bench_fmu(fmu, in_names, out_names, inputs, raw=True, params=None):
+def bench_fmu(fmu, in_names, out_names, inputs, params=None):
+    """us per 1 ms step of ``fmu`` through the master's calls: write the inputs, step, read the outputs."""
     with Slave(fmu, "bench") as s:
         s.set_start_values(params or {})
         pin, pout = s.port(in_names), s.port(out_names)
         s.initialize(0.0)
         values = [inputs(k) for k in range(N)]
         state = {"k": 0}
-        f = s._fmu
-        vr_in = [s.vars[n].valueReference for n in in_names]
-        vr_out = [s.vars[n].valueReference for n in out_names]
 
-        def loop_raw(n):
+        def loop(n):
             k0 = state["k"]
             for k in range(k0, k0 + n):
-                pin.values[:] = values[k - k0]
-                s.write(pin)
+                if pin.values is not None and len(pin.values):
+                    pin.values[:] = values[k - k0]
+                    s.write(pin)
                 s.do_step(k * DT, DT)
                 s.read(pout)
             state["k"] = k0 + n
+        return best_us(loop)
 
-        def loop_api(n):
-            k0 = state["k"]
-            for k in range(k0, k0 + n):
-                f.setReal(vr_in, list(values[k - k0]))
-                f.doStep(k * DT, DT)
-                f.getReal(vr_out)
-            state["k"] = k0 + n
-        return best_us(loop_raw if raw else loop_api)
+
+def no_inputs(k):
+    return ()
+
+
+def controller_inputs(k):
+    t = k * DT
+    return (0.5, 0.1, 0.4 * math.sin(t), 0.05 * math.sin(2 * t), 0.4 * math.cos(t), 0.1 * math.cos(2 * t))
+
+
+#: Per block: (native FMU, pythonfmu FMU, inputs, outputs read, input function, parameters), the
+#: inputs and outputs being those the standard systems connect.
+BLOCKS = {
+    "plant, in range": ("GimbalPlantC", "GimbalPlant",
+                        ("tau_outer", "tau_inner", "roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate",
+                         "roll_acc", "pitch_acc", "yaw_acc"),
+                        ("eta", "eps", "eta_dot", "eps_dot", "gyro_outer", "gyro_inner"), plant_inputs, IN_RANGE),
+    "plant, on the end stop": ("GimbalPlantC", "GimbalPlant",
+                               ("tau_outer", "tau_inner", "roll", "pitch", "yaw", "roll_rate", "pitch_rate",
+                                "yaw_rate", "roll_acc", "pitch_acc", "yaw_acc"),
+                               ("eta", "eps", "eta_dot", "eps_dot", "gyro_outer", "gyro_inner"), plant_inputs,
+                               ON_STOP),
+    "actuators": ("ActuatorsC", "Actuators",
+                  ("torque_cmd_outer", "torque_cmd_inner", "eta", "eps", "eta_dot", "eps_dot"),
+                  ("tau_outer", "tau_inner"), act_inputs, {}),
+    "environment (rough sea)": ("EnvironmentC", "Environment", (),
+                                ("roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate", "roll_acc",
+                                 "pitch_acc", "yaw_acc", "target_x", "target_y", "target_z", "target_vx",
+                                 "target_vy", "target_vz"), no_inputs, {"preset": "rough"}),
+    "controller (cascade PI)": ("ControllerC", "Controller",
+                                ("eta_ref", "eps_ref", "eta", "eps", "gyro_outer", "gyro_inner"),
+                                ("torque_cmd_outer", "torque_cmd_inner"), controller_inputs, {}),
+}
 
 
 def main():
     fmus = REPO_ROOT / "fmus"
-    plant_fmu, act_fmu = fmus / "GimbalPlant.fmu", fmus / "Actuators.fmu"
-    p_in = ("tau_outer", "tau_inner", "roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate",
-            "roll_acc", "pitch_acc", "yaw_acc")
-    p_out = ("eta", "eps", "eta_dot", "eps_dot", "gyro_outer", "gyro_inner", "los_x", "los_y", "los_z")
-    a_in = ("torque_cmd_outer", "torque_cmd_inner", "eta", "eps", "eta_dot", "eps_dot")
-    a_out = ("tau_outer", "tau_inner", "motor_torque_outer", "motor_torque_inner",
-             "current_outer", "current_inner", "friction_outer", "friction_inner")
     plain_p, plain_a = bench_plain(IN_RANGE)
     plain_stop, _ = bench_plain(ON_STOP)
-    fmu_p = bench_fmu(plant_fmu, p_in, p_out, plant_inputs, params=IN_RANGE)
-    fmu_a = bench_fmu(act_fmu, a_in, a_out, act_inputs)
-    rows = [
-        ("PlantModel.step, plain Python, in range", plain_p),
-        ("PlantModel.step, plain Python, resting on the end stop", plain_stop),
-        ("ActuatorModel.step, plain Python", plain_a),
-        ("GimbalPlant.fmu, fmpy raw ctypes (11 in, 9 out), in range", fmu_p),
-        ("GimbalPlant.fmu, fmpy raw ctypes, on the end stop",
-         bench_fmu(plant_fmu, p_in, p_out, plant_inputs, params=ON_STOP)),
-        ("Actuators.fmu, fmpy raw ctypes (6 in, 8 out)", fmu_a),
-        ("GimbalPlant.fmu, fmpy FMU2Slave API, in range",
-         bench_fmu(plant_fmu, p_in, p_out, plant_inputs, raw=False, params=IN_RANGE)),
-        ("Actuators.fmu, fmpy FMU2Slave API", bench_fmu(act_fmu, a_in, a_out, act_inputs, raw=False)),
-    ]
-    system = load(REPO_ROOT / "scenarios/open_loop_torque_steps.yaml", fmu_dir=fmus)
-    best = float("inf")
-    for _ in range(REPEATS):
-        result, _rec, execution = run_system(system)
-        best = min(best, result.wall_time / execution.stop_tick)
-    rows.append(("master: open-loop scenario, 3 FMUs, 12 signals recorded, incl. set-up", best * 1e6))
-    width = max(len(r[0]) for r in rows)
+    env = EnvironmentModel({"preset": "rough"})
+    plain_e = best_us(lambda n: [env.step(k * DT, DT) for k in range(n)])
     print(f"microseconds per 1 ms communication step (best of {REPEATS} x {N} steps)")
-    for name, us in rows:
-        print(f"  {name:<{width}}  {us:8.1f} us")
-    total = fmu_p + fmu_a
-    print(f"  plant + actuators FMUs, in range: {total:.1f} us per 1 ms step "
-          f"(target <= 100 us: {'met' if total <= 100 else 'NOT met'})")
+    print("  plain Python models:")
+    for name, us in (("PlantModel.step, in range", plain_p), ("PlantModel.step, resting on the end stop", plain_stop),
+                     ("ActuatorModel.step", plain_a), ("EnvironmentModel.step", plain_e)):
+        print(f"    {name:<44} {us:8.1f} us")
+    print("  each FMU through the master's calls (write inputs, doStep, read the connected outputs):")
+    print(f"    {'block':<28} {'native C':>10} {'pythonfmu':>10} {'ratio':>7}")
+    native = {}
+    for name, (c_fmu, py_fmu, ins, outs, u, params) in BLOCKS.items():
+        c = bench_fmu(fmus / f"{c_fmu}.fmu", ins, outs, u, params)
+        py = bench_fmu(fmus / f"{py_fmu}.fmu", ins, outs, u, params)
+        native[name] = c
+        print(f"    {name:<28} {c:8.1f} us {py:7.1f} us {py / c:6.1f}x")
+    total = native["plant, in range"] + native["actuators"]
+    print(f"  plant + actuators, native, in range: {total:.1f} us per 1 ms step "
+          f"(goal <= 10 us: {'met' if total <= 10 else 'NOT met'})")
+    for label, extra in (("native blocks", ""), ("pythonfmu blocks", "pythonfmu")):
+        scenario = REPO_ROOT / "scenarios/open_loop_torque_steps.yaml"
+        if extra:
+            import tempfile
+            tmp = Path(tempfile.mkdtemp())
+            scenario = tmp / "twin.yaml"
+            scenario.write_text(f"include: [{REPO_ROOT / 'scenarios/open_loop_torque_steps.yaml'}, "
+                                f"{REPO_ROOT / 'scenarios/systems/pythonfmu.yaml'}]\n")
+        system = load(scenario, fmu_dir=fmus)
+        best = float("inf")
+        for _ in range(REPEATS):
+            result, _rec, execution = run_system(system)
+            best = min(best, result.wall_time / execution.stop_tick)
+        print(f"  master: open-loop scenario (3 FMUs, 12 signals recorded, set-up included), {label}: "
+              f"{best * 1e6:.1f} us per step")
 
 
 if __name__ == "__main__":

@@ -1,25 +1,25 @@
 """Benchmark: the whole tracking scenario (scenarios/track_plane.yaml, 20 s simulated).
 
 Prints the wall time and real-time factor of the master running the five FMUs
-(plant, actuators, controller at 1 kHz, environment at 1 kHz, tracker at
-50 Hz), set-up included (loading, initialisation, writing results.csv and
-metrics.json; no plots):
+(plant, actuators, controller and environment at 1 kHz, the native C blocks of
+the standard system; the tracker at 50 Hz), set-up included (loading,
+initialisation, writing results.csv and metrics.json; no plots):
 
-* as the scenario says: the tracker and the environment in worker processes
+* as the scenario says: the tracker in a worker process
   (scenarios/systems/tracking.yaml, ``separate_process``); the first run
-  starts the workers (and the tracker's imports, SciPy through filterpy), the
-  later ones reuse them; best of three;
+  starts the worker (and the tracker's imports, SciPy through filterpy), the
+  later ones reuse it; best of three; goal >= 12 x real time;
 * every instance in this process (``separate_processes=False``), best of three;
-* with the native C controller (ControllerC.fmu) instead of Controller.fmu;
-* in a fresh process, as a user runs it: ``gimbal-cosim run`` (its own
-  imports, and the plots), with the run's own wall time from run.json;
-* with the annotated camera.mp4 (the demo), once.
+* on the pythonfmu blocks and Controller.fmu (systems/pythonfmu.yaml), the
+  configuration before the native blocks, best of three;
+* the 1 kHz blocks' share: the time in their FMI calls as the master makes
+  them, per 1 ms step (goal <= 30 us), and the rest of the master's loop;
+* in a fresh process, as ``make demo`` runs it: ``gimbal-cosim run`` with
+  camera.mp4, the plots and report.html, and the run's own wall time from
+  run.json; goal >= 5 x real time for the command.
 
-Target: at least 5 times faster than real time, under 4 s of wall
-time for the 20 s. The VM's speed varies by up to a factor of two from one
-quarter of an hour to the next, so the bench first prints a yardstick (the
-plain plant model's step); the per-block split of a run is printed by
-``python bench/bench_tracking.py --split``.
+The VM's speed varies by up to a factor of two from one quarter of an hour to
+the next, so the bench first prints a yardstick (the plain plant model's step).
 """
 import argparse
 import json
@@ -36,21 +36,23 @@ from gimbal_cosim.runner import run_scenario
 SIM = 20.0
 
 
-def scenario_file(tmp, video, controller=None):
+def scenario_file(tmp, video, pythonfmu=False):
     path = Path(tmp) / "bench.yaml"
-    extra = "" if video else "\ninstances:\n  tracker: {parameters: {video_file: ''}}\n"
-    if controller:
-        extra += ("" if extra else "\ninstances:\n") + f"  controller: {{fmu: {REPO_ROOT / 'fmus' / controller}}}\n"
-    path.write_text(f"include: {REPO_ROOT / 'scenarios/track_plane.yaml'}{extra}\n")
+    includes = [str(REPO_ROOT / "scenarios/track_plane.yaml")]
+    extra = "" if video else "  tracker: {parameters: {video_file: ''}}\n"
+    if pythonfmu:
+        includes.append(str(REPO_ROOT / "scenarios/systems/pythonfmu.yaml"))
+        extra += f"  controller: {{fmu: {REPO_ROOT / 'fmus/Controller.fmu'}}}\n"
+    path.write_text(f"include: [{', '.join(includes)}]\n" + (f"instances:\n{extra}" if extra else ""))
     return path
 
 
-def run(video=False, repeats=3, controller=None, separate=True):
+def run(video=False, repeats=3, pythonfmu=False, separate=True):
     """Wall times (s) of ``repeats`` runs, in order."""
     walls = []
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as tmp:
-            path = scenario_file(tmp, video, controller)
+            path = scenario_file(tmp, video, pythonfmu)
             t0 = time.perf_counter()
             outcome = run_scenario(path, out_dir=Path(tmp) / "out", plots=False, separate_processes=separate)
             walls.append(time.perf_counter() - t0)
@@ -60,12 +62,12 @@ def run(video=False, repeats=3, controller=None, separate=True):
 
 
 def fresh_process():
-    """``gimbal-cosim run`` in a new interpreter: (command wall, run wall from run.json)."""
+    """``gimbal-cosim run scenarios/track_plane.yaml`` in a new interpreter, as ``make demo`` runs it
+    (camera.mp4, plots, report.html): (command wall s, run wall s from run.json)."""
     with tempfile.TemporaryDirectory() as tmp:
-        path = scenario_file(tmp, video=False)
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "gimbal_cosim", "run", str(path), "--out", str(Path(tmp) / "out"),
-                        "--quiet"], check=True)
+        subprocess.run([sys.executable, "-m", "gimbal_cosim", "run", str(REPO_ROOT / "scenarios/track_plane.yaml"),
+                        "--out", str(Path(tmp) / "out"), "--quiet"], check=True)
         wall = time.perf_counter() - t0
         info = json.loads((Path(tmp) / "out" / "run.json").read_text())
     return wall, info["wall_time_s"]
@@ -92,49 +94,60 @@ def line(label, wall):
     return f"  {label}: {wall:6.2f} s wall, {SIM / wall:5.1f} x real time"
 
 
-def split():
-    """Time spent in each instance's FMI calls (as seen by the master) in one warm run."""
+#: The instances stepping every 1 ms in the tracking scenario.
+FAST = ("environment", "controller", "actuators", "plant")
+
+
+def split(separate=True):
+    """Seconds in each instance's FMI calls (as the master makes them) in one warm run, and its wall."""
     from gimbal_cosim.master import remote, slave
 
     spent = defaultdict(float)
+    saved = {}
     for cls in (slave.Slave, remote.RemoteSlave):
         for name in ("write", "read", "do_step"):
-            def timed(self, *args, _orig=getattr(cls, name)):
+            saved[cls, name] = orig = getattr(cls, name)
+
+            def timed(self, *args, _orig=orig):
                 t = time.perf_counter()
                 out = _orig(self, *args)
                 spent[self.name] += time.perf_counter() - t
                 return out
             setattr(cls, name, timed)
-    for separate in (True, False):
+    try:
         run(repeats=1, separate=separate)   # warm
         spent.clear()
         wall = run(repeats=1, separate=separate)[0]
-        parts = ", ".join(f"{k} {v:.2f}" for k, v in sorted(spent.items(), key=lambda kv: -kv[1]))
-        print(f"  {'workers' if separate else 'one process'}: {wall:.2f} s; in FMI calls: {parts}; "
-              f"the rest (master, set-up, files) {wall - sum(spent.values()):.2f} s")
+    finally:
+        for (cls, name), orig in saved.items():
+            setattr(cls, name, orig)
+    return dict(spent), wall
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--split", action="store_true", help="only the per-instance split of one run")
-    args = parser.parse_args(argv)
-    if args.split:
-        split()
-        return
+    parser.parse_args(argv)
     print("tracking scenario (scenarios/track_plane.yaml, 20 s simulated; set-up included, no plots):")
     print(f"  machine speed now: plain PlantModel.step {machine_speed():.1f} us (22-24 us at this VM's usual speed)")
     w = run()
     best = min(w[1:])
-    print(line("tracker and environment in workers, first run (starts them)", w[0]))
-    print(line("tracker and environment in workers, best of the next two", best)
-          + f"  (target >= 5 x, < 4 s: {'met' if best < 4.0 else 'NOT met'})")
-    print(line("every instance in one process, best of 3", min(run(separate=False))))
-    print(line("in workers, the native C controller (ControllerC.fmu) instead, best of 3",
-               min(run(controller="ControllerC.fmu"))))
+    print(line("native blocks, tracker in a worker, first run (starts it)", w[0]))
+    print(line("native blocks, tracker in a worker, best of the next two", best)
+          + f"  (goal >= 12 x: {'met' if SIM / best >= 12 else 'NOT met'})")
+    print(line("native blocks, every instance in one process, best of 3", min(run(separate=False))))
+    print(line("pythonfmu blocks and Controller.fmu, tracker in a worker, best of 3", min(run(pythonfmu=True))))
+    spent, wall = split()
+    ticks = SIM / 1e-3
+    fast = sum(spent.get(n, 0.0) for n in FAST) / ticks * 1e6
+    parts = ", ".join(f"{n} {spent.get(n, 0.0) / ticks * 1e6:.1f}" for n in FAST)
+    print(f"  the 1 kHz blocks in their FMI calls: {fast:.1f} us per 1 ms step ({parts}; goal <= 30 us: "
+          f"{'met' if fast <= 30 else 'NOT met'}); the tracker's calls {spent.get('tracker', 0.0):.2f} s; "
+          f"the rest of the run (master loop, set-up, files) {(wall - sum(spent.values())) / ticks * 1e6:.1f} us "
+          "per step")
     cmd, inner = fresh_process()
-    print(f"  fresh process, `gimbal-cosim run` (imports, plots): {cmd:6.2f} s for the command, "
-          f"{inner:.2f} s the run itself ({SIM / inner:.1f} x real time)")
-    print(line("with camera.mp4 (1000 annotated 1080 x 800 frames), once", run(video=True, repeats=1)[0]))
+    print(f"  fresh process, `gimbal-cosim run scenarios/track_plane.yaml` as make demo runs it (camera.mp4, "
+          f"plots, report.html): {cmd:.2f} s for the command, {SIM / cmd:.1f} x real time (goal >= 5 x: "
+          f"{'met' if SIM / cmd >= 5 else 'NOT met'}); the run itself {inner:.2f} s")
 
 
 if __name__ == "__main__":

@@ -189,8 +189,8 @@ def test_cli_writes_the_ssp_osp_config_and_libcosim_scenario(scenario, fmu_dir, 
     assert "libcosim and fmpy.ssp couple Jacobi" in capsys.readouterr().err
     with zipfile.ZipFile(out) as z:
         assert sorted(z.namelist()) == sorted(
-            ["SystemStructure.ssd", "resources/Environment.fmu", "resources/Actuators.fmu",
-             "resources/GimbalPlant.fmu", "resources/Controller.fmu", "resources/environment.ssv"])
+            ["SystemStructure.ssd", "resources/EnvironmentC.fmu", "resources/ActuatorsC.fmu",
+             "resources/GimbalPlantC.fmu", "resources/Controller.fmu", "resources/environment.ssv"])
     assert (tmp_path / "osp" / "OspSystemStructure.xml").is_file()  # validated against libcosim's schema
     import json
     doc = json.loads((tmp_path / "osp" / "scenario.json").read_text())

@@ -87,7 +87,7 @@ def test_osp_config_is_valid_and_complete(scenario, fmu_dir, tmp_path):
     assert 'stepSize="0.001"' in text and "<BaseStepSize>0.001</BaseStepSize>" in text
     # preset: rough is the Environment's default: no InitialValue (libcosim could not set an Enumeration)
     assert "InitialValue" not in text and "preset" not in text
-    assert (fmu_dir / "GimbalPlant.fmu").resolve().as_uri() in text
+    assert (fmu_dir / "GimbalPlantC.fmu").resolve().as_uri() in text  # the standard system's native plant
 
 
 def test_libcosim_matches_our_master_within_the_coupling_error(scenario, fmu_dir):

@@ -190,7 +190,7 @@ def test_state_get_set_serialize_and_reset(fmu_dir):
 def _tracking(tmp_path, fmu, separate_process=None):
     """A 0.6 s run of track_plane.yaml with the environment ``fmu``, seeded phases and a path
     (a turn, a corner at a point, another turn); ``separate_process`` as tracking.yaml has it
-    when None."""
+    (in the master's process) when None."""
     lines = [f"include: {SCENARIO}", "stop_time: 0.6", "instances:",
              '  tracker: {parameters: {video_file: ""}}', "  environment:", f"    fmu: {fmu}",
              '    parameters: {seed: 7, target_path: "turn 0.3 20; to 5000 -1960 -1520; straight 0.1; turn 1 -15"}']
@@ -211,11 +211,11 @@ def _record(path, fmu_dir, separate_processes):
 def test_the_tracking_loop_with_environment_c_is_the_pythonfmu_one(fmu_dir, tmp_path):
     """scenarios/track_plane.yaml with seeded phases and a path, EnvironmentC in place of
     Environment (named by its FMU): every recorded column equals the pythonfmu
-    environment's, bit for bit, with EnvironmentC in a worker process as
-    systems/tracking.yaml asks, and in the master's process."""
+    environment's, bit for bit, with EnvironmentC in the master's process as
+    systems/tracking.yaml runs it, and in a worker process."""
     reference = _tracking(tmp_path, fmu_dir / "Environment.fmu")
-    native = _tracking(tmp_path, fmu_dir / "EnvironmentC.fmu")
-    here = _tracking(tmp_path, fmu_dir / "EnvironmentC.fmu", separate_process=False)
+    native = _tracking(tmp_path, fmu_dir / "EnvironmentC.fmu", separate_process=True)
+    here = _tracking(tmp_path, fmu_dir / "EnvironmentC.fmu")
     _, _, want = _record(reference, fmu_dir, separate_processes=False)  # the same apart (test_remote.py)
     system, execution, apart = _record(native, fmu_dir, separate_processes=True)
     assert system.instances["environment"].spec.separate_process and execution.instances["environment"].slave._plan

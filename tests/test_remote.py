@@ -54,13 +54,15 @@ def run(path, separate_processes=True, observers=()):
 
 
 def test_tracking_loop_is_bit_identical_with_tracker_and_environment_apart(tmp_path, fmu_dir):
-    """The tracking system runs tracker and environment in workers (systems/tracking.yaml):
-    the recorded signals equal those of an all-in-one-process run exactly."""
+    """The tracking system with its tracker in a worker (systems/tracking.yaml) and the
+    environment in another, the pythonfmu one, which has no inputs and runs ahead: the
+    recorded signals equal those of an all-in-one-process run exactly."""
     path = write(tmp_path, """
         include: @REPO@/scenarios/track_plane.yaml
         stop_time: 1.0
         instances:
           tracker: {parameters: {video_file: ""}}
+          environment: {fmu: @REPO@/fmus/Environment.fmu, separate_process: true}
     """, REPO=HERE.parent)
     system = load(path, fmu_dir=fmu_dir)
     assert system.instances["tracker"].spec.separate_process

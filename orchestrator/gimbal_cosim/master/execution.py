@@ -194,9 +194,15 @@ class Execution:
             for m in manipulators:
                 m.before_step(self, k)
             do_step(k)
-            self.tick = k + 1
-            for obs in observers:
-                obs.stepped(self, k + 1)
+            # The step's end and its observers are one: a signal waits for the next tick, so
+            # the time a run reports is always that of its last recorded step.
+            stop.holding += 1
+            try:
+                self.tick = k + 1
+                for obs in observers:
+                    obs.stepped(self, k + 1)
+            finally:
+                stop.holding -= 1
 
     def run(self) -> RunResult:
         """Initialise and run to the stop time; always terminates and frees.

@@ -217,6 +217,7 @@ class _Catcher:
 
 class _NoCatcher:
     pending = None
+    holding = 0
 
 
 _catcher: _Catcher | None = None

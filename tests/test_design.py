@@ -6,6 +6,9 @@ coarse --quick grid."""
 import copy
 import json
 import math
+import os
+import subprocess
+import sys
 
 import control
 import numpy as np
@@ -251,6 +254,28 @@ def test_lqi_with_a_friction_spring_matches_the_hand_reduced_model(anchor_gain):
                         1e-9, 1e-9) < 1
 
 
+def test_full_lqr_attempt_finds_no_stabilising_gain_with_a_mode_at_zero():
+    from types import SimpleNamespace
+
+    double_integrator = {"A_hat": np.array([[0.0, 1.0], [0.0, 0.0]]), "B_hat": np.array([[0.0], [1.0]]),
+                         "Q": np.eye(2), "R": np.eye(1)}
+    assert lqi.full_lqr_attempt(SimpleNamespace(**double_integrator)).startswith("a stabilising gain")
+    # a third state that nothing moves: dx3/dt = 0, not in B's reach
+    anchored = {"A_hat": np.block([[double_integrator["A_hat"], np.zeros((2, 1))], [np.zeros((1, 3))]]),
+                "B_hat": np.array([[0.0], [1.0], [0.0]]), "Q": np.eye(3), "R": np.eye(1)}
+    assert lqi.full_lqr_attempt(SimpleNamespace(**anchored)) == "no stabilising gain"
+
+
+def test_report_orders_poles_the_same_whatever_the_rounding_noise():
+    from gimbal_design.report import _poles
+
+    for sign in (1.0, -1.0):
+        noise = sign * 1e-16
+        lam = [noise + 5.92j, noise - 5.92j, -noise, noise + 1.94j, noise - 1.94j, noise * 0.5,
+               -4.2 + 1e-17j, -1.5 + 2.5j, -1.5 - 2.5j]
+        assert _poles(lam) == "-4.2, -1.5 ± 2.5j, 0, 0, 0 ± 1.94j, 0 ± 5.92j"
+
+
 def test_bryson_rule():
     Q, R = lqi.bryson([0.5, 20.0, 0.1], [203.0, 35.3], 0.1)
     assert np.allclose(np.diag(Q), [4.0, 1 / 400, 100.0]) and np.allclose(Q, np.diag(np.diag(Q)))
@@ -344,8 +369,10 @@ def test_every_designed_subsystem_is_stable_and_meets_the_criteria(quick):
 def test_gains_document_validates_and_the_validator_finds_problems(quick):
     doc = json.loads(json.dumps(quick.doc))  # through JSON, as the controller reads it
     assert validate_gains(doc) == []
+    assert "created" not in doc and validate_gains({**doc, "created": "2026-12-13T12:12:14+00:00"}) == []
     bad = copy.deepcopy(doc)
     bad["extra"] = 1
+    bad["created"] = "yesterday"
     bad["version"] = 2
     del bad["models"]["local_inner"]["schedule_scale"]
     sub = bad["models"]["global"]["subsystems"][0]
@@ -356,27 +383,45 @@ def test_gains_document_validates_and_the_validator_finds_problems(quick):
     bad["models"]["local_outer"]["subsystems"][0]["K_xi"] = [[float("nan")]]
     problems = validate_gains(bad)
     text = "\n".join(problems)
-    for needle in ("unknown key 'extra'", "version", "local_inner: missing key 'schedule_scale'",
+    for needle in ("unknown key 'extra'", "created: expected an ISO 8601 time", "version",
+                   "local_inner: missing key 'schedule_scale'",
                    "global.subsystems[0].K", "global.subsystems[0].poles", "global.subsystems[0].w_e",
                    "local_outer.states", "local_outer.subsystems[0].K_xi"):
         assert needle in text, needle
-    assert len(problems) == 8
+    assert len(problems) == 9
     assert validate_gains([]) and validate_gains({"format": "x"})
 
 
-def test_cli_writes_gains_and_report(tmp_path):
-    from gimbal_cosim.cli import make_parser
+#: Two processes that share nothing but the inputs: hash seed, thread counts (OpenMP, which
+#: scikit-learn's K-means uses, and BLAS) and time zone differ.
+DESIGN_PROCESSES = ({"PYTHONHASHSEED": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                     "TZ": "UTC"},
+                    {"PYTHONHASHSEED": "2", "OMP_NUM_THREADS": "4", "OPENBLAS_NUM_THREADS": "4",
+                     "TZ": "Asia/Kolkata"})
 
-    ap = make_parser()
-    out, rep = tmp_path / "g" / "gains.json", tmp_path / "report.md"
-    args = ap.parse_args(["design", "--quick", "--quiet", "--out", str(out), "--report", str(rep)])
-    assert args.func(args) == 0
-    doc = json.loads(out.read_text())
+
+def test_design_writes_the_same_bytes_in_any_process(tmp_path):
+    """``gimbal-cosim design --quick`` in two fresh processes writes byte-identical gains and
+    reports, both valid: no date, no wall times, K-means independent of the threads."""
+    procs = []
+    for i, env in enumerate(DESIGN_PROCESSES):
+        out = tmp_path / f"run{i}"
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "gimbal_cosim", "design", "--quick", "--quiet",
+             "--out", out / "g" / "gains.json", "--report", out / "report.md"],
+            env={**os.environ, **env}, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+    for proc in procs:   # both run at once: the wall time of one
+        stdout, stderr = proc.communicate(timeout=600)
+        assert proc.returncode == 0, stderr
+    first, second = (tmp_path / f"run{i}" for i in range(2))
+    for name in ("g/gains.json", "report.md"):
+        assert (first / name).read_bytes() == (second / name).read_bytes(), name
+    doc = json.loads((first / "g" / "gains.json").read_text())
     assert validate_gains(doc) == []
     assert doc["design"]["clustering"]["scaling"] == "standardised"
-    text = rep.read_text()
+    text = (first / "report.md").read_text()
     for heading in ("## Clustering", "## Representatives", "## Linear step responses",
-                    "## Timing", "## Departures from the thesis"):
+                    "## Departures from the thesis"):
         assert heading in text
 
 

@@ -3,7 +3,16 @@
 scikit-learn's :class:`~sklearn.cluster.KMeans` (Lloyd, squared Euclidean
 distance: eq 2.78) and :func:`~sklearn.metrics.calinski_harabasz_score`
 (eqs 2.75-2.77) instead of hand-written versions; seeded (``random_state``)
-with ``n_init`` restarts, so results are repeatable.
+with ``n_init`` restarts.
+
+One thread. scikit-learn's Lloyd iteration splits the points over OpenMP
+threads and adds each thread's partial sums of the centres into the shared
+sums in the order the threads finish, so with three threads or more the
+centres, inertias and Calinski-Harabasz indices change in their last bits
+from run to run, and with any other thread count they differ from one
+thread's. Every fit here runs with one OpenMP and one BLAS thread
+(:func:`threadpoolctl.threadpool_limits`): the same bits for the same
+features and seed on any machine, whatever its number of cores.
 
 Feature scaling. The thesis does not say how ``Gamma = [x_e | u_e | w_e]`` is
 scaled. In raw units the trim torques (tens of N m) outweigh the angles (rad)
@@ -19,6 +28,7 @@ computed and reported; the pipeline uses ``"standardised"``.
 from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .errors import DesignError
 
@@ -38,6 +48,15 @@ def feature_scaling(gamma, scaling):
     raise DesignError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
 
 
+def kmeans(features, k, random_state=0, n_init=4):
+    """scikit-learn's fitted :class:`~sklearn.cluster.KMeans` of ``features``, on one thread
+    (module docstring: the same bits on every run and machine)."""
+    from sklearn.cluster import KMeans
+
+    with threadpool_limits(limits=1):
+        return KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(features)
+
+
 def ch_sweep(features, ks=KS, random_state=0, n_init=4, sample=None, on_fit=None):
     """Calinski-Harabasz index for each k: ``{k: CH_k}``.
 
@@ -55,7 +74,6 @@ def ch_sweep(features, ks=KS, random_state=0, n_init=4, sample=None, on_fit=None
     on_fit : callable or None
         Called with no argument after each k's K-means (a progress bar's ``update``).
     """
-    from sklearn.cluster import KMeans
     from sklearn.metrics import calinski_harabasz_score
 
     if sample is not None and len(features) > sample:
@@ -63,7 +81,7 @@ def ch_sweep(features, ks=KS, random_state=0, n_init=4, sample=None, on_fit=None
         features = features[rng.choice(len(features), sample, replace=False)]
     table = {}
     for k in ks:
-        km = KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(features)
+        km = kmeans(features, k, random_state, n_init)
         table[int(k)] = float(calinski_harabasz_score(features, km.labels_))
         if on_fit is not None:
             on_fit()
@@ -88,9 +106,7 @@ class Clustering:
 
 def cluster(features, k, random_state=0, n_init=4):
     """K-means on every point; each cluster's representative is its trim closest to the centroid."""
-    from sklearn.cluster import KMeans
-
-    km = KMeans(n_clusters=k, n_init=n_init, random_state=random_state).fit(features)
+    km = kmeans(features, k, random_state, n_init)
     reps = np.empty(k, dtype=int)
     for i in range(k):
         members = np.flatnonzero(km.labels_ == i)

@@ -1,8 +1,9 @@
 """The gains file (format ``gimbal-cosim-gains``, version 1): build, write, validate.
 
-Schema (every key required, no other keys allowed)::
+Schema (every key required but ``created``, no other keys allowed)::
 
-    {"format": "gimbal-cosim-gains", "version": 1, "created": ISO 8601 time,
+    {"format": "gimbal-cosim-gains", "version": 1,
+     "created": ISO 8601 time (optional; the design pipeline writes none),
      "design": {...how the gains were made: free-form object...},
      "models": {
        "global":      {"states": [6 names], "inputs": [2], "integrated": ["eta", "eps"],
@@ -16,6 +17,9 @@ Schema (every key required, no other keys allowed)::
 Control law of subsystem i: ``u_i = u_e - K (x - x_e) + K_xi xi`` with
 ``xi_dot = r - y_pos`` (thesis eq 3.8), blended by eq 3.12 over
 ``d_i = || (x - x_e) / schedule_scale ||``.
+
+The pipeline writes no time: the file is a function of the design's inputs
+(the same bits for the same inputs and seed), and git dates the committed one.
 """
 import json
 import math
@@ -30,7 +34,8 @@ from gimbal_controller.gains import FORMAT, MODELS as _READER_MODELS, VERSION
 MODELS = {key: tuple(list(names) for names in value) for key, value in _READER_MODELS.items()}
 #: Disturbances w, thesis order: base pitch, roll; yaw, pitch, roll rates; accelerations.
 DISTURBANCES = ("theta", "phi", "dpsi", "dtheta", "dphi", "ddpsi", "ddtheta", "ddphi")
-_TOP_KEYS = ("format", "version", "created", "design", "models")
+_TOP_KEYS = ("format", "version", "design", "models")
+_OPTIONAL_TOP_KEYS = ("created",)
 _MODEL_KEYS = ("states", "inputs", "integrated", "schedule_scale", "subsystems")
 _SUB_KEYS = ("x_e", "u_e", "w_e", "K", "K_xi", "poles")
 
@@ -39,7 +44,7 @@ def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _keys(obj, expected, where, problems):
+def _keys(obj, expected, where, problems, optional=()):
     """Report missing and unknown keys of ``obj``; False when it is not an object."""
     if not isinstance(obj, dict):
         problems.append(f"{where}: expected an object, got {type(obj).__name__}")
@@ -48,7 +53,7 @@ def _keys(obj, expected, where, problems):
         if k not in obj:
             problems.append(f"{where}: missing key {k!r}")
     for k in obj:
-        if k not in expected:
+        if k not in expected and k not in optional:
             problems.append(f"{where}: unknown key {k!r}")
     return True
 
@@ -70,22 +75,23 @@ def _matrix(v, rows, cols, where, problems):
 def validate_gains(doc):
     """Every problem of a gains document, as ``"path: what"`` strings (empty: valid).
 
-    Checks the exact key sets, format and version, the ISO time, the
+    Checks the exact key sets, format and version, the ISO time if any, the
     state/input/integrated names, every vector and matrix shape, finiteness,
     positive schedule scales and that every listed pole has a negative real part.
     """
     problems = []
-    if not _keys(doc, _TOP_KEYS, "document", problems):
+    if not _keys(doc, _TOP_KEYS, "document", problems, optional=_OPTIONAL_TOP_KEYS):
         return problems
     if doc.get("format") != FORMAT:
         problems.append(f"format: expected {FORMAT!r}, got {doc.get('format')!r}")
     if doc.get("version") != VERSION or isinstance(doc.get("version"), bool):
         problems.append(f"version: expected {VERSION}, got {doc.get('version')!r}")
-    created = doc.get("created")
-    try:
-        datetime.fromisoformat(created)
-    except (TypeError, ValueError):
-        problems.append(f"created: expected an ISO 8601 time, got {created!r}")
+    if "created" in doc:
+        created = doc["created"]
+        try:
+            datetime.fromisoformat(created)
+        except (TypeError, ValueError):
+            problems.append(f"created: expected an ISO 8601 time, got {created!r}")
     if "design" in doc and not isinstance(doc["design"], dict):
         problems.append("design: expected an object")
     models = doc.get("models")
@@ -142,11 +148,9 @@ def subsystem_entry(x_e, u_e, w_e, K, K_xi, poles):
             "poles": [[float(p.real), float(p.imag)] for p in poles]}
 
 
-def document(design, models, created=None):
+def document(design, models):
     """The whole gains document; ``models`` maps the three keys to their sections."""
-    created = created or datetime.now().astimezone().isoformat(timespec="seconds")
-    return {"format": FORMAT, "version": VERSION, "created": created, "design": design,
-            "models": models}
+    return {"format": FORMAT, "version": VERSION, "design": design, "models": models}
 
 
 def write(doc, path):

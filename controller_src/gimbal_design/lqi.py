@@ -145,20 +145,25 @@ def design(lin, integrated, friction_states, Q, R, anchor_gain="compensate"):
                      controllable)
 
 
-def full_lqr_attempt(d):
-    """What plain ``control.lqr(A_hat, B_hat, Q, R)`` does on the whole augmented model.
+def full_lqr_attempt(d, rtol=1e-9):
+    """Whether plain ``control.lqr(A_hat, B_hat, Q, R)`` on the whole augmented model gives a
+    stabilising gain: a short text for the report.
 
-    Returns a short text for the report: the error raised, or the largest real
-    part of its closed loop (the anchors stay at 0 whatever it returns).
+    It cannot: the anchors are uncontrollable modes at 0, so the Riccati
+    equation has no stabilising solution. scipy's Schur solver then either
+    raises or returns a gain that leaves the anchors at 0 (closed-loop
+    ``max Re`` zero to rounding); which of the two depends on the last bits
+    of its arithmetic, i.e. on the machine's BLAS kernels, so the text
+    names only the outcome that does not: stabilising or not.
     """
     try:
         K, _ = lqr(d.A_hat, d.B_hat, d.Q, d.R)
-    except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:  # reported, not handled
-        return f"raises {type(exc).__name__}: {str(exc).splitlines()[0][:120]}"
+    except (np.linalg.LinAlgError, ValueError, ArithmeticError):  # reported, not handled
+        return "no stabilising gain"
     lam = np.linalg.eigvals(d.A_hat - d.B_hat @ K)
-    return (f"returns (no guarantee: the ARE has no stabilising solution); closed-loop "
-            f"max Re = {lam.real.max():.2e}, K differs from ours by "
-            f"{np.abs(K - d.K_hat).max() / np.abs(d.K_hat).max():.1e} (relative)")
+    if lam.real.max() < -rtol * max(1.0, float(np.abs(lam).max())):
+        return "a stabilising gain (not expected with anchors at 0)"
+    return "no stabilising gain"
 
 
 def closed_loop(d):

@@ -339,7 +339,8 @@ def markdown(result):
          "on one thread, `gimbal_design.cluster`), so neither holds a date or wall times: the "
          "command prints each stage's time as it goes, and `make bench` times the pipeline. "
          "On a CPU for which NumPy and SciPy pick other kernels the gains may differ in their "
-         "last bits; the figures below are rounded far coarser than that.", ""]
+         "last bits; the figures below are rounded far coarser than that, but for the peaks "
+         "of the unstable runs of the nonlinear check, which grow from any difference.", ""]
     L += _trims(result)
     L += _clustering(result)
     L += _representatives(result)

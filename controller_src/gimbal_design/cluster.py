@@ -7,12 +7,12 @@ with ``n_init`` restarts.
 
 One thread. scikit-learn's Lloyd iteration splits the points over OpenMP
 threads and adds each thread's partial sums of the centres into the shared
-sums in the order the threads finish, so with three threads or more the
-centres, inertias and Calinski-Harabasz indices change in their last bits
-from run to run, and with any other thread count they differ from one
-thread's. Every fit here runs with one OpenMP and one BLAS thread
+sums in the order the threads finish: with three threads or more the
+centres and Calinski-Harabasz indices can change in their last bits from
+run to run (seen with four), and with another thread count they differ
+from one thread's. Every fit here runs with one OpenMP and one BLAS thread
 (:func:`threadpoolctl.threadpool_limits`): the same bits for the same
-features and seed on any machine, whatever its number of cores.
+features and seed, whatever the machine's number of cores.
 
 Feature scaling. The thesis does not say how ``Gamma = [x_e | u_e | w_e]`` is
 scaled. In raw units the trim torques (tens of N m) outweigh the angles (rad)

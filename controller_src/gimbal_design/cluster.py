@@ -50,7 +50,7 @@ def feature_scaling(gamma, scaling):
 
 def kmeans(features, k, random_state=0, n_init=4):
     """scikit-learn's fitted :class:`~sklearn.cluster.KMeans` of ``features``, on one thread
-    (module docstring: the same bits on every run and machine)."""
+    (module docstring: the same bits on every run, whatever the number of cores)."""
     from sklearn.cluster import KMeans
 
     with threadpool_limits(limits=1):

@@ -13,7 +13,7 @@ from gimbal_common.errors import BuildError
 
 #: The FMUs the project builds, in build order: the pythonfmu ones, then the native (C) ones.
 PYTHON_BLOCKS = ("GimbalPlant", "Actuators", "Environment", "Controller", "Tracker")
-BLOCKS = (*PYTHON_BLOCKS, "ControllerC", "ActuatorsC", "EnvironmentC")
+BLOCKS = (*PYTHON_BLOCKS, "ControllerC", "GimbalPlantC", "ActuatorsC", "EnvironmentC")
 
 
 def test_blocks_md_is_up_to_date(fmu_dir):

@@ -12,12 +12,12 @@ computes for the same inputs.
 The checker loads a pythonfmu FMU into a C program: libpython is preloaded
 and PYTHONPATH names this environment's site-packages (numpy, OpenCV,
 filterpy: the FMUs' requirements), as the checker's own README says;
-the native FMUs (ControllerC.fmu, ActuatorsC.fmu, EnvironmentC.fmu) need
-neither. The exit status holds a fixed fault: pythonfmu 0.7.0 resets its
-interpreter's owner after that pointer was destroyed at exit, and the heap
-it corrupted made a host that ran GimbalPlant.fmu abort (SIGABRT in numpy's
-libgfortran at exit); gimbal_common.host_exit orders the reset before the
-destruction.
+the native FMUs (ControllerC.fmu, GimbalPlantC.fmu, ActuatorsC.fmu,
+EnvironmentC.fmu) need neither. The exit status holds a fixed fault:
+pythonfmu 0.7.0 resets its interpreter's owner after that pointer was
+destroyed at exit, and the heap it corrupted made a host that ran
+GimbalPlant.fmu abort (SIGABRT in numpy's libgfortran at exit);
+gimbal_common.host_exit orders the reset before the destruction.
 
 Skipped, with the reason, where the checker is not installed (in
 ../shared/tools, tests/shared_tools.py; ``FMUCHECK`` names another), or
@@ -51,11 +51,16 @@ DEFAULT_RUN = (1e-3, 0.2)
 #: FMU -> the plain model its run is compared with (a native block: its Python twin's).
 MODELS = {"GimbalPlant": PlantModel, "Actuators": ActuatorModel, "Environment": EnvironmentModel,
           "Controller": ControllerModel, "ControllerC": ControllerModel, "Tracker": TrackerModel,
-          "ActuatorsC": ActuatorModel, "EnvironmentC": EnvironmentModel}
+          "GimbalPlantC": PlantModel, "ActuatorsC": ActuatorModel, "EnvironmentC": EnvironmentModel}
 
 #: Held inputs of the actuators' runs (torque commands N m, angles rad, rates rad/s), so
 #: that the comparison covers the current loops, the ripple and the friction.
 ACTUATOR_INPUTS = (60.0, -12.0, 0.3, -0.2, 0.5, -0.25)
+
+#: Held inputs of the plant's runs (joint torques N m; the deck's roll, pitch, yaw rad, their
+#: rates rad/s and accelerations rad/s2), so that the comparison covers both axes' dynamics, the
+#: base motion's terms and the attitude outputs (the gyro noise is on by default).
+PLANT_INPUTS = (25.0, -8.0, 0.05, -0.03, 0.4, 0.02, -0.015, 0.03, 0.1, -0.05, 0.02)
 
 #: The tracker sees the thesis's scene (the aircraft moving at constant velocity, base and
 #: gimbal still), so that it detects and locks in this host too.
@@ -128,6 +133,8 @@ def _inputs_of(name):
         return _tracker_inputs
     if name in ("Actuators", "ActuatorsC"):
         return lambda t: ACTUATOR_INPUTS
+    if name in ("GimbalPlant", "GimbalPlantC"):
+        return lambda t: PLANT_INPUTS
     return None
 
 

@@ -1,11 +1,20 @@
-"""What the tests of a native FMU compare with its pythonfmu twin: the interface and the traces.
+"""What the tests of a native FMU compare with its pythonfmu twin, and what they ask of any native FMU.
 
-A native block (ActuatorsC, EnvironmentC) must declare exactly the variables
-of its pythonfmu twin, and a scenario with it swapped in must record what the
-twin's records, column for column.
+A native block (GimbalPlantC, ActuatorsC, EnvironmentC) must declare exactly
+the variables of its pythonfmu twin, and a scenario with it swapped in must
+record what the twin's records, column for column. Each must also fail
+initialisation on bad parameters with the layer's one message (in fmpy and
+in ``fmpy simulate``) and continue bit for bit from a saved or serialised
+state.
 """
+import subprocess
+import sys
+
 import numpy as np
+import pytest
 from fmpy import read_model_description
+
+from fmi_instance import Instance
 
 
 def _declared(v):
@@ -56,3 +65,60 @@ def assert_same_columns(got, want):
     assert list(got) == list(want)
     for name in want:
         assert np.array_equal(got[name], want[name]), name
+
+
+def invalid_message(block, problems):
+    """The layer's one log message of ``validate``'s ``(name, message)`` problems."""
+    text = "; ".join(f"{n}: {m}" for n, m in problems)
+    return f"{block}: invalid parameter {text}" if len(problems) == 1 else \
+        f"{block}: {len(problems)} invalid parameters: {text}"
+
+
+def assert_initialisation_fails(path, values, message):
+    """Set ``values`` (valid or not, nothing is refused yet); fmi2ExitInitializationMode
+    returns fmi2Error with the one log message ``message``, and later steps are refused."""
+    with Instance(path, "bad") as fmu:
+        fmu.set(values)
+        assert fmu.errors == []
+        with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
+            fmu.initialize()
+        assert fmu.errors == [message]
+        with pytest.raises(Exception, match="fmi2DoStep"):
+            fmu.fmu.doStep(0.0, 1e-3)
+        assert "doStep refused" in fmu.errors[-1]
+
+
+def assert_fmpy_simulate_fails(path, tmp_path, name, value, message):
+    """``fmpy simulate`` with ``--start-values name value`` exits non-zero, printing ``message``."""
+    proc = subprocess.run([sys.executable, "-m", "fmpy.cli", "simulate", str(path), "--start-values", name, str(value),
+                           "--output-file", str(tmp_path / "out.csv")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0
+    assert message in proc.stdout + proc.stderr
+
+
+def assert_state_round_trip(a, b, values, run, n, parameters):
+    """Instance ``a`` set to ``values`` and initialised runs ``n`` steps; a state taken then,
+    set back, replays the next ``n`` exactly; serialised and read into the fresh instance
+    ``b`` it continues the same, with ``parameters`` (``{name: value}``) read back; a
+    foreign byte string is refused. ``run(instance, k0, n)`` steps ``n`` times from step
+    ``k0`` and returns the outputs after each. Returns the outputs of the ``2 n`` steps."""
+    a.set(values)
+    a.initialize()
+    head = run(a, 0, n)
+    state = a.fmu.getFMUstate()
+    blob = a.fmu.serializeFMUstate(state)
+    tail = run(a, n, n)
+    a.fmu.setFMUstate(state)
+    assert np.array_equal(run(a, n, n), tail)
+    a.fmu.freeFMUstate(state)
+
+    state_b = b.fmu.deSerializeFMUstate(blob)
+    b.fmu.setFMUstate(state_b)
+    b.fmu.freeFMUstate(state_b)
+    b._initialized = True
+    assert b.get(list(parameters)) == tuple(parameters.values())
+    assert np.array_equal(run(b, n, n), tail)
+    for foreign in (blob[:-1], b"x" * len(blob)):
+        with pytest.raises(Exception, match="fmi2DeSerializeFMUstate"):
+            b.fmu.deSerializeFMUstate(foreign)
+    return np.concatenate([head, tail])

@@ -86,12 +86,19 @@ def sinusoid_inputs(k, h, torque, motion=((0.1, 0.13), (0.05, 0.21), (0.2, 0.07)
             r, pt, y, dr, dp, dy, ddr, ddp, ddy]
 
 
-def python_problems(overrides):
+def validate_problems(overrides):
+    """The ``(name, message)`` problems of ``params.validate(overrides)``, [] when valid."""
     try:
         params.validate(overrides)
     except ParameterError as exc:
-        return len(exc.problems), "; ".join(f"{name}: {why}" for name, why in exc.problems)
-    return 0, ""
+        return exc.problems
+    return []
+
+
+def python_problems(overrides):
+    """``(number of problems, their text as the C check writes it)`` of ``params.validate``."""
+    problems = validate_problems(overrides)
+    return len(problems), "; ".join(f"{name}: {why}" for name, why in problems)
 
 
 def as_values(overrides):

@@ -17,8 +17,6 @@ scenarios/pi_step_outer_0p5.yaml to the pythonfmu actuators' trace.
 """
 import ctypes
 import math
-import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
@@ -34,7 +32,8 @@ from gimbal_cosim.results import tube
 from gimbal_cosim.runner import run_scenario
 
 from fmi_instance import Instance
-from native_twins import assert_same_columns, assert_same_interface, columns
+from native_twins import (assert_fmpy_simulate_fails, assert_initialisation_fails, assert_same_columns,
+                          assert_same_interface, assert_state_round_trip, columns)
 
 HERE = Path(__file__).resolve().parent
 BLOCK = find("ActuatorsC").block
@@ -254,55 +253,29 @@ def _inputs(rng, n):
 def test_a_bad_parameter_fails_initialisation_naming_it(fmu_dir):
     """Through fmpy: fmi2ExitInitializationMode fails with one error message naming every
     bad parameter, and later steps are refused."""
-    with Instance(fmu_dir / "ActuatorsC.fmu", "bad") as a:
-        a.set({"R_outer": -1.0, "current_bw_hz": 3000.0})
-        with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-            a.initialize()
-        assert a.errors == ["ActuatorsC: 2 invalid parameters: R_outer: must be > 0, got -1.0; current_bw_hz: must "
-                            "be below current_loop_hz/4 = 2500.0 for a well-damped digital loop, got 3000.0"]
-        with pytest.raises(Exception, match="fmi2DoStep"):
-            a.fmu.doStep(0.0, 1e-3)
-        assert "doStep refused" in a.errors[-1]
+    assert_initialisation_fails(fmu_dir / "ActuatorsC.fmu", {"R_outer": -1.0, "current_bw_hz": 3000.0},
+                                "ActuatorsC: 2 invalid parameters: R_outer: must be > 0, got -1.0; current_bw_hz: "
+                                "must be below current_loop_hz/4 = 2500.0 for a well-damped digital loop, got 3000.0")
 
 
 def test_fmpy_simulate_exits_non_zero_on_a_bad_parameter(fmu_dir, tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "fmpy.cli", "simulate", str(fmu_dir / "ActuatorsC.fmu"),
-                           "--start-values", "friction_model", "5", "--output-file", str(tmp_path / "out.csv")],
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode != 0
-    assert "ActuatorsC: invalid parameter friction_model: must be one of dahl = 0, lugre = 1, none = 2, got 5" \
-        in proc.stdout + proc.stderr
+    assert_fmpy_simulate_fails(fmu_dir / "ActuatorsC.fmu", tmp_path, "friction_model", 5,
+                               "ActuatorsC: invalid parameter friction_model: must be one of dahl = 0, lugre = 1, "
+                               "none = 2, got 5")
 
 
 def test_state_get_set_serialize_and_reset(fmu_dir):
     """A state taken after 40 steps (LuGre friction), set back, replays the next 40 steps
     exactly; serialised and read into a fresh instance it continues the same; a foreign byte
-    string is refused; fmi2Reset returns to the defaults and a run then equals the Python
-    model's."""
+    string is refused (native_twins.assert_state_round_trip); fmi2Reset returns to the
+    defaults and a run then equals the Python model's."""
     rng = np.random.default_rng(9)
     u = _inputs(rng, 80)
     path = fmu_dir / "ActuatorsC.fmu"
     with Instance(path, "a") as a, Instance(path, "b") as b:
-        a.set({"friction_model": "lugre", "ripple_pct_inner": 7.5})
-        a.initialize()
-        _run(a, u[:40], 0.0)
-        state = a.fmu.getFMUstate()
-        blob = a.fmu.serializeFMUstate(state)
-        first = _run(a, u[40:], 0.04)
-        a.fmu.setFMUstate(state)
-        assert np.array_equal(_run(a, u[40:], 0.04), first)
-        a.fmu.freeFMUstate(state)
-
-        state_b = b.fmu.deSerializeFMUstate(blob)
-        b.fmu.setFMUstate(state_b)
-        b.fmu.freeFMUstate(state_b)
-        b._initialized = True
-        assert b.get(["friction_model", "ripple_pct_inner"]) == (FRICTION_MODELS.value("lugre"), 7.5)
-        assert np.array_equal(_run(b, u[40:], 0.04), first)
-        for foreign in (blob[:-1], b"x" * len(blob)):
-            with pytest.raises(Exception, match="fmi2DeSerializeFMUstate"):
-                b.fmu.deSerializeFMUstate(foreign)
-
+        assert_state_round_trip(a, b, {"friction_model": "lugre", "ripple_pct_inner": 7.5},
+                                lambda instance, k0, n: _run(instance, u[k0:k0 + n], k0 * 1e-3), 40,
+                                {"friction_model": FRICTION_MODELS.value("lugre"), "ripple_pct_inner": 7.5})
         a.fmu.reset()
         assert a.get(["friction_model", "ripple_pct_inner", "tau_outer"]) == (
             FRICTION_MODELS.value(DEFAULTS["friction_model"]), DEFAULTS["ripple_pct_inner"], 0.0)

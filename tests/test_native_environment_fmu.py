@@ -12,8 +12,6 @@ and run the tracking scenario to the pythonfmu environment's trace, in a
 worker process (systems/tracking.yaml) and in the master's.
 """
 import random
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -27,7 +25,8 @@ from gimbal_environment.target import MAX_PATH_LENGTH
 
 from environment_cases import fmi_values, python_problems, random_config
 from fmi_instance import Instance
-from native_twins import assert_same_columns, assert_same_interface, columns
+from native_twins import (assert_fmpy_simulate_fails, assert_initialisation_fails, assert_same_columns,
+                          assert_same_interface, assert_state_round_trip, columns, invalid_message)
 
 SCENARIO = REPO_ROOT / "scenarios" / "track_plane.yaml"
 
@@ -85,13 +84,6 @@ def test_a_1ms_run_equals_the_model(fmu_dir):
     assert np.ptp(want[:, OUTPUT_NAMES.index("target_vx")]) > 10.0  # the path turned
 
 
-def _message(problems, name="EnvironmentC"):
-    """The layer's one log message of ``validate``'s problems."""
-    text = "; ".join(f"{n}: {m}" for n, m in problems)
-    return f"{name}: invalid parameter {text}" if len(problems) == 1 else \
-        f"{name}: {len(problems)} invalid parameters: {text}"
-
-
 @pytest.mark.parametrize("overrides", [
     {"scale": -1.0, "seed": -3, "target_path": "fly 3; straight -1"},
     {"preset": 9, "roll_freq_2": float("nan")},
@@ -108,15 +100,7 @@ def test_a_bad_parameter_fails_initialisation_naming_it(fmu_dir, overrides):
     values = fmi_values(overrides)
     problems = python_problems(values)
     assert problems
-    with Instance(fmu_dir / "EnvironmentC.fmu", "bad") as env:
-        env.set(values)
-        assert env.errors == []
-        with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-            env.initialize()
-        assert env.errors == [_message(problems)]
-        with pytest.raises(Exception, match="fmi2DoStep"):
-            env.fmu.doStep(0.0, 1e-3)
-        assert "doStep refused" in env.errors[-1]
+    assert_initialisation_fails(fmu_dir / "EnvironmentC.fmu", values, invalid_message("EnvironmentC", problems))
 
 
 def test_the_longest_target_path_is_accepted(fmu_dir):
@@ -134,11 +118,8 @@ def test_the_longest_target_path_is_accepted(fmu_dir):
 
 def test_fmpy_simulate_exits_non_zero_on_a_bad_target_path(fmu_dir, tmp_path):
     values = fmi_values({"target_path": "turn 5"})
-    proc = subprocess.run([sys.executable, "-m", "fmpy.cli", "simulate", str(fmu_dir / "EnvironmentC.fmu"),
-                           "--start-values", "target_path", "turn 5", "--output-file", str(tmp_path / "out.csv")],
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode != 0
-    assert _message(python_problems(values)) in proc.stdout + proc.stderr
+    assert_fmpy_simulate_fails(fmu_dir / "EnvironmentC.fmu", tmp_path, "target_path", "turn 5",
+                               invalid_message("EnvironmentC", python_problems(values)))
 
 
 def _run(instance, t0, n, h=1e-3):
@@ -152,33 +133,16 @@ def _run(instance, t0, n, h=1e-3):
 def test_state_get_set_serialize_and_reset(fmu_dir):
     """A state taken after 40 steps (custom motion, seeded, a path), set back, replays the next
     40 steps exactly; serialised and read into a fresh instance it continues the same, with
-    the parameters (the path text too); a foreign byte string is refused; fmi2Reset returns
-    to the defaults and a run then equals the Python model's."""
+    the parameters (the path text too); a foreign byte string is refused
+    (native_twins.assert_state_round_trip); fmi2Reset returns to the defaults and a run then
+    equals the Python model's."""
     values = random_config(random.Random(77))
     values.update(preset=PRESET_NAMES.value("custom"), seed=5, roll_amp_1=0.1, roll_freq_1=0.4,
                   target_path="turn 0.02 30; to 5000 -1990 -1500")
     path = fmu_dir / "EnvironmentC.fmu"
     with Instance(path, "a") as a, Instance(path, "b") as b:
-        a.set(values)
-        a.initialize()
-        _run(a, 0.0, 40)
-        state = a.fmu.getFMUstate()
-        blob = a.fmu.serializeFMUstate(state)
-        first = _run(a, 0.04, 40)
-        a.fmu.setFMUstate(state)
-        assert np.array_equal(_run(a, 0.04, 40), first)
-        a.fmu.freeFMUstate(state)
-
-        state_b = b.fmu.deSerializeFMUstate(blob)
-        b.fmu.setFMUstate(state_b)
-        b.fmu.freeFMUstate(state_b)
-        b._initialized = True
-        assert b.get(["preset", "seed", "target_path"]) == (values["preset"], 5, values["target_path"])
-        assert np.array_equal(_run(b, 0.04, 40), first)
-        for foreign in (blob[:-1], b"x" * len(blob)):
-            with pytest.raises(Exception, match="fmi2DeSerializeFMUstate"):
-                b.fmu.deSerializeFMUstate(foreign)
-
+        assert_state_round_trip(a, b, values, lambda instance, k0, n: _run(instance, k0 * 1e-3, n), 40,
+                                {"preset": values["preset"], "seed": 5, "target_path": values["target_path"]})
         a.fmu.reset()
         assert a.get(["preset", "seed", "target_path", "roll"]) == (
             PRESET_NAMES.value(DEFAULTS["preset"]), 0, "", 0.0)

@@ -13,9 +13,6 @@ included, from a saved or serialised state; reset; and run two closed-loop
 scenarios with GimbalPlantC in place of the pythonfmu plant to the same
 trace, column for column.
 """
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
@@ -27,8 +24,9 @@ from gimbal_plant import DEFAULTS, INPUT_NAMES, OUTPUT_NAMES, PlantModel, params
 from gimbal_plant.model import N_STEP_OUTPUTS
 
 from fmi_instance import Instance
-from native_twins import assert_same_columns, assert_same_interface, columns
-from plant_cases import python_problems, random_inputs, random_params, random_step, sinusoid_inputs
+from native_twins import (assert_fmpy_simulate_fails, assert_initialisation_fails, assert_same_columns,
+                          assert_same_interface, assert_state_round_trip, columns, invalid_message)
+from plant_cases import random_inputs, random_params, random_step, sinusoid_inputs, validate_problems
 
 EAGER, LAZY = OUTPUT_NAMES[:N_STEP_OUTPUTS], OUTPUT_NAMES[N_STEP_OUTPUTS:]
 
@@ -151,13 +149,6 @@ def test_a_run_through_the_masters_slave_equals_the_model(fmu_dir):
 
 
 # ------------------------------------------------------------- bad parameters
-def _message(overrides, name="GimbalPlantC"):
-    """The layer's one log message of ``validate``'s problems."""
-    n, text = python_problems(overrides)
-    assert n > 0
-    return f"{name}: invalid parameter {text}" if n == 1 else f"{name}: {n} invalid parameters: {text}"
-
-
 BAD = [
     {"Ixx_inner": -1.0},
     {"Ixx_outer": 1.0, "Iyy_outer": 1.0, "Izz_outer": 3.0, "Ixy_outer": 0.0, "Ixz_outer": 0.0,
@@ -172,22 +163,14 @@ BAD = [
 def test_a_bad_parameter_fails_initialisation_naming_it(fmu_dir, overrides):
     """fmi2ExitInitializationMode returns fmi2Error with one message naming every bad
     parameter in validate's words and order, and later steps are refused."""
-    with Instance(fmu_dir / "GimbalPlantC.fmu", "bad") as plant:
-        plant.set(overrides)
-        with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-            plant.initialize()
-        assert plant.errors == [_message(overrides)]
-        with pytest.raises(Exception, match="fmi2DoStep"):
-            plant.fmu.doStep(0.0, 1e-3)
-        assert "doStep refused" in plant.errors[-1]
+    problems = validate_problems(overrides)
+    assert problems
+    assert_initialisation_fails(fmu_dir / "GimbalPlantC.fmu", overrides, invalid_message("GimbalPlantC", problems))
 
 
 def test_fmpy_simulate_exits_non_zero_naming_the_parameter(fmu_dir, tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "fmpy.cli", "simulate", str(fmu_dir / "GimbalPlantC.fmu"),
-                           "--start-values", "Ixx_inner", "-1", "--output-file", str(tmp_path / "out.csv")],
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode != 0
-    assert "GimbalPlantC: invalid parameter Ixx_inner: must be > 0, got -1.0" in proc.stdout + proc.stderr
+    assert_fmpy_simulate_fails(fmu_dir / "GimbalPlantC.fmu", tmp_path, "Ixx_inner", -1,
+                               "GimbalPlantC: invalid parameter Ixx_inner: must be > 0, got -1.0")
 
 
 # ------------------------------------------------------------- state and reset
@@ -201,45 +184,28 @@ def _run(instance, k0, n, torque=150.0):
     return np.array(out)
 
 
+def _model_run(values, n, torque=150.0):
+    model = PlantModel(values)
+    return np.array([model.step(k * 1e-3, 1e-3, sinusoid_inputs(k, 1e-3, torque)) for k in range(n)])
+
+
 def test_state_get_set_serialize_and_reset(fmu_dir):
-    """A state taken after 40 steps (noise on, a seed, the inner axis driven into a stop), set
-    back, replays the next 60 steps exactly, noise included; serialised and read into a fresh
-    instance it continues the same, with the parameters; a foreign byte string is refused;
-    fmi2Reset returns to the defaults and a run then equals the Python model's."""
+    """A state taken after 50 steps (noise on, a seed, the inner axis driven into a stop), set
+    back, replays the next 50 steps exactly, noise included; serialised and read into a fresh
+    instance it continues the same, with the parameters; a foreign byte string is refused
+    (native_twins.assert_state_round_trip); all 100 are PlantModel's; fmi2Reset returns to
+    the defaults and a run then equals the Python model's."""
     values = {"gyro_arw": 1e-3, "seed": 77, "eps0": 1.35, "m_inner": 60.0}
     path = fmu_dir / "GimbalPlantC.fmu"
-    py, quiet = PlantModel(values), PlantModel({**values, "gyro_arw": 0.0})
-    want = np.array([py.step(k * 1e-3, 1e-3, sinusoid_inputs(k, 1e-3, 150.0)) for k in range(100)])
-    noise_free = np.array([quiet.step(k * 1e-3, 1e-3, sinusoid_inputs(k, 1e-3, 150.0)) for k in range(100)])
     with Instance(path, "a") as a, Instance(path, "b") as b:
-        a.set(values)
-        a.initialize()
-        assert np.array_equal(_run(a, 0, 40), want[:40])
-        state = a.fmu.getFMUstate()
-        blob = a.fmu.serializeFMUstate(state)
-        first = _run(a, 40, 60)
-        assert np.array_equal(first, want[40:])
-        a.fmu.setFMUstate(state)
-        assert np.array_equal(_run(a, 40, 60), first)
-        a.fmu.freeFMUstate(state)
-
-        state_b = b.fmu.deSerializeFMUstate(blob)
-        b.fmu.setFMUstate(state_b)
-        b.fmu.freeFMUstate(state_b)
-        b._initialized = True
-        assert b.get(["seed", "gyro_arw", "eps0", "m_inner"]) == (77, 1e-3, 1.35, 60.0)
-        assert np.array_equal(_run(b, 40, 60), first)
-        for foreign in (blob[:-1], b"x" * len(blob)):
-            with pytest.raises(Exception, match="fmi2DeSerializeFMUstate"):
-                b.fmu.deSerializeFMUstate(foreign)
-
+        got = assert_state_round_trip(a, b, values, _run, 50, values)
         a.fmu.reset()
         assert a.get(["seed", "gyro_arw", "eps0", "m_inner", "eta"]) == (
             DEFAULTS["seed"], DEFAULTS["gyro_arw"], DEFAULTS["eps0"], DEFAULTS["m_inner"], 0.0)
         a.initialize()
-        model = PlantModel()
-        assert np.array_equal(_run(a, 0, 80), np.array([model.step(k * 1e-3, 1e-3, sinusoid_inputs(k, 1e-3, 150.0))
-                                                         for k in range(80)]))
+        assert np.array_equal(_run(a, 0, 80), _model_run({}, 80))
+    want, noise_free = _model_run(values, 100), _model_run({**values, "gyro_arw": 0.0}, 100)
+    assert np.array_equal(got, want)
     assert np.ptp(want[:, OUTPUT_NAMES.index("stop_torque")]) > 0.0   # the stop was touched
     assert np.array_equal(want[:, :4], noise_free[:, :4]) and (want[:, 4:6] != noise_free[:, 4:6]).all()
 

@@ -216,10 +216,10 @@ SCENARIOS = {"pi_step_outer_0p5": 2.0, "stabilise_rough_sea": 1.5}
 
 
 def _scenario(tmp_path, name, stop_time, native):
-    """The scenario (by its absolute path) cut at ``stop_time``, with GimbalPlantC if ``native``."""
+    """The scenario (by its absolute path) cut at ``stop_time``, with GimbalPlantC if ``native``,
+    else GimbalPlant (the standard system's plant is GimbalPlantC)."""
     lines = [f"include: {REPO_ROOT / 'scenarios' / f'{name}.yaml'}", f"stop_time: {stop_time}"]
-    if native:
-        lines += ["instances:", "  plant: {fmu: ../fmus/GimbalPlantC.fmu}"]
+    lines += ["instances:", f"  plant: {{fmu: ../fmus/{'GimbalPlantC' if native else 'GimbalPlant'}.fmu}}"]
     path = tmp_path / f"{name}_{'native' if native else 'python'}.yaml"
     path.write_text("\n".join(lines) + "\n")
     return path

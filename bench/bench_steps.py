@@ -25,6 +25,7 @@ from gimbal_cosim.runner import load, run_system
 from gimbal_environment import EnvironmentModel
 from gimbal_cosim.master.slave import Slave
 from gimbal_plant import PlantModel
+from yardstick import USUAL, at_usual_speed, machine_speed
 
 N = 5000
 REPEATS = 3
@@ -156,9 +157,12 @@ def main():
         py = bench_fmu(fmus / f"{py_fmu}.fmu", ins, outs, u, params)
         native[name] = c
         print(f"    {name:<28} {c:8.1f} us {py:7.1f} us {py / c:6.1f}x")
+    speed = machine_speed()
     total = native["plant, in range"] + native["actuators"]
-    print(f"  plant + actuators, native, in range: {total:.1f} us per 1 ms step "
-          f"(goal <= 10 us: {'met' if total <= 10 else 'NOT met'})")
+    usual = at_usual_speed(total, speed)
+    print(f"  plant + actuators, native, in range: {total:.1f} us per 1 ms step; {usual:.1f} us at the VM's "
+          f"usual speed (yardstick now {speed:.1f} us, usually {USUAL:g}; goal <= 10 us: "
+          f"{'met' if usual <= 10 else 'NOT met'})")
     for label, extra in (("native blocks", ""), ("pythonfmu blocks", "pythonfmu")):
         scenario = REPO_ROOT / "scenarios/open_loop_torque_steps.yaml"
         if extra:

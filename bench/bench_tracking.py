@@ -32,6 +32,7 @@ from pathlib import Path
 
 from gimbal_cosim import REPO_ROOT
 from gimbal_cosim.runner import run_scenario
+from yardstick import USUAL, at_usual_speed, machine_speed
 
 SIM = 20.0
 
@@ -73,23 +74,6 @@ def fresh_process():
     return wall, info["wall_time_s"]
 
 
-def machine_speed():
-    """Median time (us) of the plain ``PlantModel.step`` (defaults, no noise): how fast the
-    machine runs Python right now. 22-24 us on this VM at its usual speed."""
-    import statistics
-
-    from gimbal_plant.model import PlantModel
-
-    model, u = PlantModel(), (0.1, 0.2) + (0.0,) * 9
-    times = []
-    for _ in range(7):
-        t0 = time.perf_counter()
-        for k in range(2000):
-            model.step(k * 0.001, 0.001, u)
-        times.append((time.perf_counter() - t0) / 2000 * 1e6)
-    return statistics.median(times)
-
-
 def line(label, wall):
     return f"  {label}: {wall:6.2f} s wall, {SIM / wall:5.1f} x real time"
 
@@ -128,26 +112,32 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.parse_args(argv)
     print("tracking scenario (scenarios/track_plane.yaml, 20 s simulated; set-up included, no plots):")
-    print(f"  machine speed now: plain PlantModel.step {machine_speed():.1f} us (22-24 us at this VM's usual speed)")
+    speed = machine_speed()
+    print(f"  machine speed now: plain PlantModel.step {speed:.1f} us ({USUAL:g} us at this VM's usual speed; "
+          "'usual' below scales a figure to that)")
     w = run()
     best = min(w[1:])
     print(line("native blocks, tracker in a worker, first run (starts it)", w[0]))
     print(line("native blocks, tracker in a worker, best of the next two", best)
-          + f"  (goal >= 12 x: {'met' if SIM / best >= 12 else 'NOT met'})")
+          + f"; usual {SIM / at_usual_speed(best, speed):.1f} x (goal >= 12 x: "
+            f"{'met' if SIM / at_usual_speed(best, speed) >= 12 else 'NOT met'})")
     print(line("native blocks, every instance in one process, best of 3", min(run(separate=False))))
     print(line("pythonfmu blocks and Controller.fmu, tracker in a worker, best of 3", min(run(pythonfmu=True))))
     spent, wall = split()
     ticks = SIM / 1e-3
     fast = sum(spent.get(n, 0.0) for n in FAST) / ticks * 1e6
     parts = ", ".join(f"{n} {spent.get(n, 0.0) / ticks * 1e6:.1f}" for n in FAST)
-    print(f"  the 1 kHz blocks in their FMI calls: {fast:.1f} us per 1 ms step ({parts}; goal <= 30 us: "
-          f"{'met' if fast <= 30 else 'NOT met'}); the tracker's calls {spent.get('tracker', 0.0):.2f} s; "
+    usual = at_usual_speed(fast, speed)
+    print(f"  the 1 kHz blocks in their FMI calls: {fast:.1f} us per 1 ms step ({parts}); usual {usual:.1f} us "
+          f"(goal <= 30 us: {'met' if usual <= 30 else 'NOT met'}); the tracker's calls (waiting for its frames "
+          f"included) {spent.get('tracker', 0.0):.2f} s; "
           f"the rest of the run (master loop, set-up, files) {(wall - sum(spent.values())) / ticks * 1e6:.1f} us "
           "per step")
     cmd, inner = fresh_process()
     print(f"  fresh process, `gimbal-cosim run scenarios/track_plane.yaml` as make demo runs it (camera.mp4, "
-          f"plots, report.html): {cmd:.2f} s for the command, {SIM / cmd:.1f} x real time (goal >= 5 x: "
-          f"{'met' if SIM / cmd >= 5 else 'NOT met'}); the run itself {inner:.2f} s")
+          f"plots, report.html): {cmd:.2f} s for the command, {SIM / cmd:.1f} x real time; usual "
+          f"{SIM / at_usual_speed(cmd, speed):.1f} x (goal >= 5 x: "
+          f"{'met' if SIM / at_usual_speed(cmd, speed) >= 5 else 'NOT met'}); the run itself {inner:.2f} s")
 
 
 if __name__ == "__main__":

@@ -360,15 +360,30 @@ def test_readme_fmpy_simulate_examples_run_as_written(fmu_dir, tmp_path, argv):
     assert np.max(np.abs(want - default)) > 1e-3
 
 
-def test_fmpy_simulate_cli_bad_parameter_names_it(fmu_dir, tmp_path):
-    """fmpy's command line drops FMU log messages unless asked; the FMU also
-    prints the failure on stderr and refuses to step."""
-    cmd = [FMPY, "simulate", str(fmu_dir / "GimbalPlant.fmu"), "--stop-time", "0.01",
-           "--start-values", "Ixx_inner", "-1", "--output-file", str(tmp_path / "bad.csv")]
-    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
-    assert "invalid parameter Ixx_inner: must be > 0" in proc.stderr
-    _, data = _read_csv(tmp_path / "bad.csv")
-    assert data.shape[0] <= 2  # no step was taken
+#: A parameter each block refuses, and the message's start (each block's own validation rule).
+BAD_PARAMETERS = {
+    "GimbalPlant": ("Ixx_inner", "-1", "invalid parameter Ixx_inner: must be > 0"),
+    "Actuators": ("R_outer", "-0.5", "invalid parameter R_outer: must be > 0"),
+    "Environment": ("scale", "-1", "invalid parameter scale: must be >= 0"),
+    "Controller": ("Kp_rate_outer", "-3", "invalid parameter Kp_rate_outer: must be >= 0"),
+    "Tracker": ("coast_frames", "0", "invalid parameter coast_frames: must be >= 1"),
+}
+
+
+@pytest.mark.parametrize("name", ALL_FMUS)
+def test_fmpy_simulate_cli_fails_on_a_bad_parameter_naming_it(fmu_dir, tmp_path, name):
+    """fmi2ExitInitializationMode returns fmi2Error (the FMU's front library,
+    gimbal_common.fmu_front), so fmpy's command line stops there with a non-zero
+    exit status and writes no results; fmpy drops FMU log messages unless asked,
+    and the FMU's own copy on stderr names the parameter."""
+    parameter, value, message = BAD_PARAMETERS[name]
+    cmd = [FMPY, "simulate", str(fmu_dir / f"{name}.fmu"), "--stop-time", "0.1",
+           "--start-values", parameter, value, "--output-file", str(tmp_path / "bad.csv")]
+    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0
+    assert f"[instance {name}] " in proc.stderr and message in proc.stderr, proc.stderr
+    assert "fmi2ExitInitializationMode failed with status 3 (error)" in proc.stderr, proc.stderr
+    assert not (tmp_path / "bad.csv").exists()
 
 
 def test_a_python_fmu_orders_its_interpreter_reset_before_exit(fmu_dir, tmp_path):

@@ -571,8 +571,10 @@ int main(int argc, char **argv) { /* lib uri guid vr_in value vr_out steps h */
 def test_a_host_without_python_runs_our_fmu_with_libpython_preloaded(fmu_dir, tmp_path):
     """A C program (no Python in it) loads Actuators.fmu as any FMI tool does.
 
-    Without libpython on the loader path the FMU's pythonfmu binary cannot
-    be loaded (``undefined symbol: _Py_NoneStruct``); with it preloaded (and
+    Without libpython on the loader path pythonfmu's library cannot be
+    loaded (``undefined symbol: _Py_NoneStruct``): the FMU's front library
+    (gimbal_build.python_fmu) loads, and fmi2Instantiate logs that and
+    returns NULL; with libpython preloaded (and
     ``PYTHONHOME`` naming its installation) the FMU runs in the interpreter
     it starts, with the same results as in fmpy (the same FMI calls from
     Python).
@@ -596,7 +598,7 @@ def test_a_host_without_python_runs_our_fmu_with_libpython_preloaded(fmu_dir, tm
             str(vr["torque_cmd_outer"]), "60", str(vr["tau_outer"]), "200", "0.001"]
     env = {"PATH": "/usr/bin:/bin"}
     bare = subprocess.run(args, capture_output=True, text=True, env=env, timeout=60)
-    assert bare.returncode == 4 and "_Py_NoneStruct" in bare.stderr
+    assert bare.returncode == 5 and "_Py_NoneStruct" in bare.stderr and "LD_PRELOAD" in bare.stderr
     libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
     if not libpython.is_file() or not str(libpython).endswith(".so"):
         pytest.skip(f"this Python has no shared libpython ({libpython})")

@@ -14,8 +14,12 @@ What it adds to :class:`pythonfmu.Fmi2Slave`, and nothing more:
   ``<Enumeration declaredType=...>``, with its type in ``<TypeDefinitions>``;
 * parameter validation at ``exitInitializationMode`` that names every bad
   parameter at once (:class:`gimbal_common.errors.ParameterError`), reported
-  through the FMI logger with status ``fmi2Error``, after which the instance
-  refuses to step (see :meth:`GimbalSlave.fail` for why nothing is raised);
+  through the FMI logger with status ``fmi2Error``, with the call's status
+  fmi2Error (through the FMU's front library, :mod:`gimbal_common.fmu_front`),
+  after which the instance refuses to step (see :meth:`GimbalSlave.fail` for
+  why nothing is raised);
+* a ``<DefaultExperiment>``: the 1 kHz blocks' 1 ms step over 1 s unless a
+  subclass declares its own (:attr:`GimbalSlave.default_experiment`);
 * get/set FMU state covering the model's internal state (integrator, friction
   and electrical states, RNG), not only the registered variables;
 * outputs computed when read (:attr:`GimbalSlave.lazy_outputs`): a step
@@ -39,20 +43,23 @@ import pickle
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Slave
+from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real, String
 
 from .enumerations import Enumeration, type_definitions
 from .errors import GimbalCosimError
 
+from .fmu_front import error_reporter
+from .host_exit import finalize_before_exit
+from .params import fmi_description
+from .units import UNIT_BASES
+
 #: The second copy of a failure, for hosts whose FMI logger drops it (pythonfmu forwards
 #: nothing when the host instantiates with loggingOn false, as fmpy's simulate_fmu does by
 #: default). Unconfigured, Python's last-resort handler writes it to stderr; a Python host
 #: that takes the messages through the FMI logger (gimbal-cosim's command line) turns it off.
 stderr_copy = logging.getLogger(__name__)
-from .host_exit import finalize_before_exit
-from .params import fmi_description
-from .units import UNIT_BASES
 
 
 def _set_range(node, tag, bounds):
@@ -115,6 +122,13 @@ class GimbalSlave(Fmi2Slave):
     author = "gimbal-cosim"
     license = "MIT"
 
+    #: The model description's ``<DefaultExperiment>``: the 1 ms communication step of the
+    #: 1 kHz blocks (plant, actuators, environment, controller; the thesis's loop rate) over
+    #: 1 s, the longest run at which ``fmpy simulate`` keeps a 1 ms step (it doubles the
+    #: step of a default experiment of more than 1000 steps). A block at another rate
+    #: declares its own.
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._units = set()
@@ -123,6 +137,7 @@ class GimbalSlave(Fmi2Slave):
         self.model = None
         self.start_time = 0.0
         finalize_before_exit(self.resources, self.modelName)
+        self._report_error = error_reporter(self.resources, self.modelName) or (lambda: None)
 
     # ----------------------------------------------------------- declaration
     def add_parameter(self, name, start, unit, description, kind="real", bounds=None):
@@ -351,17 +366,22 @@ class GimbalSlave(Fmi2Slave):
     def fail(self, message):
         """Put the instance in the failed state and report ``message``.
 
-        No exception may leave a pythonfmu callback: pythonfmu 0.7.0 turns it
-        into ``fmi2Fatal`` but skips ``PyGILState_Release`` on that path, which
-        corrupts the host interpreter (a Python importer such as fmpy then
-        crashes at its next garbage collection). So a failure is reported
-        through the FMI logger with status ``fmi2Error`` (and to :data:`stderr_copy`,
-        for importers that drop log messages), and every later ``doStep`` is
-        refused (pythonfmu returns ``fmi2Discard``).
+        The message goes to the FMI logger with status ``fmi2Error`` (and to
+        :data:`stderr_copy`, for hosts that drop log messages), the FMI call in
+        progress returns fmi2Error (the FMU's front library,
+        :mod:`gimbal_common.fmu_front`; without one pythonfmu answers fmi2OK,
+        or fmi2Discard from doStep), and every later ``doStep`` is refused.
+
+        Nothing is raised: pythonfmu 0.7.0 turns an exception into fmi2Fatal
+        (the FMU corrupted: a host may not even free the instance), and on
+        that path it drops its references to this slave, its class and its log
+        queue without clearing them, so that fmi2FreeInstance drops them again
+        (docs/INTEROP.md, "How an FMU fails").
         """
         self.failure = message
         self.log(message, Fmi2Status.error)
         stderr_copy.error("[instance %s] %s", self.instance_name, message)
+        self._report_error()
 
     failure = None
 
@@ -372,6 +392,7 @@ class GimbalSlave(Fmi2Slave):
     def do_step(self, current_time, step_size):
         if self.failure is not None:
             self.log(f"doStep refused: {self.failure}", Fmi2Status.error)
+            self._report_error()
             return False
         try:
             self.step(current_time, step_size)

@@ -1,9 +1,10 @@
 """pythonfmu script of the Tracker FMU: registration and the video file; logic in gimbal_tracker."""
 import cv2
+from pythonfmu.default_experiment import DefaultExperiment
 
 from gimbal_common.fmu_slave import GimbalSlave
 from gimbal_tracker.model import INPUTS, OUTPUTS, TrackerModel
-from gimbal_tracker.params import PARAMETERS, RANGES
+from gimbal_tracker.params import FRAME_PERIOD_S, PARAMETERS, RANGES
 from gimbal_tracker.recording import FrameRecorder
 
 
@@ -22,6 +23,9 @@ class Tracker(GimbalSlave):
                    "acquiring), filters its picture-plane position with the thesis's constant-"
                    "velocity Kalman filter (filterpy) and outputs the pointing references "
                    "(gimbal-cosim, thesis Ch. 4)")
+
+    #: One step a camera frame, over 2 s (100 frames).
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=FRAME_PERIOD_S)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -46,12 +46,12 @@ from filterpy.kalman import KalmanFilter
 from gimbal_common.errors import ModelStateError, ParameterError
 
 from .geometry import GeometryError
-from .params import DEFAULTS as _P
+from .params import DEFAULTS as _P, FRAME_PERIOD_S
 
 #: Thesis values (Section 4.2), from the tracker's parameters: step (s; the FMU's
 #: is its communication step), picture-plane range (m), and the diagonals of P0
 #: (m^2, m^2, (m/s)^2, (m/s)^2), Q (same units) and R (m^2).
-DEFAULTS = {"dt": 0.02, "D": _P["plane_range"], "P0": (_P["P0_pos"],) * 2 + (_P["P0_vel"],) * 2,
+DEFAULTS = {"dt": FRAME_PERIOD_S, "D": _P["plane_range"], "P0": (_P["P0_pos"],) * 2 + (_P["P0_vel"],) * 2,
             "Q": (_P["Q_pos"],) * 2 + (_P["Q_vel"],) * 2, "R": (_P["R_pos"],) * 2}
 
 

@@ -59,6 +59,10 @@ PARAMETERS = (
 
 DEFAULTS = {row[0]: row[1] for row in PARAMETERS}
 
+#: The camera's frame period at its 50 Hz (thesis Section 4.2), s: the FMU's communication step
+#: (its DefaultExperiment stepSize) and the Kalman filter's default dt.
+FRAME_PERIOD_S = 0.02
+
 #: Pixels a frame may have (width x height): the model holds about 70 bytes a pixel.
 MAX_FRAME_PX = 1 << 23
 #: Pixels a side (and the gate) may have.

@@ -410,17 +410,25 @@ class Slave(AbstractSlave):
         self.time = start_time
 
     def exit_initialization(self) -> None:
-        """fmi2ExitInitializationMode; an error-status log message counts as failure.
+        """fmi2ExitInitializationMode; an error status or an error-status log message is a failure.
 
-        An FMU may report a failed initialisation only through such a message
-        (pythonfmu cannot return fmi2Error from exitInitializationMode, see
-        gimbal_common.fmu_slave).
+        Either way the failure quotes the FMU's error messages. Some FMUs report
+        a failed initialisation only through such a message: pythonfmu's own
+        binary answers fmi2OK (our pythonfmu FMUs' front library makes it
+        fmi2Error, see gimbal_common.fmu_front).
         """
-        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode, self.time)
+        try:
+            self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode, self.time)
+        except SlaveError as exc:
+            failed = exc
+        else:
+            failed = None
         errors = [m for s, m in self.messages if s >= 3]
         if errors:
             raise SlaveError(f"{self.name}: fmi2ExitInitializationMode reported an error at "
-                             f"t = {self.time:.6f} s: " + "; ".join(errors))
+                             f"t = {self.time:.6f} s: " + "; ".join(errors)) from failed
+        if failed is not None:
+            raise failed
 
     def _call(self, fname, fn, t):
         try:

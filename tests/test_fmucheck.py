@@ -7,7 +7,9 @@ the ``fmu_dir`` build: the XML check alone, and a run, must both report zero
 warnings and zero errors (its "FMU check summary": what the FMU logged and
 what the checker found) and exit with status 0; the run writes every output
 at every step, whose CSV must be complete and equal what the plain model
-computes for the same inputs.
+computes for the same inputs, and what ``fmpy simulate`` writes for the same
+run (within 1e-9). Consecutive checker processes of each pythonfmu FMU all
+exit with status 0 (the fmpy processes: tests/test_fmu_hosts.py).
 
 The checker loads a pythonfmu FMU into a C program: libpython is preloaded
 and PYTHONPATH names this environment's site-packages (numpy, OpenCV,
@@ -28,7 +30,9 @@ import math
 import os
 import re
 import subprocess
+import sys
 import sysconfig
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +47,8 @@ from gimbal_plant import PlantModel
 from gimbal_tracker.model import TRACK_STATES, TrackerModel
 
 from shared_tools import FMUCHECK as CHECKER  # noqa: E402  (outside the repository: tests/shared_tools.py)
+
+FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
 
 #: The blocks: communication step (s) and stop time (s) of the run; the tracker at its frame rate.
 RUNS = {"Tracker": (0.02, 0.4)}
@@ -147,10 +153,24 @@ def _write_input(path, input_names, stop, u_of):
             w.writerow([repr(t), *map(repr, u_of(t))])
 
 
+def _number(text):
+    """A CSV cell as a float; fmpy writes Booleans as True/False."""
+    return {"True": 1.0, "False": 0.0}.get(text) if text in ("True", "False") else float(text)
+
+
 def _read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
-    return rows[0], [[float(x) for x in row] for row in rows[1:]]
+    return rows[0], [[_number(x) for x in row] for row in rows[1:]]
+
+
+def _fmpy_run(fmu, h, stop, input_file, out):
+    """``fmpy simulate`` of the checker's run: (header, rows) of its CSV."""
+    cmd = [FMPY, "simulate", str(fmu), "--stop-time", repr(stop), "--output-interval", repr(h),
+           "--output-file", str(out)] + (["--input-file", str(input_file)] if input_file else [])
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return _read_csv(out)
 
 
 def _model_run(name, md, h, n, times):
@@ -165,20 +185,24 @@ def _model_run(name, md, h, n, times):
 
 
 @pytest.mark.parametrize("name", BLOCKS)
-def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model(fmu_dir, tmp_path, name):
+def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model_and_fmpy(fmu_dir, tmp_path, name):
     """Zero warnings and errors, exit status 0, a row per step with every output, and the
     model's numbers: Reals to 1e-12 (scaled), Booleans, Integers and Enumeration values
-    exactly; the tracker acquires and locks the target."""
+    exactly; the tracker acquires and locks the target. ``fmpy simulate`` of the same run
+    (step, stop time, input file) writes the same columns and rows: Reals within 1e-9
+    (absolute and relative), the others exactly."""
     fmu = fmu_dir / f"{name}.fmu"
     md = read_model_description(str(fmu))
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     h, stop = RUNS.get(name, DEFAULT_RUN)
     n = round(stop / h)
     args = ["-k", "cs", "-h", h, "-s", stop, "-n", 0, "-o", tmp_path / "out.csv"]
+    input_file = None
     if _inputs_of(name) is not None:
-        _write_input(tmp_path / "in.csv", [v.name for v in md.modelVariables if v.causality == "input"], stop,
+        input_file = tmp_path / "in.csv"
+        _write_input(input_file, [v.name for v in md.modelVariables if v.causality == "input"], stop,
                      _inputs_of(name))
-        args += ["-i", tmp_path / "in.csv"]
+        args += ["-i", input_file]
     assert_clean(*check(fmu, *args, tmp_dir=tmp_path))
     head, rows = _read_csv(tmp_path / "out.csv")
     assert head == ["time", *(v.name for v in outputs)]
@@ -199,3 +223,34 @@ def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model(fmu_dir, tm
         assert set(col["track_state"][1:]) == {TRACK_STATES.value("tracking")}
         assert list(col["frame"]) == list(range(n + 1))
     assert np.abs(got[:, real]).max() > 0.0 or name in ("Controller", "ControllerC")
+    fmpy_head, fmpy_rows = _fmpy_run(fmu, h, stop, input_file, tmp_path / "fmpy.csv")
+    assert sorted(fmpy_head) == sorted(head) and len(fmpy_rows) == len(rows)   # fmpy groups by type
+    theirs = np.array(fmpy_rows)[:, [fmpy_head.index(c) for c in head]]
+    np.testing.assert_allclose(theirs[:, 0], times, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(theirs[:, 1:][:, real], got[:, real], rtol=1e-9, atol=1e-9)
+    assert np.array_equal(theirs[:, 1:][:, ~real], got[:, ~real])
+
+
+#: Checker processes of each pythonfmu FMU per test (GimbalPlant aborted at exit in 8 of 8
+#: before gimbal_common.host_exit); tests/test_fmu_hosts.py runs fmpy as often.
+EXIT_RUNS = 4
+
+
+def test_consecutive_checker_processes_all_exit_0(fmu_dir, tmp_path):
+    """The checker on each pythonfmu FMU (a short run), EXIT_RUNS processes each, two at a
+    time: every one exits with status 0 and a clean summary."""
+    names = [name for name in BLOCKS if _is_python_fmu(fmu_dir / f"{name}.fmu")]
+
+    def run(job):
+        name, k = job
+        work = tmp_path / f"{name}_{k}"
+        work.mkdir()
+        h = RUNS.get(name, DEFAULT_RUN)[0]
+        return (name, k, *check(fmu_dir / f"{name}.fmu", "-k", "cs", "-h", h, "-s", 5 * h, tmp_dir=work))
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(run, [(name, k) for name in names for k in range(EXIT_RUNS)]))
+    assert len(names) == 5
+    failed = [(name, k, status, log[-2000:]) for name, k, status, log in results if status != 0]
+    assert failed == []
+    assert all(summary(log) == (0, 0, 0) for *_, log in results)

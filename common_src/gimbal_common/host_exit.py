@@ -1,7 +1,9 @@
 """Finalising pythonfmu's interpreter before the C++ statics of its library die.
 
-pythonfmu 0.7.0's binary (``binaries/<platform>/<modelIdentifier>.so``, a
-copy of ``libpythonfmu-export.so``) holds the embedded interpreter's owner in
+pythonfmu 0.7.0's library (``libpythonfmu-export.so``: the FMU's binary
+``binaries/<platform>/<modelIdentifier>.so`` in a plain pythonfmu FMU; beside
+that binary, a front library that forwards every call to it, in ours,
+:mod:`gimbal_common.fmu_front`) holds the embedded interpreter's owner in
 a namespace-scope ``std::shared_ptr<PyState>`` and also resets that pointer
 from a library destructor function (``__attribute__((destructor))``, which
 calls the exported ``finalizePythonInterpreter``). The library is never
@@ -16,10 +18,11 @@ next (numpy's bundled libgfortran closes its units there: a host that ran
 GimbalPlant.fmu, e.g. the FMU Compliance Checker, aborted with
 ``free(): corrupted unsorted chunks``).
 
-:func:`finalize_before_exit` registers the library's own
-``finalizePythonInterpreter`` with ``__cxa_atexit`` once the library is
-loaded. Exit handlers run in the reverse order of registration, so it runs
-before the shared pointer's destructor: it resets the pointer (in a C host
+:func:`finalize_before_exit` registers the FMU binary's
+``finalizePythonInterpreter`` (pythonfmu's, or the front's, which calls
+pythonfmu's) with ``__cxa_atexit`` once the library is loaded. Exit
+handlers run in the reverse order of registration, so it runs before the
+shared pointer's destructor: it resets the pointer (in a C host
 this finalises the interpreter, from the thread that started it, as
 pythonfmu intends), the destructor then destroys an empty pointer and the
 destructor function resets it again, doing nothing. In a Python host

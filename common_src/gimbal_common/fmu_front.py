@@ -16,37 +16,24 @@ outside an FMU) it returns None, and a failure stays what pythonfmu makes
 of it: fmi2OK with an error message from exitInitializationMode, fmi2Discard
 from doStep.
 """
-import ctypes
 import os
-import sys
 from collections.abc import Callable
 
-from .host_exit import library_path
+from .host_exit import loaded_library
 
 
 def error_reporter(resources: str | os.PathLike | None, model_identifier: str) -> Callable[[], None] | None:
-    """The front's ``gimbal_front_report_error`` of the loaded FMU, or None where there is no front.
+    """The front's ``gimbal_front_report_error`` in the loaded FMU binary, or None where there is none.
 
-    Parameters
-    ----------
-    resources : path-like or None
-        The FMU's unpacked ``resources`` folder (pythonfmu's ``resources``).
-    model_identifier : str
-        The FMU's model identifier: its binary's file name without ``.so``.
-
-    Returns
-    -------
-    callable or None
-        Called with no arguments during an FMI call, it makes that call return
-        fmi2Error (in the calling thread: pythonfmu runs the slave there).
+    ``resources`` and ``model_identifier`` are as for
+    :func:`gimbal_common.host_exit.loaded_library`. Called with no arguments
+    during an FMI call, the function makes that call return fmi2Error (in
+    the calling thread: pythonfmu runs the slave there).
     """
-    if not sys.platform.startswith("linux") or not resources:
-        return None
+    lib = loaded_library(resources, model_identifier)
     try:
-        path = library_path(resources, model_identifier).resolve(strict=True)
-        # RTLD_NOLOAD: the library the host loaded, never a second copy.
-        report = ctypes.CDLL(str(path), mode=os.RTLD_NOW | os.RTLD_NOLOAD).gimbal_front_report_error
-    except (OSError, AttributeError):
+        report = lib.gimbal_front_report_error
+    except AttributeError:   # no library (None), or pythonfmu's own
         return None
     report.argtypes = ()
     report.restype = None

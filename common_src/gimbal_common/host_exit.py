@@ -48,6 +48,21 @@ def library_path(resources: str | os.PathLike, model_identifier: str) -> Path:
     return Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
 
 
+def loaded_library(resources: str | os.PathLike | None, model_identifier: str) -> ctypes.CDLL | None:
+    """The FMU's binary as the host loaded it, or None (not Linux, no resources folder, not loaded).
+
+    ``dlopen`` with ``RTLD_NOLOAD`` of the resolved :func:`library_path`: the
+    library the host loaded, never a second copy.
+    """
+    if not sys.platform.startswith("linux") or not resources:
+        return None
+    try:
+        path = library_path(resources, model_identifier).resolve(strict=True)
+        return ctypes.CDLL(str(path), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
+    except OSError:
+        return None
+
+
 def finalize_before_exit(resources: str | os.PathLike | None, model_identifier: str) -> bool:
     """Run the pythonfmu library's ``finalizePythonInterpreter`` before its C++ statics are destroyed.
 
@@ -65,18 +80,13 @@ def finalize_before_exit(resources: str | os.PathLike | None, model_identifier: 
         False where it does not apply (not Linux, no resources folder, the
         library not loaded from there, no such symbol).
     """
-    if not sys.platform.startswith("linux") or not resources:
+    lib = loaded_library(resources, model_identifier)
+    if lib is None:
         return False
-    path = library_path(resources, model_identifier)
-    try:
-        key = str(path.resolve(strict=True))
-    except OSError:
-        return False
+    key = lib._name
     if key in _REGISTERED:
         return True
     try:
-        # RTLD_NOLOAD: the library the host loaded, never a second copy.
-        lib = ctypes.CDLL(key, mode=os.RTLD_NOW | os.RTLD_NOLOAD)
         finalize = ctypes.cast(lib.finalizePythonInterpreter, ctypes.c_void_p)
         libc = ctypes.CDLL(None)
         cxa_atexit = libc.__cxa_atexit

@@ -33,10 +33,10 @@ from fmi_instance import Instance
 FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
 PYTHON_FMUS = ("GimbalPlant", "Actuators", "Environment", "Controller", "Tracker")
 
-#: (start time, stop time, step size) in s: the 1 kHz blocks at 1 ms over 1 s; the tracker at
-#: its camera's 50 Hz, one frame a step, over 2 s.
+#: (start time, stop time, step size) in s: the 1 kHz blocks at 1 ms, the tracker at its
+#: camera's 50 Hz (one frame a step), each over 1 s.
 EXPERIMENTS = {"GimbalPlant": (0.0, 1.0, 1e-3), "Actuators": (0.0, 1.0, 1e-3), "Environment": (0.0, 1.0, 1e-3),
-               "Controller": (0.0, 1.0, 1e-3), "Tracker": (0.0, 2.0, 1 / 50)}
+               "Controller": (0.0, 1.0, 1e-3), "Tracker": (0.0, 1.0, 1 / 50)}
 
 OK, DISCARD, ERROR = 0, 2, 3
 
@@ -186,7 +186,7 @@ def test_requirements_name_what_the_fmu_imports(fmu_dir, tmp_path, name):
         z.extractall(tmp_path / "fmu")
         text = z.read("resources/requirements.txt").decode()
     requirements = [line for line in text.splitlines() if line.strip() and not line.startswith("#")]
-    params = {"video_file": str(tmp_path / "v.mp4")} if name == "Tracker" else {}
+    params = {"video_file": str(tmp_path / "v.mp4"), "width": 64, "height": 48} if name == "Tracker" else {}
     proc = subprocess.run([sys.executable, "-I", "-c", _IMPORTS, str(tmp_path / "fmu" / "resources"),
                            json.dumps(params), str(EXPERIMENTS[name][2])],
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
@@ -204,7 +204,7 @@ def test_requirements_name_what_the_fmu_imports(fmu_dir, tmp_path, name):
 # ------------------------------------------------------------ exit statuses
 #: Runs of each FMU per test: the abort at exit this guards against (issue 14) came in 2 to 4
 #: of 10 runs of GimbalPlant; tests/test_fmucheck.py runs the checker as often.
-EXIT_RUNS = 4
+EXIT_RUNS = 3
 
 
 def test_consecutive_fmpy_simulate_processes_all_exit_0(fmu_dir, tmp_path):

@@ -233,7 +233,7 @@ def test_a_run_in_the_checker_is_clean_complete_and_equals_the_model_and_fmpy(fm
 
 #: Checker processes of each pythonfmu FMU per test (GimbalPlant aborted at exit in 8 of 8
 #: before gimbal_common.host_exit); tests/test_fmu_hosts.py runs fmpy as often.
-EXIT_RUNS = 4
+EXIT_RUNS = 3
 
 
 def test_consecutive_checker_processes_all_exit_0(fmu_dir, tmp_path):

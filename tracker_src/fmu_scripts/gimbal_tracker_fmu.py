@@ -24,8 +24,8 @@ class Tracker(GimbalSlave):
                    "velocity Kalman filter (filterpy) and outputs the pointing references "
                    "(gimbal-cosim, thesis Ch. 4)")
 
-    #: One step a camera frame, over 2 s (100 frames).
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=FRAME_PERIOD_S)
+    #: One step a camera frame, over 1 s (50 frames).
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=FRAME_PERIOD_S)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -29,6 +29,7 @@ from fmpy.fmi2 import fmi2True
 from packaging.requirements import Requirement
 
 from fmi_instance import Instance
+from gimbal_cosim.master.slave import Slave, SlaveError
 
 FMPY = str(Path(sys.executable).with_name("fmpy"))  # the venv's command line
 PYTHON_FMUS = ("GimbalPlant", "Actuators", "Environment", "Controller", "Tracker")
@@ -86,7 +87,8 @@ def test_a_reported_failure_is_fmi2Error_and_reset_recovers(fmu_dir):
 def test_without_the_front_pythonfmu_answers_ok_and_discard(fmu_dir, tmp_path):
     """The same FMU with pythonfmu's own library as its binary: the failure is only a log
     message (exitInitializationMode fmi2OK) and a refused step is fmi2Discard: what the
-    front library changes."""
+    front library changes. Our master fails the initialisation on the message alone, with
+    the same words as on the status."""
     plain = _without_front(fmu_dir / "Actuators.fmu", tmp_path / "Actuators.fmu")
     with Instance(plain, "plain") as inst:
         inst.set({"R_outer": -0.5})
@@ -94,6 +96,12 @@ def test_without_the_front_pythonfmu_answers_ok_and_discard(fmu_dir, tmp_path):
         assert any("invalid parameter R_outer" in m for m in inst.errors)
         assert _raw_status(inst, "fmi2DoStep", 0.0, 1e-3, fmi2True) == DISCARD
         inst._initialized = True
+    for fmu in (plain, fmu_dir / "Actuators.fmu"):
+        with Slave(fmu, "act") as s:
+            s.set_start_values({"R_outer": -0.5})
+            with pytest.raises(SlaveError, match=r"^act: fmi2ExitInitializationMode reported an error at "
+                                                 r"t = 0\.000000 s: .*invalid parameter R_outer"):
+                s.initialize(0.0, 1.0)
 
 
 @pytest.mark.parametrize("name", PYTHON_FMUS)

@@ -1,7 +1,9 @@
 """Finalising pythonfmu's interpreter before the C++ statics of its library die.
 
-pythonfmu 0.7.0's binary (``binaries/<platform>/<modelIdentifier>.so``, a
-copy of ``libpythonfmu-export.so``) holds the embedded interpreter's owner in
+pythonfmu 0.7.0's library (``libpythonfmu-export.so``: the FMU's binary
+``binaries/<platform>/<modelIdentifier>.so`` in a plain pythonfmu FMU; beside
+that binary, a front library that forwards every call to it, in ours,
+:mod:`gimbal_common.fmu_front`) holds the embedded interpreter's owner in
 a namespace-scope ``std::shared_ptr<PyState>`` and also resets that pointer
 from a library destructor function (``__attribute__((destructor))``, which
 calls the exported ``finalizePythonInterpreter``). The library is never
@@ -16,10 +18,11 @@ next (numpy's bundled libgfortran closes its units there: a host that ran
 GimbalPlant.fmu, e.g. the FMU Compliance Checker, aborted with
 ``free(): corrupted unsorted chunks``).
 
-:func:`finalize_before_exit` registers the library's own
-``finalizePythonInterpreter`` with ``__cxa_atexit`` once the library is
-loaded. Exit handlers run in the reverse order of registration, so it runs
-before the shared pointer's destructor: it resets the pointer (in a C host
+:func:`finalize_before_exit` registers the FMU binary's
+``finalizePythonInterpreter`` (pythonfmu's, or the front's, which calls
+pythonfmu's) with ``__cxa_atexit`` once the library is loaded. Exit
+handlers run in the reverse order of registration, so it runs before the
+shared pointer's destructor: it resets the pointer (in a C host
 this finalises the interpreter, from the thread that started it, as
 pythonfmu intends), the destructor then destroys an empty pointer and the
 destructor function resets it again, doing nothing. In a Python host
@@ -45,6 +48,21 @@ def library_path(resources: str | os.PathLike, model_identifier: str) -> Path:
     return Path(resources).parent / "binaries" / "linux64" / f"{model_identifier}.so"
 
 
+def loaded_library(resources: str | os.PathLike | None, model_identifier: str) -> ctypes.CDLL | None:
+    """The FMU's binary as the host loaded it, or None (not Linux, no resources folder, not loaded).
+
+    ``dlopen`` with ``RTLD_NOLOAD`` of the resolved :func:`library_path`: the
+    library the host loaded, never a second copy.
+    """
+    if not sys.platform.startswith("linux") or not resources:
+        return None
+    try:
+        path = library_path(resources, model_identifier).resolve(strict=True)
+        return ctypes.CDLL(str(path), mode=os.RTLD_NOW | os.RTLD_NOLOAD)
+    except OSError:
+        return None
+
+
 def finalize_before_exit(resources: str | os.PathLike | None, model_identifier: str) -> bool:
     """Run the pythonfmu library's ``finalizePythonInterpreter`` before its C++ statics are destroyed.
 
@@ -62,18 +80,13 @@ def finalize_before_exit(resources: str | os.PathLike | None, model_identifier: 
         False where it does not apply (not Linux, no resources folder, the
         library not loaded from there, no such symbol).
     """
-    if not sys.platform.startswith("linux") or not resources:
+    lib = loaded_library(resources, model_identifier)
+    if lib is None:
         return False
-    path = library_path(resources, model_identifier)
-    try:
-        key = str(path.resolve(strict=True))
-    except OSError:
-        return False
+    key = lib._name
     if key in _REGISTERED:
         return True
     try:
-        # RTLD_NOLOAD: the library the host loaded, never a second copy.
-        lib = ctypes.CDLL(key, mode=os.RTLD_NOW | os.RTLD_NOLOAD)
         finalize = ctypes.cast(lib.finalizePythonInterpreter, ctypes.c_void_p)
         libc = ctypes.CDLL(None)
         cxa_atexit = libc.__cxa_atexit

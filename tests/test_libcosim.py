@@ -18,7 +18,7 @@ Tolerances, as in bench/bench_master.py:
   step (the tube passes with almost no value tolerance); the estimate must
   stay below 2e-3 rad, or the tolerance would hide a real discrepancy.
 * Our master with ``coupling: jacobi`` is libcosim's algorithm: the two must
-  agree to rounding (measured 4e-14 rad over 5 s; the rest is how the
+  agree to rounding (measured 3.9e-14 rad over 5 s, 3.3e-16 over the first second; the rest is how the
   doStep arguments t and h are rounded, see gimbal_cosim/interop/libcosim.py).
 
 Every FMI 2.0 type (tests/typed/every_type.yaml, the Modelica Reference

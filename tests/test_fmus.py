@@ -272,7 +272,8 @@ def test_fmpy_simulate_cli_plant_with_input_file(fmu_dir, tmp_path):
            "--start-values", "gyro_arw", "0", "eps0", "0.2",
            "--input-file", str(REPO / "scenarios/inputs/plant_torque_chirp.csv"),
            "--output-file", str(out)]
-    subprocess.run(cmd, check=True, cwd=tmp_path, capture_output=True)
+    run = subprocess.run(cmd, check=True, cwd=tmp_path, capture_output=True, text=True)
+    assert "missing input" not in run.stdout + run.stderr  # the file names every input
     head, data = _read_csv(out)
     assert data.shape[0] == 2001 and head[:3] == ["time", "eta", "eps"]
     # the same inputs, linearly interpolated as fmpy does, into the plain model

@@ -3,13 +3,17 @@
     python scenarios/inputs/generate.py
 
 plant_torque_chirp.csv   net joint torques for GimbalPlant.fmu: chirps on both
-                         axes, 10 ms spacing (fmpy interpolates linearly)
+                         axes, 10 ms spacing (fmpy interpolates linearly), on a
+                         level, still deck (every base-motion input 0, named so
+                         that fmpy has a value for every input)
 actuator_steps.csv       torque commands and a constant-rate axis motion for
                          Actuators.fmu: command steps within the peak torque
 """
 import csv
 import math
 from pathlib import Path
+
+from gimbal_plant.model import INPUT_NAMES
 
 HERE = Path(__file__).resolve().parent
 
@@ -21,10 +25,12 @@ def chirp(t, amp, f0, rate):
 def main():
     with open(HERE / "plant_torque_chirp.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["time", "tau_outer", "tau_inner"])
+        base = INPUT_NAMES[2:]   # the base motion after the two torques
+        w.writerow(["time", "tau_outer", "tau_inner", *base])
         for k in range(201):
             t = k * 0.01
-            w.writerow([f"{t:.2f}", f"{chirp(t, 40.0, 0.2, 1.0):.6f}", f"{chirp(t, 3.0, 0.3, 0.8):.6f}"])
+            w.writerow([f"{t:.2f}", f"{chirp(t, 40.0, 0.2, 1.0):.6f}", f"{chirp(t, 3.0, 0.3, 0.8):.6f}",
+                        *("0" for _ in base)])
     with open(HERE / "actuator_steps.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time", "torque_cmd_outer", "torque_cmd_inner", "eta", "eps", "eta_dot", "eps_dot"])

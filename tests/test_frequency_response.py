@@ -405,4 +405,112 @@ def test_the_command_refuses_what_it_cannot_measure(tmp_path, fmu_dir, capsys):
     status = main(["frequency-response", "--out", str(tmp_path / "x"), "--fmu-dir", str(fmu_dir), "--quiet",
                    "--scenario", str(REPO_ROOT / "scenarios/pi_step_outer_0p5.yaml")])
     assert status == 2                                   # bad input: nothing ran
-    assert "not in rate mode" in capsys.readouterr().err
+    assert "the controller is in mode cascade_pi" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ the designed controller
+DESIGNED = "scenarios/stabilise_designed.yaml"
+
+
+def test_the_designed_model_without_feedforward_is_the_designs_loop():
+    """With no gravity fed forward, the measurement's model of the designed loops (broken at the motor
+    command) is the design's own loop-at-a-time response (gimbal_design.stabilise.loop_gains, the one its
+    margins come from); with the gravity fed forward, the two break the loop at different places (the
+    feedforward in the command, or inside the plant) and differ by the unbalance's stiffness against the
+    loops': at the 20 Hz crossover by less than 0.001 dB."""
+    from gimbal_design import stabilise
+
+    f = np.geomspace(0.1, 500.0, 60)
+    w = 2 * np.pi * f
+    for ff in ("none", "full"):
+        loop = model.linearise_designed({"eps0": 0.2}, {}, {"feedforward": ff}, T)
+        design = stabilise.loop_gains(loop.Ad[None], loop.Bd[None], loop.C[None], loop.gains, w, T,
+                                      loop.current_bw_hz)
+        if ff == "none":
+            assert np.all(loop.F == 0.0)
+            for k, axis in enumerate(model.AXES):
+                assert np.allclose(model.loop_gain(loop, f, axis), design[k][0], rtol=1e-12, atol=0.0)
+        else:
+            assert abs(loop.F[1, 1]) > 1.0                   # the inner axis's unbalance stiffness, N m/rad
+            p = models_design(loop)
+            inside = stabilise.loop_gains(*p, loop.gains, w, T, loop.current_bw_hz)
+            at_20 = np.argmin(abs(f - 20.0))
+            for k, axis in enumerate(model.AXES):
+                ratio = model.loop_gain(loop, f[at_20:at_20 + 1], axis)[0] / inside[k][0][at_20]
+                assert abs(20 * math.log10(abs(ratio))) < 1e-3
+
+
+def models_design(loop):
+    """The design's sampled plant with the gravity feedforward inside it, at the loop's pose."""
+    from gimbal_design import models, stabilise, trim
+
+    p = models.design_parameters({"eps0": 0.2})
+    cp, c_model = stabilise.gravity_model()
+    t = trim.coupled_trim_points(p, 0.0, 0.2, np.zeros(8))
+    Ad, Bd, C, *_ = stabilise.linearised(p, cp, c_model, points=(t.x, t.u - stabilise.feedforward(
+        t.x, t.w, cp, c_model), t.w))
+    return Ad, Bd, C
+
+
+@pytest.fixture(scope="module")
+def designed_measurement(fmu_dir):
+    """The designed controller (mode stabilise) without friction, both axes, and its pre-sliding
+    rejection on one comb."""
+    from gimbal_cosim import REPO_ROOT
+
+    return measure(REPO_ROOT / DESIGNED, cases=["rigid", "presliding"], rejection_freqs=[0.1, 1.0, 10.0], seed=1,
+                   fmu_dir=fmu_dir, workers=2)
+
+
+def test_the_designed_loops_measure_as_designed(designed_measurement):
+    """The rigid case agrees with the design's linearisation within the tolerance, the crossover is the
+    design's specification (20 Hz, gimbal_design.stabilise.SPEC) and the margins meet the issue's
+    requirement (6 dB, 45 deg); the pre-sliding case is measured, not checked (the design drops the
+    bristles), and rejects the deck's motion far more than the thesis's loops (below -60 dB at 0.1 Hz,
+    where theirs is -10 and -13 dB)."""
+    from gimbal_design.stabilise import REQUIRED, SPEC
+
+    rigid = [r for r in designed_measurement.results if r.case == "rigid"]
+    assert len(rigid) == 2
+    for r in rigid:
+        assert r.check is not None and r.check.passed, (r.axis, r.check.problems)
+        assert r.margins.crossover_hz == pytest.approx(SPEC["crossover_hz"], rel=0.01)
+        assert r.margins.gain_margin_db >= REQUIRED["gain_margin_db"]
+        assert r.margins.phase_margin_deg >= REQUIRED["phase_margin_deg"]
+    for r in designed_measurement.results:
+        if r.case == "presliding":
+            assert r.check is None and r.rejection_model is None
+            assert 20 * math.log10(abs(r.rejection.values[0])) < -60.0
+            assert 0.0 < r.peak_friction < 2e-3
+
+
+def test_the_command_measures_the_designed_controller(tmp_path, fmu_dir):
+    from gimbal_cosim import REPO_ROOT
+    from gimbal_cosim.cli import main
+
+    out = tmp_path / "fr"
+    status = main(["frequency-response", "--out", str(out), "--scenario", str(REPO_ROOT / DESIGNED),
+                   "--cases", "rigid", "as_built", "--axis", "outer", "--loop-freqs", "1:500:12",
+                   "--rejection-freqs", "0.5", "--fmu-dir", str(fmu_dir), "--workers", "2", "--quiet"])
+    assert status == 0
+    md = (out / "frequency_response.md").read_text()
+    assert "the designed loops (mode stabilise)" in md
+    assert "| outer | rigid (linear) | model, sampled |" in md and "| outer | as built | model" not in md
+    doc = json.loads((out / "frequency_response.json").read_text())
+    assert doc["controller_mode"] == "stabilise"
+    built = [r for r in doc["results"] if r["case"] == "as_built"][0]
+    assert "rejection" in built and "rejection_model" not in built
+    assert (out / "rejection_outer.png").stat().st_size > 0
+
+
+def test_the_command_refuses_the_point_mode(tmp_path, fmu_dir, capsys):
+    from gimbal_cosim import REPO_ROOT
+    from gimbal_cosim.cli import main
+
+    scenario = tmp_path / "point.yaml"
+    scenario.write_text(f"include: {REPO_ROOT / DESIGNED}\ninstances:\n  controller: {{parameters: {{mode: point}}}}\n")
+    status = main(["frequency-response", "--out", str(tmp_path / "x"), "--fmu-dir", str(fmu_dir), "--quiet",
+                   "--scenario", str(scenario)])
+    assert status == 2
+    err = capsys.readouterr().err
+    assert "mode point" in err and "rate or stabilise" in err

@@ -317,12 +317,19 @@ def linearised(p, cp, c_model, grid=None, points=None):
     The trims are the grid's (:func:`trims`) or ``points``, ``(x, u, w)`` rows of the coupled model.
     """
     x, u, w, residual = trims(p, cp, c_model, grid) if points is None else (*points, 0.0)
+    A, B, C = rigid_model(p, cp, c_model, x, u, w)
+    Ad, Bd = sampled(A, B)
+    return Ad, Bd, C, B, x, w, residual
+
+
+def rigid_model(p, cp, c_model, x, u, w):
+    """The continuous rigid design model at the trims ``(x, u, w)`` (rows): stacks ``A``, ``B``, ``C``,
+    the cross-elevation output divided by cos(eps) (the secant correction)."""
     A, B, C = jacobians(los_model(p, cp, c_model), x, u, w)
     A, B, C = A[:, RIGID][:, :, RIGID], B[:, RIGID], C[:, :, RIGID]
     C = C.copy()
     C[:, 0] /= np.maximum(np.cos(x[:, 1]), law.COS_EPS_MIN)[:, None]
-    Ad, Bd = sampled(A, B)
-    return Ad, Bd, C, B, x, w, residual
+    return A, B, C
 
 
 def nominal(p, cp, c_model):
@@ -356,12 +363,33 @@ def shape_gains(Ad, Bd, C, spec=SPEC, h=H):
     return gains
 
 
-def _margin_table(Ad, Bd, C, gains, omega):
-    P = plant_response(Ad, Bd, C, omega) * actuator_response(omega)[None, :, None, None]
-    k = [controller_response(gains[f"Kp_stab_{a}"], gains[f"Ki_stab_{a}"], gains[f"rolloff_hz_{a}"], omega)
+def loop_gains(Ad, Bd, C, gains, omega, h=H, current_bw_hz=None):
+    """The sampled loop-at-a-time transfer functions ``(L_outer, L_inner)`` (..., F) of the plants
+    ``(Ad, Bd, C)`` (stacks) under ``gains`` at ``omega`` (rad/s): actuators, plant, gyros, the PIs
+    with their roll-offs."""
+    P = plant_response(Ad, Bd, C, omega, h) * actuator_response(omega, h, current_bw_hz)[None, :, None, None]
+    k = [controller_response(gains[f"Kp_stab_{a}"], gains[f"Ki_stab_{a}"], gains[f"rolloff_hz_{a}"], omega, h)
          for a in AXES]
+    return loops(P, k[0], k[1])
+
+
+def continuous_loop_gains(A, B, C, gains, omega):
+    """The continuous form of :func:`loop_gains` for one plant ``(A, B, C)``: ``C (sI - A)^-1 B``, the
+    PIs ``Kp + Ki / s`` with the roll-offs ``wr / (s + wr)``, no motors (as the design model stands)."""
+    s = 1j * np.asarray(omega)
+    n = A.shape[0]
+    P = C @ np.linalg.solve(s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (len(s),) + B.shape))
+    k = []
+    for a in AXES:
+        c = gains[f"Kp_stab_{a}"] + gains[f"Ki_stab_{a}"] / s
+        wr = 2.0 * math.pi * gains[f"rolloff_hz_{a}"]
+        k.append(c * wr / (s + wr) if wr > 0.0 else c)
+    return loops(P, k[0], k[1])
+
+
+def _margin_table(Ad, Bd, C, gains, omega):
     out = {}
-    for axis, L in zip(AXES, loops(P, k[0], k[1])):
+    for axis, L in zip(AXES, loop_gains(Ad, Bd, C, gains, omega)):
         gm, pm, fc = margins(L, omega)
         out[axis] = {"gain_margin_db": gm, "phase_margin_deg": pm, "crossover_hz": fc}
     return out

@@ -216,6 +216,12 @@ def cmd_report(args):
 
         out = args.out or str(DOCS / "BLOCKS.md")
         report(out, args.fmu_dir)
+    elif args.which == "stabilisation":
+        from .stabilisation.report import report
+
+        _setup_logging(args.quiet)
+        out = args.out or str(DOCS / "STABILISATION-MEASURED.md")
+        report(out, quick=args.quick, progress=_progress(args.quiet, unit="run"), fmu_dir=args.fmu_dir)
     else:
         from .thesis.report import report
 
@@ -471,13 +477,16 @@ def _add_build(sub):
 
 def _add_report(sub):
     p = sub.add_parser("report", help="reports: `report thesis` reruns the thesis's tables "
-                       "(docs/THESIS-COMPARISON.md); `report blocks` documents the FMU interfaces "
-                       "(docs/BLOCKS.md)")
-    p.add_argument("which", choices=["thesis", "blocks"], help="which report")
-    p.add_argument("--out", default=None, help="Markdown file to write (default: the docs/ file)")
-    p.add_argument("--quick", action="store_true", help="thesis: one row per table (for tests)")
-    p.add_argument("--fmu-dir", default=str(FMU_DIR), help="blocks: where the built FMUs are")
-    p.add_argument("--quiet", action="store_true", help="thesis: no progress bar")
+                       "(docs/THESIS-COMPARISON.md); `report stabilisation` runs the thesis's and the designed "
+                       "stabilisation side by side (docs/STABILISATION-MEASURED.md and its plots in docs/img/); "
+                       "`report blocks` documents the FMU interfaces (docs/BLOCKS.md)")
+    p.add_argument("which", choices=["thesis", "stabilisation", "blocks"], help="which report")
+    p.add_argument("--out", default=None, help="Markdown file to write (default: the docs/ file; "
+                   "stabilisation: its plots go into img/ beside it)")
+    p.add_argument("--quick", action="store_true", help="thesis: one row per table; stabilisation: short runs, "
+                   "few frequencies, the design's small grid (for tests)")
+    p.add_argument("--fmu-dir", default=str(FMU_DIR), help="blocks, stabilisation: where the built FMUs are")
+    p.add_argument("--quiet", action="store_true", help="thesis, stabilisation: no progress bar")
     p.set_defaults(func=cmd_report)
 
 
@@ -585,7 +594,7 @@ def _add_frequency_response(sub):
                     "frequency_response.md, frequency_response.json and report.html into OUT.")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO,
-                   help="the closed loop in rate mode to measure (default scenarios/stabilise_rough_sea.yaml)")
+                   help="the closed loop to measure, controller in mode rate or stabilise (default scenarios/stabilise_rough_sea.yaml)")
     p.add_argument("--axis", choices=("outer", "inner", "both"), default="both", help="which axes (default both)")
     p.add_argument("--cases", nargs="+", choices=CASE_NAMES, default=list(CASE_NAMES),
                    help="rigid: no friction, ripple or noise; presliding: friction in its linear range; "

@@ -1,7 +1,8 @@
 """Running the measurement: the cases' systems and models, the runs (in parallel), the estimates and the cross-check.
 
 Every run is the base scenario (by default the stabilisation scenario, rate
-mode) loaded with its case's and its own overrides
+mode: the thesis's rate loops; or a scenario in mode ``stabilise``: the
+designed ones) loaded with its case's and its own overrides
 (:class:`gimbal_cosim.scenario.overrides.Overrides`), its controller the
 native twin ControllerC.fmu when the scenario's is Controller.fmu (the same
 results bit for bit, docs/NATIVE.md, in less time), run by
@@ -13,8 +14,9 @@ and sends back only the phasors (:mod:`.estimate`) of what it recorded.
 The loop gain is ``L = -U_c / U`` of the controller's command ``u_c`` (the
 recorded output) and the actuators' input ``u = u_c + trim + d``; the
 rejection is the LOS deviation's phasor over the base angle's (equal to the
-ratio of their rates). A case the model describes (``linear``) is judged
-against the sampled linearisation point by point: within
+ratio of their rates). A linear case the model describes (:attr:`Setup.checked`:
+in rate mode every linear case, in mode ``stabilise`` the one without friction, whose design
+model has no bristles) is judged against the sampled linearisation point by point: within
 :data:`GAIN_TOL_DB` and :data:`PHASE_TOL_DEG`, and its margins and bandwidth
 against the model's evaluated at the same points (the interpolation then is
 the same for both).
@@ -48,6 +50,8 @@ FREQ_TOL = 0.01
 DENSE_POINTS = 1500
 #: The instances and the Gauss-Seidel order the sampled model describes.
 ORDER = ("environment", "actuators", "plant", "controller")
+#: The controller modes measured: the thesis's rate loops and the designed ones.
+MODES = ("rate", "stabilise")
 
 
 class NotMeasurable(GimbalCosimError, ValueError):
@@ -72,16 +76,27 @@ class Setup:
     peak_torque_nm, coulomb_nm, presliding_rad, tau_s : dict
         Per axis: motor peak torque, friction's Coulomb level (bearing + motor), pre-sliding angle
         ``Tc / sigma0``, slowest time constant of the linear loop.
+    mode : str
+        The controller's mode (:data:`MODES`).
+    checked : bool
+        The case is linear and its model describes it: the measurement is judged against the model.
     """
 
     case: Case
     overrides: dict
-    loop: lm.Loop
+    loop: lm.Loop | lm.DesignedLoop
     step_s: float
     peak_torque_nm: dict
     coulomb_nm: dict
     presliding_rad: dict
     tau_s: dict
+    mode: str = "rate"
+    checked: bool = False
+
+    @property
+    def modelled(self) -> bool:
+        """The model describes this case's loop gain (its curves are drawn and tabled)."""
+        return self.checked or (self.case.name == "as_built" and lm.describes_friction(self.loop))
 
 
 @dataclass
@@ -164,7 +179,7 @@ def prepare(case: Case, scenario: Path = DEFAULT_SCENARIO, fmu_dir: Path | None 
     ScenarioError
         The scenario or the overrides are invalid.
     NotMeasurable
-        Not the standard closed loop in rate mode at one step.
+        Not the standard closed loop in rate or stabilise mode (:data:`MODES`) at one step.
     """
     from ..runner import load
     from ..scenario.overrides import Overrides
@@ -179,15 +194,23 @@ def prepare(case: Case, scenario: Path = DEFAULT_SCENARIO, fmu_dir: Path | None 
     if len(set(steps.values())) != 1:
         problems.append(f"the instances' steps differ ({steps}); the sampled model has one")
     controller = _parameters(system, "controller") if "controller" in system.instances else {}
-    if str(controller.get("mode", "cascade_pi")) != "rate":
-        problems.append("the controller is not in rate mode: the rate loop alone is measured")
+    mode = str(controller.get("mode", "cascade_pi"))
+    if mode not in MODES:
+        problems.append(f"the controller is in mode {mode}; the rate loops alone are measured, in mode "
+                        f"{' or '.join(MODES)}")
+    elif mode == "stabilise" and str(controller.get("los_sensor", "cross_gyro")) != "cross_gyro":
+        problems.append("the stabilise mode's los_sensor is outer_gyro; its design model has the "
+                        "cross-elevation gyro (los_sensor: cross_gyro)")
     if system.scenario.coupling != "gauss-seidel":
         problems.append(f"coupling {system.scenario.coupling}; the sampled model is Gauss-Seidel's")
     if problems:
         raise NotMeasurable(f"{scenario}: " + "; ".join(problems))
     step = float(next(iter(steps.values())))
     plant, actuators = _parameters(system, "plant"), _parameters(system, "actuators")
-    loop = lm.linearise(plant, actuators, controller, step, friction=case.friction)
+    if mode == "rate":
+        loop = lm.linearise(plant, actuators, controller, step, friction=case.friction)
+    else:
+        loop = lm.linearise_designed(plant, actuators, controller, step)
     from gimbal_actuators.params import validate as actuator_params
 
     ap = actuator_params(actuators)
@@ -198,7 +221,8 @@ def prepare(case: Case, scenario: Path = DEFAULT_SCENARIO, fmu_dir: Path | None 
         presliding[axis] = ap[f"Tc_{axis}"] / ap[f"sigma0_{axis}"]
     return Setup(case, {**base, **_controller_fmu(system, fmu_dir)}, loop, step,
                  {a: ap[f"T_peak_{a}"] for a in lm.AXES}, coulomb, presliding,
-                 {a: lm.slowest_time_constant(loop, a) for a in lm.AXES})
+                 {a: lm.slowest_time_constant(loop, a) for a in lm.AXES}, mode,
+                 checked=case.linear and (not case.friction or lm.describes_friction(loop)))
 
 
 def plan_runs(setups: dict, axes: Sequence[str], loop_band: tuple, rejection_freqs: Sequence[float],
@@ -286,8 +310,10 @@ def _quiet_worker():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def run_all(tasks: list, workers: int, on_done: Callable[[dict], None] | None = None) -> list[dict]:
-    """:func:`execute` every task, ``workers`` at a time (1: here, one after another); in task order.
+def run_all(tasks: list, workers: int, on_done: Callable[[dict], None] | None = None,
+            function: Callable[[tuple], dict] = execute) -> list[dict]:
+    """``function`` (default :func:`execute`, a module-level function a worker can import) on every
+    task, ``workers`` at a time (1: here, one after another); in task order.
 
     Workers are fresh processes (``spawn``): each loads its FMUs itself. A worker that dies fails the
     measurement (``BrokenProcessPool``); an interrupt or an error ends the workers still running.
@@ -295,7 +321,7 @@ def run_all(tasks: list, workers: int, on_done: Callable[[dict], None] | None = 
     done = [None] * len(tasks)
     if workers <= 1:
         for i, task in enumerate(tasks):
-            done[i] = execute(task)
+            done[i] = function(task)
             if on_done:
                 on_done(done[i])
         return done
@@ -305,7 +331,7 @@ def run_all(tasks: list, workers: int, on_done: Callable[[dict], None] | None = 
     pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=_quiet_worker)
     finished = False
     try:
-        pending = {pool.submit(execute, task): i for i, task in enumerate(tasks)}
+        pending = {pool.submit(function, task): i for i, task in enumerate(tasks)}
         while pending:
             ready, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in ready:
@@ -385,13 +411,13 @@ def assemble(setup: Setup, axis: str, rows: list[dict]) -> AxisResult:
         res.rejection_continuous = lm.rejection(L, rej.f_hz, axis, False)
     peak = max(r["peak_friction_nm"] for r in rows)
     res.peak_friction = peak / setup.coulomb_nm[axis] if setup.coulomb_nm[axis] > 0 else 0.0
-    if setup.case.linear:
+    if setup.checked:
         g, p = _deviation(loop.values, res.loop_model)
         rg = rp = None
         problems = []
         if g > GAIN_TOL_DB or p > PHASE_TOL_DEG:
             problems.append(f"loop gain: {g:.3g} dB, {p:.3g} deg from the model")
-        if res.rejection is not None:
+        if res.rejection is not None and res.rejection_model is not None:
             rg, rp = _deviation(res.rejection.values, res.rejection_model)
             if rg > GAIN_TOL_DB or rp > PHASE_TOL_DEG:
                 problems.append(f"rejection: {rg:.3g} dB, {rp:.3g} deg from the model")
@@ -409,7 +435,7 @@ def measure(scenario: Path = DEFAULT_SCENARIO, cases: Sequence[str] = tuple(CASE
     Parameters
     ----------
     scenario : Path
-        A closed loop in rate mode (:data:`ORDER`).
+        A closed loop (:data:`ORDER`) in rate or stabilise mode (:data:`MODES`).
     cases : sequence of str
         Keys of :data:`gimbal_cosim.frequency.plan.CASES`.
     axes : sequence of str
@@ -467,6 +493,6 @@ def measure(scenario: Path = DEFAULT_SCENARIO, cases: Sequence[str] = tuple(CASE
 
 
 __all__ = ["DEFAULT_SCENARIO", "LOOP_BAND", "REJECTION_BAND", "GAIN_TOL_DB", "PHASE_TOL_DEG", "FREQ_TOL",
-           "DENSE_POINTS", "ORDER", "NotMeasurable", "MeasurementError", "Setup", "Curve", "Check", "AxisResult",
+           "DENSE_POINTS", "ORDER", "MODES", "NotMeasurable", "MeasurementError", "Setup", "Curve", "Check", "AxisResult",
            "FrequencyResponse", "prepare", "plan_runs", "execute", "run_all", "dense_frequencies", "assemble",
            "measure"]

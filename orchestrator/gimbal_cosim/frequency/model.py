@@ -143,6 +143,119 @@ def linearise(plant: Mapping, actuators: Mapping, controller: Mapping, step_s: f
                 los=los_jacobian(p.plant["eta0"], p.plant["eps0"]), trim_nm=np.array(u_e, dtype=float))
 
 
+@dataclass(frozen=True)
+class DesignedLoop:
+    """The designed controller's rate loops (mode ``stabilise``) as its design linearises them
+    (:mod:`gimbal_design.stabilise`), at a pose, broken at the motor command.
+
+    The plant is the design's: the coupled rigid gimbal (the Dahl bristles
+    dropped), the loops' gyros (cross-elevation per cos(eps), elevation) as
+    outputs, sampled with a zero-order hold and the actuators' current loop
+    as the co-simulation step runs it. The controller is the two PIs with
+    their roll-offs on the gyros and the gravity feedforward, linearised in
+    the encoder angles (``F``): the measurement breaks the loop at the motor
+    command, where the feedforward is part of the command, while the design's
+    margins close it inside the plant (the two differ by the unbalance's
+    stiffness against the loops', a few N m/rad against 10^4). With the
+    other axis closed, ``L_k = M_kk - M_kj M_jk / (1 + M_jj)`` of ``M = K P_gyro
+    - F P_angle``. It describes the loop gain without friction (the ``rigid``
+    case), and no rejection: the base motion reaches the loops through the
+    deck IMU (2 ms late) and the controller's friction estimate too, which
+    the design model does not contain.
+
+    Attributes
+    ----------
+    step_s : float
+    A, B, C : ndarray
+        The continuous rigid gimbal, no feedforward (4 states ``[eta, eps, eta_dot, eps_dot]``),
+        its gyro outputs.
+    Ad, Bd : ndarray
+        Its zero-order-hold sampling.
+    F : ndarray
+        (2, 2): the gravity feedforward's torques per rad of ``[eta, eps]`` (0: none fed forward).
+    gains : dict
+        ``Kp_stab_*``, ``Ki_stab_*``, ``rolloff_hz_*`` of the controller.
+    current_bw_hz : float
+    closed_loop_radius : float
+        The largest eigenvalue modulus of the sampled rate dynamics closed by both loops (the
+        design's :func:`gimbal_design.stabilise.closed_loop`).
+    trim_nm : ndarray
+        The motors' share of the static load beyond the gravity fed forward, N m.
+    """
+
+    step_s: float
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    Ad: np.ndarray
+    Bd: np.ndarray
+    F: np.ndarray
+    gains: dict
+    current_bw_hz: float
+    closed_loop_radius: float
+    trim_nm: np.ndarray
+
+
+def linearise_designed(plant: Mapping, actuators: Mapping, controller: Mapping, step_s: float) -> DesignedLoop:
+    """The designed rate loops of a closed-loop system in mode ``stabilise`` at its initial pose
+    (the plant's ``eta0``, ``eps0``), level deck, with the controller's gains and gravity model
+    (none when its ``feedforward`` is ``none`` or ``base_motion``)."""
+    from gimbal_controller.params import validate as controller_params
+    from gimbal_design import models, stabilise, trim
+
+    act = {k: v for k, v in actuators.items() if k not in FRICTION_KEYS}   # the design drops the bristles
+    p = models.design_parameters(dict(plant), act)
+    c = controller_params(dict(controller))
+    fed = dict(controller) if str(c["feedforward"]) in ("full", "gravity") else {**controller, "m_outer": 0.0,
+                                                                                   "m_inner": 0.0}
+    cp, c_model = stabilise.gravity_model(fed)
+    _, no_model = stabilise.gravity_model({**controller, "m_outer": 0.0, "m_inner": 0.0})
+    t = trim.coupled_trim_points(p, p.plant["eta0"], p.plant["eps0"], np.zeros(8))
+    ff = stabilise.feedforward(t.x, t.w, cp, c_model)
+    A, B, C = stabilise.rigid_model(p, cp, no_model, t.x, t.u, t.w)
+    Ad, Bd = stabilise.sampled(A, B, step_s)
+    h = 1e-20
+    F = np.zeros((2, 2))
+    for j in range(2):   # complex step in eta, eps
+        x = t.x.astype(complex)
+        x[:, j] += 1j * h
+        F[:, j] = stabilise.feedforward(x, t.w, cp, c_model)[0].imag / h
+    gains = {k: float(c[k]) for a in AXES for k in (f"Kp_stab_{a}", f"Ki_stab_{a}", f"rolloff_hz_{a}")}
+    bw = float(p.actuators["current_bw_hz"])
+    Adf, Bdf, Cf, *_ = stabilise.linearised(p, cp, c_model, points=(t.x, t.u - ff, t.w))
+    M = stabilise.closed_loop(Adf, Bdf, Cf, gains, step_s, bw)
+    return DesignedLoop(step_s=step_s, A=A[0], B=B[0], C=C[0], Ad=Ad[0], Bd=Bd[0], F=F, gains=gains,
+                        current_bw_hz=bw, closed_loop_radius=float(np.abs(np.linalg.eigvals(M[0])).max()),
+                        trim_nm=np.array((t.u - ff)[0], dtype=float))
+
+
+def _designed_loop_gain(loop: DesignedLoop, f_hz, sampled: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``(L_outer, L_inner)`` of :class:`DesignedLoop` (its docstring)."""
+    from gimbal_design import stabilise
+
+    w = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
+    angles = np.hstack([np.eye(2), np.zeros((2, 2))])
+    K = np.zeros((len(w), 2, 2), dtype=complex)
+    if sampled:
+        act = stabilise.actuator_response(w, loop.step_s, loop.current_bw_hz)[:, None, None]
+        Pg = stabilise.plant_response(loop.Ad[None], loop.Bd[None], loop.C[None], w, loop.step_s)[0] * act
+        Pa = stabilise.plant_response(loop.Ad[None], loop.Bd[None], angles[None], w, loop.step_s)[0] * act
+        for k, a in enumerate(AXES):
+            K[:, k, k] = stabilise.controller_response(loop.gains[f"Kp_stab_{a}"], loop.gains[f"Ki_stab_{a}"],
+                                                       loop.gains[f"rolloff_hz_{a}"], w, loop.step_s)
+    else:
+        s = 1j * w
+        X = np.linalg.solve(s[:, None, None] * np.eye(4) - loop.A, np.broadcast_to(loop.B, (len(w), 4, 2)))
+        Pg, Pa = loop.C @ X, angles @ X
+        for k, a in enumerate(AXES):
+            c = loop.gains[f"Kp_stab_{a}"] + loop.gains[f"Ki_stab_{a}"] / s
+            wr = 2.0 * np.pi * loop.gains[f"rolloff_hz_{a}"]
+            K[:, k, k] = c * wr / (s + wr) if wr > 0.0 else c
+    M = K @ Pg - loop.F @ Pa
+    m11, m12, m21, m22 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
+    return m11 - m12 * m21 / (1.0 + m22), m22 - m21 * m12 / (1.0 + m11)
+
+
 def los_jacobian(eta: float, eps: float, h: float = 1e-6) -> np.ndarray:
     """(2, 5): the LOS deviation right and up (rad) per rad of ``[eta, eps, yaw, pitch, roll]`` at the
     pose ``eta``, ``eps`` on a level deck, by central differences of the measured quantity itself."""
@@ -213,6 +326,8 @@ def _respond(loop: Loop, f_hz: float, sampled: bool, torque: np.ndarray, W: np.n
 def loop_gain(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True) -> np.ndarray:
     """``L = -U_c / U`` of ``axis``'s rate loop broken at the motor command, the other loop closed."""
     k = AXES.index(axis)
+    if isinstance(loop, DesignedLoop):
+        return _designed_loop_gain(loop, f_hz, sampled)[k]
     d = np.zeros(2)
     d[k] = 1.0
     out = []
@@ -223,7 +338,10 @@ def loop_gain(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True
 
 
 def rejection(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True) -> np.ndarray:
-    """LOS rate over base rate, ``axis``'s LOS deviation against its base angle (:data:`BASE_AXIS`)."""
+    """LOS rate over base rate, ``axis``'s LOS deviation against its base angle (:data:`BASE_AXIS`); None
+    for a loop whose model does not describe it (:class:`DesignedLoop`)."""
+    if not describes_rejection(loop):
+        return None
     k = AXES.index(axis)
     out = []
     for f in f_hz:
@@ -231,6 +349,17 @@ def rejection(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True
         x, _uc = _respond(loop, f, sampled, np.zeros(2), W)
         out.append(loop.los[k, :2] @ x + loop.los[k, 2:] @ angles)   # per unit base angle
     return np.array(out)
+
+
+def describes_rejection(loop) -> bool:
+    """Whether ``loop``'s model gives the rejection (:func:`rejection`)."""
+    return not isinstance(loop, DesignedLoop)
+
+
+def describes_friction(loop) -> bool:
+    """Whether ``loop``'s model keeps the friction's pre-sliding spring (a case with friction on is then
+    checked against it)."""
+    return not isinstance(loop, DesignedLoop)
 
 
 def slowest_time_constant(loop: Loop, axis: str | None = None) -> float:
@@ -241,6 +370,10 @@ def slowest_time_constant(loop: Loop, axis: str | None = None) -> float:
     (gimbal_design.linearize) move no rate. A mode belongs to the axis whose
     states (angle, rate, bristle, PI integrator) carry most of its eigenvector.
     """
+    if isinstance(loop, DesignedLoop):   # the sampled closed loop's slowest pole, both axes
+        if loop.closed_loop_radius >= 1.0:
+            raise ValueError("the linearised rate loops are not stable")
+        return float(-loop.step_s / np.log(loop.closed_loop_radius))
     A, B, C = loop.A, loop.B, loop.C
     acl = np.block([[A - B @ np.diag(loop.kp) @ C, B @ np.diag(loop.ki)], [-C, np.zeros((2, 2))]])
     lam, vec = np.linalg.eig(acl)
@@ -256,5 +389,6 @@ def slowest_time_constant(loop: Loop, axis: str | None = None) -> float:
     return float(-1.0 / np.max(moving.real))
 
 
-__all__ = ["AXES", "BASE_AXIS", "BASE_ANGLES", "FRICTION_KEYS", "Loop", "linearise", "los_jacobian",
-           "base_motion", "loop_gain", "rejection", "slowest_time_constant"]
+__all__ = ["AXES", "BASE_AXIS", "BASE_ANGLES", "FRICTION_KEYS", "Loop", "linearise", "DesignedLoop",
+           "linearise_designed", "los_jacobian", "base_motion", "loop_gain", "rejection", "describes_rejection",
+           "describes_friction", "slowest_time_constant"]

@@ -4,7 +4,7 @@ Cases (:data:`CASES`), each a set of parameter overrides on the base scenario:
 
 ``rigid``
     Friction off (no bearing friction, no motor friction), no torque
-    ripple, no gyro noise: the loop as designed, linear.
+    ripple, no gyro or deck-IMU noise: the loop as designed, linear.
 ``presliding``
     Dahl friction on, ripple and noise off, every excitation so small that the
     bristles stay within 0.1 % of their pre-sliding angle ``Tc / sigma0``:
@@ -71,7 +71,8 @@ MIN_DWELL_WINDOW_S = 4.0
 COMB_RATIO = 9.99
 
 #: The overrides that make a case (instance.parameter: value).
-_LINEAR = {"actuators.ripple_pct_outer": 0.0, "actuators.ripple_pct_inner": 0.0, "plant.gyro_arw": 0.0}
+_LINEAR = {"actuators.ripple_pct_outer": 0.0, "actuators.ripple_pct_inner": 0.0, "plant.gyro_arw": 0.0,
+           "environment.imu_rate_noise": 0.0, "environment.imu_attitude_noise": 0.0}
 _NO_FRICTION = {"actuators.friction_model": "none", "actuators.T_fric_motor_outer": 0.0,
                 "actuators.T_fric_motor_inner": 0.0}
 
@@ -112,12 +113,12 @@ class Case:
 
 
 CASES = {c.name: c for c in (
-    Case("rigid", "rigid (linear)", "no friction, no torque ripple, no gyro noise",
+    Case("rigid", "rigid (linear)", "no friction, no torque ripple, no gyro or IMU noise",
          {**_NO_FRICTION, **_LINEAR}, friction=False, linear=True, torque_fraction=0.01),
     Case("presliding", "pre-sliding friction (linear)",
-         "Dahl friction within 0.1 % of its pre-sliding angle; no ripple, no gyro noise",
+         "Dahl friction within 0.1 % of its pre-sliding angle; no ripple, no gyro or IMU noise",
          dict(_LINEAR), friction=True, linear=True, torque_fraction=5e-4, rejection="presliding"),
-    Case("as_built", "as built", "Dahl friction, torque ripple, gyro noise (seeded), operating amplitudes",
+    Case("as_built", "as built", "Dahl friction, torque ripple, gyro and IMU noise (seeded), operating amplitudes",
          {}, friction=True, linear=False, torque_fraction=0.05, rejection="table_2_6", per_run=1),
 )}
 assert tuple(CASES) == CASE_NAMES
@@ -146,7 +147,7 @@ class Run:
     initial_rate : float
         The relative rate the gimbal starts with, rad/s.
     seed : int
-        The gyro noise's seed.
+        The seed of the gyro noise and the deck IMU's.
     """
 
     kind: str
@@ -178,7 +179,7 @@ class Run:
         from .model import BASE_AXIS
 
         out = {"stop_time": self.stop_time, "record.interval": self.record_s, "plant.seed": self.seed,
-               "environment.preset": "zero"}
+               "environment.imu_seed": self.seed, "environment.preset": "zero"}
         if self.kind == "rejection":
             base = BASE_AXIS[self.axis]
             out.update({"environment.preset": "custom", "environment.scale": 1.0, "environment.seed": 0})

@@ -65,12 +65,12 @@ def plot_loop(fr: FrequencyResponse, axis: str, path: Path) -> Path:
     for r in results:
         setup = fr.setups[r.case]
         colour = COLOURS.get(r.case, "k")
-        if CASES[r.case].linear:
+        if setup.checked:
             f = dense_frequencies(r.loop.f_hz[0], setup.step_s)
             Lm = loop_gain(setup.loop, f, axis)
             ag.semilogx(f, db(Lm), color=colour, lw=1.2, label=f"model, sampled ({CASES[r.case].title})")
             ap.semilogx(f, deg(Lm), color=colour, lw=1.2)
-            if r.case == "rigid" or not any(x.case == "rigid" for x in results):
+            if r.case == "rigid" or not any(fr.setups[x.case].checked and x.case == "rigid" for x in results):
                 Lc = loop_gain(setup.loop, f, axis, sampled=False)
                 ag.semilogx(f, db(Lc), color=colour, lw=1.0, ls=":", label=f"model, continuous ({CASES[r.case].title})")
                 ap.semilogx(f, deg(Lc), color=colour, lw=1.0, ls=":")
@@ -93,8 +93,8 @@ def plot_loop(fr: FrequencyResponse, axis: str, path: Path) -> Path:
     ag.set_ylabel("|L| (dB)")
     ap.set_ylabel("phase of L (deg)")
     ap.set_xlabel("frequency (Hz)")
-    ag.set_title(f"{axis} rate loop gain, broken at the motor command\n{CASES[results[0].case].title}: "
-                 f"{_margins_text(main)}", fontsize=10)
+    ag.set_title(f"{axis} rate loop gain, broken at the motor command ({_controller_text(fr)})\n"
+                 f"{CASES[results[0].case].title}: {_margins_text(main)}", fontsize=10)
     ag.legend(fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -117,7 +117,8 @@ def plot_rejection(fr: FrequencyResponse, axis: str, path: Path) -> Path | None:
         setup = fr.setups[r.case]
         colour = COLOURS.get(r.case, "k")
         f = np.geomspace(r.rejection.f_hz[0], r.rejection.f_hz[-1], 400)
-        if CASES[r.case].linear or not any(CASES[x.case].linear for x in results):
+        if r.rejection_model is not None and (
+                setup.checked or not any(fr.setups[x.case].checked for x in results)):
             key = id(setup.loop)
             if key not in drawn:
                 drawn.add(key)
@@ -127,7 +128,8 @@ def plot_rejection(fr: FrequencyResponse, axis: str, path: Path) -> Path | None:
                 ag.semilogx(f, db(Rc), color=colour, lw=1.0, ls=":", label="model, continuous (the gimbal itself)")
                 ap.semilogx(f, deg(Rc), color=colour, lw=1.0, ls=":")
         ok = r.rejection.rel_err <= NOISY
-        ph = _phase_near(np.degrees(np.angle(r.rejection.values)), deg(r.rejection_model))
+        ph = np.degrees(np.angle(r.rejection.values))
+        ph = _phase_near(ph, deg(r.rejection_model) if r.rejection_model is not None else deg(r.rejection.values))
         for sel, face in ((ok, colour), (~ok, "none")):
             if np.any(sel):
                 label = f"measured, {CASES[r.case].title}" + ("" if face != "none" else " (noise or distortion)")
@@ -140,12 +142,25 @@ def plot_rejection(fr: FrequencyResponse, axis: str, path: Path) -> Path | None:
     ag.set_ylabel("|LOS rate / base rate| (dB)")
     ap.set_ylabel("phase (deg)")
     ap.set_xlabel("frequency (Hz)")
-    ag.set_title(f"{axis} axis: disturbance rejection, base {BASE_AXIS[axis]} rate to LOS rate", fontsize=10)
+    ag.set_title(f"{axis} axis: disturbance rejection, base {BASE_AXIS[axis]} rate to LOS rate\n"
+                 f"{_controller_text(fr)}", fontsize=10)
     ag.legend(fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+#: The controller modes measured, as the plots and tables name them.
+CONTROLLERS = {"rate": "the thesis's rate PIs (mode rate)", "stabilise": "the designed loops (mode stabilise)"}
+
+
+def _modes(fr: FrequencyResponse) -> str:
+    return ", ".join(dict.fromkeys(s.mode for s in fr.setups.values()))
+
+
+def _controller_text(fr: FrequencyResponse) -> str:
+    return ", ".join(CONTROLLERS.get(m, m) for m in _modes(fr).split(", "))
 
 
 def _margins_text(m: Margins) -> str:
@@ -167,10 +182,11 @@ def margin_rows(fr: FrequencyResponse) -> list[list[str]]:
     rows = []
     for r in fr.results:
         title = CASES[r.case].title
+        setup = fr.setups[r.case]
         rows.append([r.axis, title, "measured"] + _margin_cells(r.margins))
-        if CASES[r.case].linear or r.case == "as_built":
+        if setup.modelled:
             rows.append([r.axis, title, "model, sampled"] + _margin_cells(r.margins_model))
-        if CASES[r.case].linear:
+        if setup.checked:
             rows.append([r.axis, title, "model, continuous"] + _margin_cells(r.margins_continuous))
     return rows
 
@@ -187,7 +203,7 @@ def rejection_rows(fr: FrequencyResponse) -> tuple[list[str], list[list[str]]]:
             continue
         cols.append(f"{r.axis}, {CASES[r.case].title}")
         series.append((r.rejection.f_hz, db(r.rejection.values), r.rejection.rel_err))
-        if CASES[r.case].linear:
+        if fr.setups[r.case].checked and r.rejection_model is not None:
             cols.append(f"{r.axis}, model sampled")
             series.append((r.rejection.f_hz, db(r.rejection_model), np.zeros(len(r.rejection.f_hz))))
             cols.append(f"{r.axis}, model continuous")
@@ -246,7 +262,7 @@ def markdown(fr: FrequencyResponse) -> str:
     """frequency_response.md."""
     head, rows = rejection_rows(fr)
     parts = [f"# Frequency response: {fr.scenario.name}", "",
-             f"Seed {fr.seed}; {len(fr.runs)} runs on {fr.workers} worker(s), {fr.wall_time:.1f} s. Cases: "
+             f"Controller: {_controller_text(fr)}. Seed {fr.seed}; {len(fr.runs)} runs on {fr.workers} worker(s), {fr.wall_time:.1f} s. Cases: "
              + "; ".join(f"**{CASES[c].title}**: {CASES[c].what}" for c in fr.setups) + ".", "",
              "## Rate loop: margins and bandwidth", "",
              _md_table(MARGIN_HEAD, margin_rows(fr)), "",
@@ -272,7 +288,7 @@ def html_page(fr: FrequencyResponse, figures: list[Path]) -> str:
     head, rows = rejection_rows(fr)
     body = join(
         el("h1", f"Frequency response: {fr.scenario.name}"),
-        el("p", f"Seed {fr.seed}; {len(fr.runs)} runs on {fr.workers} worker(s) in {fr.wall_time:.1f} s.",
+        el("p", f"Controller: {_controller_text(fr)}. Seed {fr.seed}; {len(fr.runs)} runs on {fr.workers} worker(s) in {fr.wall_time:.1f} s.",
            class_="lead"),
         verdict,
         el("h2", "Rate loop: margins and bandwidth"),
@@ -311,16 +327,17 @@ def as_json(fr: FrequencyResponse) -> dict:
                  "margins": marg(r.margins), "margins_model": marg(r.margins_model),
                  "margins_continuous": marg(r.margins_continuous), "peak_friction_of_coulomb": r.peak_friction}
         if r.rejection is not None:
-            entry.update(rejection=curve(r.rejection.f_hz, r.rejection.values, r.rejection.rel_err),
-                         rejection_model=curve(r.rejection.f_hz, r.rejection_model),
-                         rejection_continuous=curve(r.rejection.f_hz, r.rejection_continuous))
+            entry["rejection"] = curve(r.rejection.f_hz, r.rejection.values, r.rejection.rel_err)
+            if r.rejection_model is not None:
+                entry.update(rejection_model=curve(r.rejection.f_hz, r.rejection_model),
+                             rejection_continuous=curve(r.rejection.f_hz, r.rejection_continuous))
         if r.check is not None:
             c = r.check
             entry["check"] = {"passed": c.passed, "loop_gain_db": c.loop_gain_db, "loop_phase_deg": c.loop_phase_deg,
                               "rejection_gain_db": c.rejection_gain_db, "rejection_phase_deg": c.rejection_phase_deg,
                               "margins": c.margins, "problems": c.problems}
         results.append(entry)
-    return {"scenario": str(fr.scenario), "seed": fr.seed, "wall_time_s": fr.wall_time, "workers": fr.workers,
+    return {"scenario": str(fr.scenario), "seed": fr.seed, "controller_mode": _modes(fr), "wall_time_s": fr.wall_time, "workers": fr.workers,
             "tolerance": {"gain_db": GAIN_TOL_DB, "phase_deg": PHASE_TOL_DEG, "frequency_rel": FREQ_TOL},
             "cases": {c: {"title": CASES[c].title, "what": CASES[c].what, "overrides": CASES[c].overrides,
                           "trim_nm": list(map(float, s.loop.trim_nm)), "tau_s": s.tau_s}

@@ -226,7 +226,7 @@ FIGURES = (
         ("by 9e-15 rad (requirement 1e-6)", "9e-15"), ("through repeated end-stop impacts by 8e-6 rad", "8e-6"),
         ("(and 3e-6 for the next halving)", "3e-6"))),
     # docs/STABILISATION.md and README.md: the designed controller's runs, as check prints them
-    Figure("docs/STABILISATION.md", "9.4 urad, 20.9 urad", "9.4", FromCheck(STAB, JIT_RIGHT)),
+    Figure("docs/STABILISATION.md", "9.41 urad, 20.9 urad", "9.41", FromCheck(STAB, JIT_RIGHT)),
     Figure("docs/STABILISATION.md", "10.8 urad, 24.9 urad", "10.8", FromCheck(STAB, JIT_UP)),
     Figure("docs/STABILISATION.md", "14.4 mrad | 1.23 mrad", "1.23", FromCheck(TRACK_DESIGNED, POINTING)),
     Figure("README.md", "gains and margins): 9 and 11 urad RMS", "9", FromCheck(STAB, JIT_RIGHT)),
@@ -366,6 +366,147 @@ ACCURACY_FIGURES = (
 )
 
 FIGURES += ACCURACY_FIGURES
+
+
+# docs/STABILISATION.md's results against docs/STABILISATION-MEASURED.md (``report stabilisation``),
+# whose own headline figures check's run holds.
+STAB_MEASURED = "docs/STABILISATION-MEASURED.md"
+_NUMBER = re.compile(r"(?<![\w.])-?\d[\d,]*(?:\.\d+)?(?:e[-+]?\d+)?")
+#: (the row as docs/STABILISATION.md prints it, the generated row that gives its figures).
+_STAB_ROWS = tuple((a, a) for a in (
+    "| thesis's rate loops: jitter RMS, peak | 34.1 mrad, 75.9 mrad | 6.79 mrad, 16.3 mrad |",
+    "| designed: jitter RMS, peak | 9.41 urad, 20.9 urad | 10.8 urad, 24.9 urad |",
+    "| ratio of the RMS | 3600 | 630 |",
+    "| thesis's rate loops: drift | 1.26 mrad/s | 4.67 mrad/s |",
+    "| designed: drift | -0.814 urad/s | 0.412 urad/s |",
+    "| x 0.8 | 11.9 urad / 24.1 urad | 9.18 urad / 10.8 urad | 16.3 urad / 37.5 urad |",
+    "| x 1 | 12.8 urad / 24.1 urad | 9.41 urad / 10.8 urad | 15.9 urad / 37.5 urad |",
+    "| x 1.2 | 13.8 urad / 24.1 urad | 9.75 urad / 10.8 urad | 15.5 urad / 37.5 urad |",
+    "| pointing error peak | 30.3 mrad | 2.24 mrad |",
+    "| target's distance from the image centre, RMS | 13.9 px | 1.19 px |",
+    "| the tracker's estimate error, RMS | 0.14 mrad | 0.14 mrad |",
+    "| thesis's rate loops | outer | as built | 1.99 Hz | 87.4 deg | 44.4 dB | 2.07 Hz |",
+    "| thesis's rate loops | inner | as built | 40.6 Hz | 82.8 deg | 17.9 dB | 47 Hz |",
+    "| designed | outer | rigid (linear) | 20 Hz | 69.5 deg | 29.4 dB | 27.1 Hz |",
+    "| designed | inner | rigid (linear) | 20 Hz | 69.5 deg | 29.4 dB | 27 Hz |",
+    "| designed | outer | as built | 20 Hz | 69.3 deg | 29.7 dB | 27 Hz |",
+    "| designed | inner | as built | 19.6 Hz | 69.4 deg | 29.5 dB | 26.4 Hz |",
+    "| 0.01 | -9.6 | -82.7 | -138.4 | 73 | -9.7 | -70.9 | -117.6 | 61 |",
+    "| 0.1 | -10.5 | -72.5 | -118.1 | 62 | -20.2 | -70.9 | -97.7 | 51 |",
+    "| 1 | -27.1 | -54.7 | -87.1 | 28 | -32.0 | -60.0 | -75.9 | 28 |",
+    "| 4.64 | -37.2 | -37.2 | -51.3 | 0 | -44.4 | -49.3 | -49.8 | 5 |",
+    "| 10 | -30.9 (noisy) | -31.7 (noisy) | -35.6 | 1 | -37.8 (noisy) | -34.5 (noisy) | -35.1 | -3 |",
+)) + (
+    ("| pointing error RMS, from 4 s | 14.4 mrad | 1.23 mrad |",) * 2,
+    ("| the same without gravity (`plant.g: 0`) | 26.6 mrad | 2.6 mrad |",
+     "| thesis's rate loops (mode `rate`), no gravity (`plant.g: 0`) | 26.6 mrad | 2.6 mrad |"),
+    ("| the same with the boresight level too (`plant.eps0: 0`) | 3.13 mrad | 2.22 mrad |",
+     "| thesis's rate loops (mode `rate`), no gravity (`plant.g: 0`), the boresight at `plant.eps0: 0` | 3.13 mrad "
+     "| 2.22 mrad |"),
+    ("| on the outer gyro, no feedforward | 27.4 mrad | 1.37 mrad |",
+     "| designed, on the outer gyro, feedforward `none` | 27.4 mrad | 1.37 mrad |"),
+    ("| on the cross-elevation gyro, no feedforward | 93.3 urad | 160 urad |",
+     "| designed, on the cross-elevation gyro, feedforward `none` | 93.3 urad | 160 urad |"),
+    ("| ... with the gravity fed forward | 57 urad | 154 urad |",
+     "| designed, on the cross-elevation gyro, feedforward `gravity` | 57 urad | 154 urad |"),
+    ("| ... with the base motion's friction fed forward | 131 urad | 20.3 urad |",
+     "| designed, on the cross-elevation gyro, feedforward `base_motion` | 131 urad | 20.3 urad |"),
+    ("| ... with both (the design) | 9.41 urad | 10.8 urad |",
+     "| designed, on the cross-elevation gyro, feedforward `full` | 9.41 urad | 10.8 urad |"),
+    ("| both, but on the outer gyro | 27.5 mrad | 1.44 mrad |",
+     "| designed, on the outer gyro, feedforward `full` | 27.5 mrad | 1.44 mrad |"),
+)
+#: docs/STABILISATION.md's prose figures (and README.md's): (quote, figure, the generated row that gives it[,
+#: the document when not STABILISATION.md]).
+_STAB_PROSE = (
+    ("reject 51 to 78 dB more", "51", "| 0.1 | -10.5 | -72.5 | -118.1 | 62 | -20.2 | -70.9 | -97.7 | 51 |"),
+    ("reject 51 to 78 dB more", "78", "| 0.0215 | -8.9 | -86.8 | -131.7 | 78 | -13.3 | -84.0 | -111.1 | 71 |"),
+    ("the designed loops reject the deck's motion 51 to 78 dB", "51",
+     "| 0.1 | -10.5 | -72.5 | -118.1 | 62 | -20.2 | -70.9 | -97.7 | 51 |", "README.md"),
+    ("the designed loops reject the deck's motion 51 to 78 dB", "78",
+     "| 0.0215 | -8.9 | -86.8 | -131.7 | 78 | -13.3 | -84.0 | -111.1 | 71 |", "README.md"),
+    ("and still 28 dB at 1 Hz", "28", "| 1 | -27.1 | -54.7 | -87.1 | 28 | -32.0 | -60.0 | -75.9 | 28 |"),
+    ("-82.7 dB is 20 urad of LOS", "-82.7", "| 0.01 | -9.6 | -82.7 | -138.4 | 73 | -9.7 | -70.9 | -117.6 | 61 |"),
+    ("the same loops reach -138.4 dB", "-138.4", "| 0.01 | -9.6 | -82.7 | -138.4 | 73 | -9.7 | -70.9 | -117.6 | 61 |"),
+    ("loops stay at 27.4 and 27.5 mrad, the thesis's size", "27.4",
+     "| designed, on the outer gyro, feedforward `none` | 27.4 mrad | 1.37 mrad |"),
+    ("loops stay at 27.4 and 27.5 mrad, the thesis's size", "27.5",
+     "| designed, on the outer gyro, feedforward `full` | 27.5 mrad | 1.44 mrad |"),
+)
+
+
+_DESIGNED_FREQUENCY = InTest("tests/test_frequency_response.py::DOCUMENTED_DESIGNED", "to the printed digits, "
+                             "measured afresh by test_the_designed_loops_measure_as_designed")
+
+
+#: docs/STABILISATION.md's design figures: (quote, its figures, the generated row of the design's summary).
+_STAB_DESIGN = (
+    ("| `Kp_stab` | 2990 N m s/rad | 354 N m s/rad |", (("2990", "| `Kp_stab_outer` | 2990 |"),
+                                                       ("354", "| `Kp_stab_inner` | 354 |"))),
+    ("| `Ki_stab` | 93,900 N m/rad | 11,100 N m/rad |", (("93,900", "| `Ki_stab_outer` | 93900 |"),
+                                                         ("11,100", "| `Ki_stab_inner` | 11100 |"))),
+    ("| `rolloff_hz` | 200 Hz | 200 Hz |", (("200", "| `rolloff_hz_outer` | 200 |"),
+                                           ("200", "| `rolloff_hz_inner` | 200 |"))),
+    ("| `Kp_point`, `Ki_point` | 12.6 1/s, 39.5 1/s^2 | 12.6 1/s, 39.5 1/s^2 |",
+     (("12.6", "| `Kp_point_outer` | 12.6 |"), ("39.5", "| `Ki_point_outer` | 39.5 |"),
+      ("12.6", "| `Kp_point_inner` | 12.6 |"), ("39.5", "| `Ki_point_inner` | 39.5 |"))),
+    ("**Margins at every trim of the grid**: 14,135 trims", (("14,135", "Margins over the 14135 trims"),)),
+    ("| cross-elevation (outer motor) | 29.4 dB | 69.0 to 70.0 deg | 19.92 to 20.01 Hz |",
+     tuple((f, "| cross-elevation (outer motor) | 24.415 | 29.4 to 29.4 | 69.0 to 70.0 | 19.92 to 20.01 |")
+           for f in ("29.4", "69.0", "70.0", "19.92", "20.01"))),
+    ("| elevation (inner motor) | 29.4 dB | 69.5 to 69.6 deg | 19.96 to 19.98 Hz |",
+     tuple((f, "| elevation (inner motor) | 2.893 | 29.4 to 29.4 | 69.5 to 69.6 | 19.96 to 19.98 |")
+           for f in ("29.4", "69.5", "69.6", "19.96", "19.98"))),
+    ("| pointing loops (nominal trim) | 35.9 dB | 75.9 deg | 2.15 Hz |",
+     tuple((f, "| cross-elevation (outer motor) | 35.9 | 75.9 | 2.15 |") for f in ("35.9", "75.9", "2.15"))),
+    ("(largest eigenvalue modulus 0.9509)", (("0.9509", "largest closed-loop eigenvalue modulus 0.9509"),)),
+    ("body (24.4 kg m^2 about z_I, 2.89 kg m^2 about y_I", (
+        ("24.4", "| cross-elevation (outer motor) | 24.415 |"), ("2.89", "| elevation (inner motor) | 2.893 |"))),
+    ("| x 0.8 | 27.4 dB | 70.2 deg | 24.6 to 24.7 Hz |",
+     tuple((f, "| 0.8 | 27.4 | 70.2 | outer 24.6-24.7, inner 24.7-24.7 | 0.9588 |")
+           for f in ("0.8", "27.4", "70.2", "24.6", "24.7"))),
+    ("| x 1 | 29.4 dB | 69.0 deg | 19.9 to 20.0 Hz |",
+     tuple((f, "| 1 | 29.4 | 69.0 | outer 19.9-20.0, inner 20.0-20.0 | 0.9509 |") for f in ("29.4", "69.0", "19.9", "20.0"))),
+    ("| x 1.2 | 31.0 dB | 67.5 deg | 16.8 to 16.9 Hz |",
+     tuple((f, "| 1.2 | 31.0 | 67.5 | outer 16.8-16.9, inner 16.9-16.9 | 0.9493 |")
+           for f in ("1.2", "31.0", "67.5", "16.8", "16.9"))),
+)
+
+
+def _stab_figures():
+    out = [Figure("docs/STABILISATION.md", "(0.0011 dB and 0.007 deg at most on the loop gain)", f, _DESIGNED_FREQUENCY)
+           for f in ("0.0011", "0.007")]
+    out += [Figure("docs/STABILISATION.md", "is 64 dB against the design's 80 dB", f, _DESIGNED_FREQUENCY)
+            for f in ("64", "80")]
+    for quote, row in _STAB_ROWS:
+        for figure in _NUMBER.findall(quote):
+            out.append(Figure("docs/STABILISATION.md", quote, figure, InGenerated(STAB_MEASURED, row)))
+    for quote, figures in _STAB_DESIGN:
+        out += [Figure("docs/STABILISATION.md", quote, f, InGenerated(STAB_MEASURED, row)) for f, row in figures]
+    for quote, figure, row, *doc in _STAB_PROSE:
+        out.append(Figure(doc[0] if doc else "docs/STABILISATION.md", quote, figure, InGenerated(STAB_MEASURED, row)))
+    return tuple(out)
+
+
+#: The generated document's own figures that check's run prints (the same runs, the same metrics).
+_STAB_CHECKED = (
+    ("| designed: jitter RMS, peak | 9.41 urad, 20.9 urad | 10.8 urad, 24.9 urad |",
+     (("9.41", STAB, JIT_RIGHT), ("20.9", STAB, "jitter_peak(derived.los_right, t_from=2.0)"),
+      ("10.8", STAB, JIT_UP), ("24.9", STAB, "jitter_peak(derived.los_up, t_from=2.0)"))),
+    ("| designed: drift | -0.814 urad/s | 0.412 urad/s |",
+     (("-0.814", STAB, "drift(derived.los_right, t_from=2.0)"), ("0.412", STAB, "drift(derived.los_up, t_from=2.0)"))),
+    ("| pointing error RMS, from 4 s | 14.4 mrad | 1.23 mrad |",
+     (("14.4", TRACK, POINTING), ("1.23", TRACK_DESIGNED, POINTING))),
+    ("| pointing error peak | 30.3 mrad | 2.24 mrad |",
+     (("30.3", TRACK, "peak(derived.pointing_error, t_from=4.0)"),
+      ("2.24", TRACK_DESIGNED, "peak(derived.pointing_error, t_from=4.0)"))),
+    ("| target's distance from the image centre, RMS | 13.9 px | 1.19 px |",
+     (("13.9", TRACK, "rms(tracker.pixel_err, t_from=4.0)"), ("1.19", TRACK_DESIGNED, "rms(tracker.pixel_err, t_from=4.0)"))),
+)
+
+FIGURES += _stab_figures() + tuple(
+    Figure(STAB_MEASURED, row, figure, FromCheck(scenario, metric))
+    for row, figures in _STAB_CHECKED for figure, scenario, metric in figures)
 
 
 def printed(value: float, figure: str) -> str:

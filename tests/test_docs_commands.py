@@ -357,6 +357,14 @@ COMMANDS = {
              replace=(("<the headers' folders>", "."), ("python3.11", PY_VERSION)), check=check_dll,
              cwd="docs-run/cc", job="cc"),
     # docs/STABILISATION.md
+    ".venv/bin/gimbal-cosim report stabilisation":
+        long("both controllers' runs, sweeps, frequency responses and the design (about 90 s, 100 runs) into "
+             "docs/STABILISATION-MEASURED.md; tests/test_stabilisation_report.py runs it with --quick",
+             ".venv/bin/gimbal-cosim report --help", ("stabilisation",)),
+    ".venv/bin/gimbal-cosim frequency-response --out results/fr_designed --scenario scenarios/stabilise_designed.yaml":
+        long("the designed controller's default measurement, 34 co-simulations; tests/test_frequency_response.py "
+             "measures its linear cases and runs the command on fewer frequencies",
+             ".venv/bin/gimbal-cosim frequency-response --help", ("--scenario", "stabilise")),
     ".venv/bin/gimbal-cosim design-stabilise":
         long("the stabilisation design over its whole grid and inertia sweep (about 45 s); "
              "tests/test_stabilise_design.py checks its gains and margins", ".venv/bin/gimbal-cosim design-stabilise --help",

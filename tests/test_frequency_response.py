@@ -462,6 +462,11 @@ def designed_measurement(fmu_dir):
                    fmu_dir=fmu_dir, workers=2)
 
 
+#: docs/STABILISATION.md's figures of the designed rigid inner loop, as printed: the largest deviation from
+#: the model (dB, deg) and |L| at 0.1 Hz measured through the command and of the design's model (dB).
+DOCUMENTED_DESIGNED = {"deviation": ("0.0011", "0.007"), "L(0.1 Hz)": ("64", "80")}
+
+
 def test_the_designed_loops_measure_as_designed(designed_measurement):
     """The rigid case agrees with the design's linearisation within the tolerance, the crossover is the
     design's specification (20 Hz, gimbal_design.stabilise.SPEC) and the margins meet the issue's
@@ -477,6 +482,19 @@ def test_the_designed_loops_measure_as_designed(designed_measurement):
         assert r.margins.crossover_hz == pytest.approx(SPEC["crossover_hz"], rel=0.01)
         assert r.margins.gain_margin_db >= REQUIRED["gain_margin_db"]
         assert r.margins.phase_margin_deg >= REQUIRED["phase_margin_deg"]
+    from doc_figures import printed
+    from gimbal_design import stabilise
+
+    inner = next(r for r in rigid if r.axis == "inner")
+    assert (printed(inner.check.loop_gain_db, "0.0011"), printed(inner.check.loop_phase_deg, "0.007")) == \
+        DOCUMENTED_DESIGNED["deviation"]
+    assert max(r.check.loop_gain_db for r in rigid) == inner.check.loop_gain_db
+    # |L(0.1 Hz)| measured through the command, and the design's loop with the feedforward in the plant
+    inside = stabilise.loop_gains(*models_design(None), model.linearise_designed({"eps0": 0.2}, {}, {}, T).gains,
+                                  np.array([2 * np.pi * inner.loop.f_hz[0]]), T)[1][0, 0]
+    assert inner.loop.f_hz[0] == pytest.approx(0.1)
+    assert (printed(20 * math.log10(abs(inner.loop.values[0])), "64"), printed(20 * math.log10(abs(inside)), "80")) \
+        == DOCUMENTED_DESIGNED["L(0.1 Hz)"]
     for r in designed_measurement.results:
         if r.case == "presliding":
             assert r.check is None and r.rejection_model is None

@@ -590,8 +590,10 @@ def _add_frequency_response(sub):
         description="Measure each axis's rate loop through the co-simulation: a seeded multisine on the "
                     "motor command gives the loop gain, its margins, crossover and closed-loop bandwidth; "
                     "sinusoidal deck motion gives the rejection |LOS rate / base rate|. The linear cases "
-                    "are cross-checked against the design pipeline's linearisation. Writes Bode plots, "
-                    "frequency_response.md, frequency_response.json and report.html into OUT.")
+                    "are cross-checked against the design pipeline's linearisation. The thesis's rate loops "
+                    "(controller mode rate) or the designed ones (mode stabilise, checked against their "
+                    "design's model without friction). Writes Bode plots, frequency_response.md, "
+                    "frequency_response.json and report.html into OUT.")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO,
                    help="the closed loop to measure, controller in mode rate or stabilise (default scenarios/stabilise_rough_sea.yaml)")

@@ -29,6 +29,7 @@ LAYERS = {
     "sweeps": 5,
     "frequency": 5,
     "thesis": 6,
+    "stabilisation": 6,
     "cli": 7,
     "__main__": 8,
 }

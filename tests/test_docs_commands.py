@@ -362,7 +362,7 @@ COMMANDS = {
              "docs/STABILISATION-MEASURED.md; tests/test_stabilisation_report.py runs it with --quick",
              ".venv/bin/gimbal-cosim report --help", ("stabilisation",)),
     ".venv/bin/gimbal-cosim frequency-response --out results/fr_designed --scenario scenarios/stabilise_designed.yaml":
-        long("the designed controller's default measurement, 34 co-simulations; tests/test_frequency_response.py "
+        long("the designed controller's default measurement, 48 co-simulations; tests/test_frequency_response.py "
              "measures its linear cases and runs the command on fewer frequencies",
              ".venv/bin/gimbal-cosim frequency-response --help", ("--scenario", "stabilise")),
     ".venv/bin/gimbal-cosim design-stabilise":
@@ -382,7 +382,7 @@ COMMANDS = {
         long("nine 20 s runs with the inertias and friction at 0.8, 1 and 1.2", ".venv/bin/gimbal-cosim sweep --help",
              ("--report",)),
     ".venv/bin/gimbal-cosim frequency-response --out results/frequency_response":
-        long("the default measurement: 34 co-simulations of 1,112 s in all (half a minute and more); "
+        long("the default measurement: 48 co-simulations of 1,557 s in all (half a minute and more); "
              "tests/test_frequency_response.py measures both linear cases and runs the command on fewer frequencies",
              ".venv/bin/gimbal-cosim frequency-response --help", ("--rejection-freqs", "--cases")),
     ".venv/bin/gimbal-cosim frequency-response --out results/fr_inner --axis inner --cases rigid --no-rejection "

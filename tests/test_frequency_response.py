@@ -355,6 +355,10 @@ def test_linear_cases_agree_with_the_linearisation(linear_measurement):
         assert r.check.loop_gain_db < GAIN_TOL_DB and r.check.loop_phase_deg < PHASE_TOL_DEG
     pre = [r for r in linear_measurement.results if r.case == "presliding"]
     assert all(r.rejection is not None and len(r.rejection.f_hz) == 3 for r in pre)
+    # the outer axis against the roll too, checked against the model with the rest
+    assert {axis: sorted(r.rejections) for axis, r in ((r.axis, r) for r in pre)} == {"outer": ["roll", "yaw"],
+                                                                                       "inner": ["pitch"]}
+    assert all(rej.model is not None and len(rej.curve.f_hz) == 3 for r in pre for rej in r.rejections.values())
     assert all(0.0 < r.peak_friction < 2e-3 for r in pre)      # the bristles stay in their linear range
     assert all(r.peak_friction == 0.0 for r in linear_measurement.results if r.case == "rigid")
 

@@ -80,6 +80,10 @@ class Setup:
         The controller's mode (:data:`MODES`).
     checked : bool
         The case is linear and its model describes it: the measurement is judged against the model.
+    rate_factor : dict
+        Per base angle, the relative rate (per unit base rate, sign reversed) at which the gimbal's loop
+        holds its gyros still on that motion: a deck-motion run starts there when the model does not
+        give its steady state (:func:`gimbal_cosim.frequency.model.start_rate`).
     """
 
     case: Case
@@ -92,6 +96,7 @@ class Setup:
     tau_s: dict
     mode: str = "rate"
     checked: bool = False
+    rate_factor: dict = field(default_factory=lambda: {"yaw": 1.0, "pitch": 1.0, "roll": 0.0})
 
     @property
     def modelled(self) -> bool:
@@ -122,8 +127,20 @@ class Check:
 
 
 @dataclass
+class Rejection:
+    """The rejection of one base angle's motion in one axis's LOS deviation: measured, and the sampled and
+    continuous models (None where the model does not describe it)."""
+
+    base: str
+    curve: Curve
+    model: np.ndarray | None = None
+    continuous: np.ndarray | None = None
+
+
+@dataclass
 class AxisResult:
-    """Everything measured and modelled for one case and axis."""
+    """Everything measured and modelled for one case and axis; ``rejections`` per base angle
+    (:data:`gimbal_cosim.frequency.model.REJECTION_BASES`), ``rejection*`` the axis's own base's."""
 
     case: str
     axis: str
@@ -134,11 +151,27 @@ class AxisResult:
     margins_model: Margins
     margins_continuous: Margins
     margins_model_on_grid: Margins
-    rejection: Curve | None = None
-    rejection_model: np.ndarray | None = None
-    rejection_continuous: np.ndarray | None = None
+    rejections: dict = field(default_factory=dict)
     peak_friction: float = 0.0
     check: Check | None = None
+
+    def _own(self) -> Rejection | None:
+        return self.rejections.get(lm.BASE_AXIS[self.axis])
+
+    @property
+    def rejection(self) -> Curve | None:
+        own = self._own()
+        return None if own is None else own.curve
+
+    @property
+    def rejection_model(self) -> np.ndarray | None:
+        own = self._own()
+        return None if own is None else own.model
+
+    @property
+    def rejection_continuous(self) -> np.ndarray | None:
+        own = self._own()
+        return None if own is None else own.continuous
 
 
 @dataclass
@@ -219,10 +252,15 @@ def prepare(case: Case, scenario: Path = DEFAULT_SCENARIO, fmu_dir: Path | None 
         bearing = ap["friction_model"] != "none"
         coulomb[axis] = (ap[f"Tc_{axis}"] if bearing else 0.0) + ap[f"T_fric_motor_{axis}"]
         presliding[axis] = ap[f"Tc_{axis}"] / ap[f"sigma0_{axis}"]
+    from gimbal_plant.params import validate as plant_params
+
+    # the outer gyro (rate mode) sees no roll at eta = 0; the cross-elevation gyro sees sin(eps) of it
+    roll = math.tan(plant_params(plant)["eps0"]) if mode == "stabilise" else 0.0
     return Setup(case, {**base, **_controller_fmu(system, fmu_dir)}, loop, step,
                  {a: ap[f"T_peak_{a}"] for a in lm.AXES}, coulomb, presliding,
                  {a: lm.slowest_time_constant(loop, a) for a in lm.AXES}, mode,
-                 checked=case.linear and (not case.friction or lm.describes_friction(loop)))
+                 checked=case.linear and (not case.friction or lm.describes_friction(loop)),
+                 rate_factor={"yaw": 1.0, "pitch": 1.0, "roll": roll})
 
 
 def plan_runs(setups: dict, axes: Sequence[str], loop_band: tuple, rejection_freqs: Sequence[float],
@@ -236,17 +274,23 @@ def plan_runs(setups: dict, axes: Sequence[str], loop_band: tuple, rejection_fre
             runs.append(loop_run(setup.case, axis, f, window, setup.step_s, setup.peak_torque_nm[axis],
                                  setup.loop.trim_nm, setup.tau_s[axis], seed))
             if setup.case.rejection and len(rejection_freqs):
-                runs += rejection_runs(setup.case, axis, rejection_freqs, setup.step_s,
-                                       setup.presliding_rad[axis], setup.loop.trim_nm, setup.tau_s[axis], seed)
+                for deck in lm.REJECTION_BASES[axis]:
+                    # On its own base angle the loop counter-rotates the gimbal: a run starts so, the LOS
+                    # still and the bristles at rest. Across it (roll) the start is the model's steady state.
+                    start = None
+                    if deck != lm.BASE_AXIS[axis] and lm.describes_rejection(setup.loop):
+                        def start(f, amps, loop=setup.loop, axis=axis, deck=deck):
+                            return lm.start_rate(loop, axis, deck, f, amps)
+                    runs += rejection_runs(setup.case, axis, rejection_freqs, setup.step_s,
+                                           setup.presliding_rad[axis], setup.loop.trim_nm, setup.tau_s[axis], seed,
+                                           base=deck, rate_factor=setup.rate_factor[deck], start_rate=start)
     return sorted(runs, key=lambda r: -r.stop_time)
 
 
 def _recorded(run: Run) -> list[str]:
-    from .model import BASE_AXIS
-
     if run.kind == "loop":
         return [f"controller.torque_cmd_{run.axis}", f"actuators.friction_{run.axis}"]
-    return ["plant.los_x", "plant.los_y", "plant.los_z", f"environment.{BASE_AXIS[run.axis]}",
+    return ["plant.los_x", "plant.los_y", "plant.los_z", f"environment.{run.deck}",
             f"actuators.friction_{run.axis}"]
 
 
@@ -295,12 +339,10 @@ def execute(task: tuple) -> dict:
         num = phasors(t[sel], uc[sel], run.freqs_hz, run.step_s)
         den = phasors(t[sel], (uc + added[:len(uc)])[sel], run.freqs_hz, run.step_s)
     else:
-        from .model import BASE_AXIS
-
         los = data[:, [col["plant.los_x"], col["plant.los_y"], col["plant.los_z"]]]
         dev = deviation_right(los) if run.axis == "outer" else deviation_up(los)
         num = phasors(t[sel], dev[sel], run.freqs_hz, run.step_s)
-        den = phasors(t[sel], data[sel, col[f"environment.{BASE_AXIS[run.axis]}"]], run.freqs_hz, run.step_s)
+        den = phasors(t[sel], data[sel, col[f"environment.{run.deck}"]], run.freqs_hz, run.step_s)
     out.update(num=num, den=den, peak_friction_nm=float(np.max(np.abs(data[:, col[f"actuators.friction_{run.axis}"]]))))
     return out
 
@@ -404,11 +446,12 @@ def assemble(setup: Setup, axis: str, rows: list[dict]) -> AxisResult:
         margins_continuous=margins(dense, lm.loop_gain(L, dense, axis, False)),
         margins_model_on_grid=None)
     res.margins_model_on_grid = margins(loop.f_hz, res.loop_model)
-    if rej_rows:
-        rej = _curve(rej_rows, 1.0)
-        res.rejection = rej
-        res.rejection_model = lm.rejection(L, rej.f_hz, axis)
-        res.rejection_continuous = lm.rejection(L, rej.f_hz, axis, False)
+    for deck in lm.REJECTION_BASES[axis]:
+        mine = [r for r in rej_rows if r["base"] == deck]
+        if mine:
+            rej = _curve(mine, 1.0)
+            res.rejections[deck] = Rejection(deck, rej, lm.rejection(L, rej.f_hz, axis, base=deck),
+                                             lm.rejection(L, rej.f_hz, axis, False, base=deck))
     peak = max(r["peak_friction_nm"] for r in rows)
     res.peak_friction = peak / setup.coulomb_nm[axis] if setup.coulomb_nm[axis] > 0 else 0.0
     if setup.checked:
@@ -417,10 +460,13 @@ def assemble(setup: Setup, axis: str, rows: list[dict]) -> AxisResult:
         problems = []
         if g > GAIN_TOL_DB or p > PHASE_TOL_DEG:
             problems.append(f"loop gain: {g:.3g} dB, {p:.3g} deg from the model")
-        if res.rejection is not None and res.rejection_model is not None:
-            rg, rp = _deviation(res.rejection.values, res.rejection_model)
-            if rg > GAIN_TOL_DB or rp > PHASE_TOL_DEG:
-                problems.append(f"rejection: {rg:.3g} dB, {rp:.3g} deg from the model")
+        for deck, rej in res.rejections.items():
+            if rej.model is None:
+                continue
+            dg, dp = _deviation(rej.curve.values, rej.model)
+            rg, rp = max(rg or 0.0, dg), max(rp or 0.0, dp)
+            if dg > GAIN_TOL_DB or dp > PHASE_TOL_DEG:
+                problems.append(f"rejection of the {deck}: {dg:.3g} dB, {dp:.3g} deg from the model")
         diffs, mp = _margin_problems(res.margins, res.margins_model_on_grid)
         res.check = Check(g, p, rg, rp, diffs, not (problems or mp), problems + mp)
     return res
@@ -483,10 +529,12 @@ def measure(scenario: Path = DEFAULT_SCENARIO, cases: Sequence[str] = tuple(CASE
     if failed:
         raise MeasurementError(f"{len(failed)} of {len(rows)} runs failed: " + "; ".join(failed))
     for row, run in zip(rows, runs):
-        row.update(kind=run.kind, case=run.case, axis=run.axis, f_hz=np.array(run.freqs_hz))
+        row.update(kind=run.kind, case=run.case, axis=run.axis, base=run.deck if run.kind == "rejection" else "",
+                   f_hz=np.array(run.freqs_hz))
     results = [assemble(setups[c], a, [r for r in rows if r["case"] == c and r["axis"] == a])
                for c in cases for a in axes]
-    summary = [{"run": r.label, "kind": r.kind, "case": r.case, "axis": r.axis, "freqs_hz": list(r.freqs_hz),
+    summary = [{"run": r.label, "kind": r.kind, "case": r.case, "axis": r.axis,
+                "base": r.deck if r.kind == "rejection" else None, "freqs_hz": list(r.freqs_hz),
                 "amplitudes": list(r.amplitudes), "settle_s": r.settle_s, "window_s": r.window_s,
                 "record_s": r.record_s, "wall_time_s": row["wall_time"]} for r, row in zip(runs, rows)]
     return FrequencyResponse(scenario, seed, results, setups, summary, time.perf_counter() - t0, workers)
@@ -494,5 +542,5 @@ def measure(scenario: Path = DEFAULT_SCENARIO, cases: Sequence[str] = tuple(CASE
 
 __all__ = ["DEFAULT_SCENARIO", "LOOP_BAND", "REJECTION_BAND", "GAIN_TOL_DB", "PHASE_TOL_DEG", "FREQ_TOL",
            "DENSE_POINTS", "ORDER", "MODES", "NotMeasurable", "MeasurementError", "Setup", "Curve", "Check", "AxisResult",
-           "FrequencyResponse", "prepare", "plan_runs", "execute", "run_all", "dense_frequencies", "assemble",
+           "FrequencyResponse", "Rejection", "prepare", "plan_runs", "execute", "run_all", "dense_frequencies", "assemble",
            "measure"]

@@ -50,6 +50,10 @@ AXES = ("outer", "inner")
 #: The base rate each axis stabilises against: the outer (eta) axis turns about the deck's z
 #: axis (yaw), the inner (eps) about the outer gimbal's y axis, the deck's y at eta = 0 (pitch).
 BASE_AXIS = {"outer": "yaw", "inner": "pitch"}
+#: The base angles whose rejection is measured per axis: its own, and for the outer axis (the LOS's
+#: right deviation) the deck's roll too, which turns a raised line of sight across itself by
+#: sin(eps) of it (the path the thesis's outer gyro, about the deck normal, does not see).
+REJECTION_BASES = {"outer": ("yaw", "roll"), "inner": ("pitch",)}
 #: The base angles of :func:`los_jacobian`'s last columns, in order.
 BASE_ANGLES = ("yaw", "pitch", "roll")
 #: Actuator parameters that switch friction off (the model's spring is then 0).
@@ -280,12 +284,12 @@ def los_jacobian(eta: float, eps: float, h: float = 1e-6) -> np.ndarray:
     return J
 
 
-def base_motion(axis: str, w_rad_s: float) -> tuple[np.ndarray, np.ndarray]:
+def base_motion(axis: str, w_rad_s: float, base: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Phasors of the design model's disturbances and of the base angles (:data:`BASE_ANGLES`) for a
-    unit sinusoid of the base angle that ``axis`` stabilises against, at ``w_rad_s``."""
+    unit sinusoid of the base angle ``base`` (default the one ``axis`` stabilises against), at ``w_rad_s``."""
     from gimbal_design.gains import DISTURBANCES
 
-    base = BASE_AXIS[axis]
+    base = base or BASE_AXIS[axis]
     s = 1j * w_rad_s
     names = {"yaw": (None, "dpsi", "ddpsi"), "pitch": ("theta", "dtheta", "ddtheta"),
              "roll": ("phi", "dphi", "ddphi")}[base]
@@ -337,18 +341,33 @@ def loop_gain(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True
     return np.array(out)
 
 
-def rejection(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True) -> np.ndarray:
-    """LOS rate over base rate, ``axis``'s LOS deviation against its base angle (:data:`BASE_AXIS`); None
-    for a loop whose model does not describe it (:class:`DesignedLoop`)."""
+def rejection(loop: Loop, f_hz: Sequence[float], axis: str, sampled: bool = True,
+              base: str | None = None) -> np.ndarray:
+    """LOS rate over base rate, ``axis``'s LOS deviation against the base angle ``base`` (default its
+    own, :data:`BASE_AXIS`); None for a loop whose model does not describe it (:class:`DesignedLoop`)."""
     if not describes_rejection(loop):
         return None
     k = AXES.index(axis)
     out = []
     for f in f_hz:
-        W, angles = base_motion(axis, 2.0 * np.pi * f)
+        W, angles = base_motion(axis, 2.0 * np.pi * f, base)
         x, _uc = _respond(loop, f, sampled, np.zeros(2), W)
         out.append(loop.los[k, :2] @ x + loop.los[k, 2:] @ angles)   # per unit base angle
     return np.array(out)
+
+
+def start_rate(loop: Loop, axis: str, base: str, f_hz: Sequence[float], amplitudes: Sequence[float]) -> float:
+    """The relative rate of ``axis`` (rad/s) at t = 0 in the sampled model's periodic response to the base
+    angle ``base`` moving as ``sum a_i sin(2 pi f_i t)``: ``sum a_i w_i Re X(w_i)``, ``X`` the joint angle's
+    phasor per unit base angle. A deck-motion run that starts there starts in its steady state."""
+    k = AXES.index(axis)
+    total = 0.0
+    for f, a in zip(f_hz, amplitudes):
+        w = 2.0 * np.pi * f
+        W, _angles = base_motion(axis, w, base)
+        x, _uc = _respond(loop, f, True, np.zeros(2), W)
+        total += a * w * float(np.real(x[k]))
+    return total
 
 
 def describes_rejection(loop) -> bool:
@@ -389,6 +408,6 @@ def slowest_time_constant(loop: Loop, axis: str | None = None) -> float:
     return float(-1.0 / np.max(moving.real))
 
 
-__all__ = ["AXES", "BASE_AXIS", "BASE_ANGLES", "FRICTION_KEYS", "Loop", "linearise", "DesignedLoop",
-           "linearise_designed", "los_jacobian", "base_motion", "loop_gain", "rejection", "describes_rejection",
+__all__ = ["AXES", "BASE_AXIS", "REJECTION_BASES", "BASE_ANGLES", "FRICTION_KEYS", "Loop", "linearise", "DesignedLoop",
+           "linearise_designed", "los_jacobian", "base_motion", "loop_gain", "rejection", "start_rate", "describes_rejection",
            "describes_friction", "slowest_time_constant"]

@@ -19,8 +19,9 @@ random phases from the seed, added to that axis's motor command; its RMS is a
 fraction of the motor's peak torque (:attr:`Case.torque_fraction`).
 
 Rejection: sinusoidal deck motion about the axis's base axis (yaw for the
-outer, pitch for the inner axis) through the environment's ``custom``
-preset, three components a decade or more apart per run (the preset has three
+outer, pitch for the inner axis) and, for the outer axis, about the roll
+axis too (:data:`gimbal_cosim.frequency.model.REJECTION_BASES`) through the
+environment's ``custom`` preset, three components a decade or more apart per run (the preset has three
 per axis; :func:`combs` groups the frequencies) in a linear case, each a whole
 number of cycles in the run's window. Amplitudes: ``presliding`` gives every component the
 same angle, the three summing to 0.001 % of the pre-sliding angle (the
@@ -31,7 +32,11 @@ periods, at least :data:`MIN_DWELL_WINDOW_S`) at the largest sinusoid the
 thesis's Table 2.6 bounds allow at its frequency (angle, rate, acceleration;
 components sharing a run would each have that over their number). The base angle starts at 0 and the gimbal with the
 relative rate that cancels the deck's (``eta_dot0``/``eps_dot0``): the run
-starts stabilised and its transient is small.
+starts stabilised and its transient is small. Against the roll, which the
+outer axis does not turn about, the gimbal starts at the linear model's
+steady-state rate (:func:`gimbal_cosim.frequency.model.start_rate`; for the
+designed loops, which have no rejection model, at the rate that holds the
+cross-elevation gyro still, ``-tan(eps0)`` of the roll rate).
 
 Every run adds the trim torque (the motors' share of the static load at the
 pose, :attr:`gimbal_cosim.frequency.model.Loop.trim_nm`) to both commands from
@@ -148,6 +153,9 @@ class Run:
         The relative rate the gimbal starts with, rad/s.
     seed : int
         The seed of the gyro noise and the deck IMU's.
+    base : str
+        A deck-motion run's base angle (``yaw``, ``pitch``, ``roll``); "": the axis's own
+        (:data:`gimbal_cosim.frequency.model.BASE_AXIS`).
     """
 
     kind: str
@@ -163,6 +171,14 @@ class Run:
     trim_nm: tuple
     initial_rate: float = 0.0
     seed: int = 1
+    base: str = ""
+
+    @property
+    def deck(self) -> str:
+        """The base angle a deck-motion run moves."""
+        from .model import BASE_AXIS
+
+        return self.base or BASE_AXIS[self.axis]
 
     @property
     def stop_time(self) -> float:
@@ -171,17 +187,16 @@ class Run:
 
     @property
     def label(self) -> str:
-        """``case/kind/axis@lowest frequency``, for messages."""
-        return f"{self.case}/{self.kind}/{self.axis}@{self.freqs_hz[0]:g} Hz"
+        """``case/kind/axis@lowest frequency`` (a deck-motion run's base angle after the axis), for messages."""
+        deck = f" ({self.deck})" if self.kind == "rejection" else ""
+        return f"{self.case}/{self.kind}/{self.axis}{deck}@{self.freqs_hz[0]:g} Hz"
 
     def overrides(self) -> dict:
         """The run's own overrides (the case's come first)."""
-        from .model import BASE_AXIS
-
         out = {"stop_time": self.stop_time, "record.interval": self.record_s, "plant.seed": self.seed,
                "environment.imu_seed": self.seed, "environment.preset": "zero"}
         if self.kind == "rejection":
-            base = BASE_AXIS[self.axis]
+            base = self.deck
             out.update({"environment.preset": "custom", "environment.scale": 1.0, "environment.seed": 0})
             for i, (f, a) in enumerate(zip(self.freqs_hz, self.amplitudes), start=1):
                 out.update({f"environment.{base}_amp_{i}": a, f"environment.{base}_freq_{i}": f,
@@ -243,8 +258,10 @@ def combs(freqs_hz: Sequence[float], per_run: int = 3, ratio: float = COMB_RATIO
     return groups
 
 
-def rejection_amplitudes(rule: str, axis: str, freqs_hz: Sequence[float], presliding_rad: float) -> np.ndarray:
-    """Peak base angles (rad) of a comb's components under ``rule`` (module docstring)."""
+def rejection_amplitudes(rule: str, axis: str, freqs_hz: Sequence[float], presliding_rad: float,
+                         base: str | None = None) -> np.ndarray:
+    """Peak base angles (rad) of a comb's components under ``rule`` (module docstring), the deck moving
+    about ``base`` (default the axis's own)."""
     from gimbal_environment.motion import TABLE_2_6_BOUNDS
 
     from .model import BASE_AXIS
@@ -252,7 +269,7 @@ def rejection_amplitudes(rule: str, axis: str, freqs_hz: Sequence[float], presli
     w = 2.0 * np.pi * np.asarray(freqs_hz, dtype=float)
     if rule == "presliding":
         return np.full(len(w), PRESLIDING_FRACTION * presliding_rad / len(w))
-    base = BASE_AXIS[axis]
+    base = base or BASE_AXIS[axis]
     angle = TABLE_2_6_BOUNDS.get(base, math.inf)
     largest = np.minimum(np.minimum(angle, TABLE_2_6_BOUNDS[f"{base}_rate"] / w),
                          TABLE_2_6_BOUNDS[f"{base}_acc"] / w ** 2)
@@ -281,8 +298,12 @@ def loop_run(case: Case, axis: str, freqs_hz: Sequence[float], window_s: float, 
 
 
 def rejection_runs(case: Case, axis: str, freqs_hz: Sequence[float], step_s: float, presliding_rad: float,
-                   trim_nm: Sequence[float], tau_s: float, seed: int) -> list[Run]:
-    """The deck-motion runs of ``case`` on ``axis``: one per comb of ``freqs_hz``."""
+                   trim_nm: Sequence[float], tau_s: float, seed: int, base: str | None = None,
+                   rate_factor: float = 1.0, start_rate=None) -> list[Run]:
+    """The deck-motion runs of ``case`` on ``axis``: one per comb of ``freqs_hz``, the deck moving about
+    ``base`` (default the axis's own). The gimbal starts at ``start_rate(f, amplitudes)`` (rad/s; the
+    linear model's steady state, :func:`gimbal_cosim.frequency.model.start_rate`) or, without one, at
+    ``-rate_factor`` times the base rate (the relative rate its loop holds on that motion)."""
     runs = []
     for group in combs(freqs_hz, case.per_run):
         window = 1.0 / group[0]
@@ -291,12 +312,13 @@ def rejection_runs(case: Case, axis: str, freqs_hz: Sequence[float], step_s: flo
         window = _on_step(window, step_s)
         f = on_grid(group, window, 0.5 / step_s)
         record = _record_interval(f[-1], step_s, window)
-        amps = rejection_amplitudes(case.rejection, axis, f, presliding_rad)
+        amps = rejection_amplitudes(case.rejection, axis, f, presliding_rad, base)
         settle = _on_step(settle_time(tau_s, window), record)
-        rate0 = -float(np.sum(amps * 2.0 * np.pi * f))
+        rate0 = (float(start_rate(f, amps)) if start_rate is not None
+                 else -rate_factor * float(np.sum(amps * 2.0 * np.pi * f)))
         runs.append(Run("rejection", case.name, axis, tuple(float(x) for x in f),
                         tuple(float(a) for a in amps), (0.0,) * len(f), settle, window, record, step_s,
-                        tuple(float(t) for t in trim_nm), initial_rate=rate0, seed=seed))
+                        tuple(float(t) for t in trim_nm), initial_rate=rate0, seed=seed, base=base or ""))
     return runs
 
 

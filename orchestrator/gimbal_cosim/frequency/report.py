@@ -3,7 +3,8 @@
 ``loop_<axis>.png``: the rate loop's gain and phase, measured (markers, one
 per case) over the sampled linearisation (lines, per linear case) and the
 continuous one (dotted). ``rejection_<axis>.png``: LOS rate over base rate,
-measured over the same two models; a point whose standard error exceeds
+the axis's own base angle (``rejection_outer_roll.png``: the outer axis's
+LOS deviation against the deck's roll), measured over the same two models; a point whose standard error exceeds
 :data:`NOISY` is drawn hollow (below the noise or the distortion).
 frequency_response.md holds the tables; report.html the tables and the
 figures (:mod:`gimbal_cosim.results.html`); frequency_response.json the
@@ -19,7 +20,7 @@ from ..results.files import atomic_write, write_json
 from ..results.html import FAIL, PASS, banner, el, join, number, page, png_data_uri, table
 from .margins import Margins
 from .measure import FREQ_TOL, GAIN_TOL_DB, PHASE_TOL_DEG, AxisResult, FrequencyResponse, dense_frequencies
-from .model import BASE_AXIS, loop_gain, rejection
+from .model import BASE_AXIS, REJECTION_BASES, loop_gain, rejection
 from .plan import CASES
 
 #: Relative standard error above which a measured point is drawn hollow and marked in the tables.
@@ -102,9 +103,11 @@ def plot_loop(fr: FrequencyResponse, axis: str, path: Path) -> Path:
     return path
 
 
-def plot_rejection(fr: FrequencyResponse, axis: str, path: Path) -> Path | None:
-    """The Bode plot of ``axis``'s disturbance rejection; None when nothing was measured."""
-    results = [r for r in _axes_results(fr, axis) if r.rejection is not None]
+def plot_rejection(fr: FrequencyResponse, axis: str, path: Path, base: str | None = None) -> Path | None:
+    """The Bode plot of ``axis``'s disturbance rejection of the base angle ``base`` (default its own);
+    None when nothing was measured."""
+    base = base or BASE_AXIS[axis]
+    results = [r for r in _axes_results(fr, axis) if base in r.rejections]
     if not results:
         return None
     import matplotlib
@@ -115,40 +118,50 @@ def plot_rejection(fr: FrequencyResponse, axis: str, path: Path) -> Path | None:
     drawn = set()
     for r in results:
         setup = fr.setups[r.case]
+        rej = r.rejections[base]
         colour = COLOURS.get(r.case, "k")
-        f = np.geomspace(r.rejection.f_hz[0], r.rejection.f_hz[-1], 400)
-        if r.rejection_model is not None and (
-                setup.checked or not any(fr.setups[x.case].checked for x in results)):
+        f = np.geomspace(rej.curve.f_hz[0], rej.curve.f_hz[-1], 400)
+        if rej.model is not None and (setup.checked or not any(fr.setups[x.case].checked for x in results)):
             key = id(setup.loop)
             if key not in drawn:
                 drawn.add(key)
-                Rm, Rc = rejection(setup.loop, f, axis), rejection(setup.loop, f, axis, sampled=False)
+                Rm = rejection(setup.loop, f, axis, base=base)
+                Rc = rejection(setup.loop, f, axis, sampled=False, base=base)
                 ag.semilogx(f, db(Rm), color=colour, lw=1.2, label="model, sampled as the co-simulation")
                 ap.semilogx(f, deg(Rm), color=colour, lw=1.2)
                 ag.semilogx(f, db(Rc), color=colour, lw=1.0, ls=":", label="model, continuous (the gimbal itself)")
                 ap.semilogx(f, deg(Rc), color=colour, lw=1.0, ls=":")
-        ok = r.rejection.rel_err <= NOISY
-        ph = np.degrees(np.angle(r.rejection.values))
-        ph = _phase_near(ph, deg(r.rejection_model) if r.rejection_model is not None else deg(r.rejection.values))
+        ok = rej.curve.rel_err <= NOISY
+        ph = np.degrees(np.angle(rej.curve.values))
+        ph = _phase_near(ph, deg(rej.model) if rej.model is not None else deg(rej.curve.values))
         for sel, face in ((ok, colour), (~ok, "none")):
             if np.any(sel):
                 label = f"measured, {CASES[r.case].title}" + ("" if face != "none" else " (noise or distortion)")
-                ag.semilogx(r.rejection.f_hz[sel], db(r.rejection.values[sel]), MARKERS.get(r.case, "o"), ms=6,
+                ag.semilogx(rej.curve.f_hz[sel], db(rej.curve.values[sel]), MARKERS.get(r.case, "o"), ms=6,
                             color=colour, mfc=face, label=label)
-                ap.semilogx(r.rejection.f_hz[sel], ph[sel], MARKERS.get(r.case, "o"), ms=6, color=colour, mfc=face)
+                ap.semilogx(rej.curve.f_hz[sel], ph[sel], MARKERS.get(r.case, "o"), ms=6, color=colour, mfc=face)
     for a in (ag, ap):
         a.grid(True, which="both", alpha=0.3)
     ag.axhline(0.0, color="#6e7781", lw=0.8)
     ag.set_ylabel("|LOS rate / base rate| (dB)")
     ap.set_ylabel("phase (deg)")
     ap.set_xlabel("frequency (Hz)")
-    ag.set_title(f"{axis} axis: disturbance rejection, base {BASE_AXIS[axis]} rate to LOS rate\n"
+    ag.set_title(f"{axis} axis ({_LOS[axis]}): disturbance rejection, base {base} rate to LOS rate\n"
                  f"{_controller_text(fr)}", fontsize=10)
     ag.legend(fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+#: The LOS deviation each axis's rejection is measured in.
+_LOS = {"outer": "LOS right", "inner": "LOS up"}
+
+
+def rejection_file(axis: str, base: str) -> str:
+    """``rejection_<axis>.png`` for the axis's own base angle, ``rejection_<axis>_<base>.png`` for another."""
+    return f"rejection_{axis}.png" if base == BASE_AXIS[axis] else f"rejection_{axis}_{base}.png"
 
 
 #: The controller modes measured, as the plots and tables name them.
@@ -196,18 +209,19 @@ MARGIN_HEAD = ["axis", "case", "from", "crossover (Hz)", "phase margin (deg)", "
 
 
 def rejection_rows(fr: FrequencyResponse) -> tuple[list[str], list[list[str]]]:
-    """The rejection table: one row per measured frequency, a column per axis and case (and model)."""
+    """The rejection table: one row per measured frequency, a column per axis, base angle and case (and
+    model)."""
     cols, series = [], []
     for r in fr.results:
-        if r.rejection is None:
-            continue
-        cols.append(f"{r.axis}, {CASES[r.case].title}")
-        series.append((r.rejection.f_hz, db(r.rejection.values), r.rejection.rel_err))
-        if fr.setups[r.case].checked and r.rejection_model is not None:
-            cols.append(f"{r.axis}, model sampled")
-            series.append((r.rejection.f_hz, db(r.rejection_model), np.zeros(len(r.rejection.f_hz))))
-            cols.append(f"{r.axis}, model continuous")
-            series.append((r.rejection.f_hz, db(r.rejection_continuous), np.zeros(len(r.rejection.f_hz))))
+        for base, rej in r.rejections.items():
+            what = f"{r.axis} ({base})"
+            cols.append(f"{what}, {CASES[r.case].title}")
+            series.append((rej.curve.f_hz, db(rej.curve.values), rej.curve.rel_err))
+            if fr.setups[r.case].checked and rej.model is not None:
+                cols.append(f"{what}, model sampled")
+                series.append((rej.curve.f_hz, db(rej.model), np.zeros(len(rej.curve.f_hz))))
+                cols.append(f"{what}, model continuous")
+                series.append((rej.curve.f_hz, db(rej.continuous), np.zeros(len(rej.curve.f_hz))))
     rows = []
     table_hz = []
     for x in sorted(float(x) for f, _v, _e in series for x in f):   # a comb's and a dwell's grids differ slightly
@@ -267,7 +281,8 @@ def markdown(fr: FrequencyResponse) -> str:
              "## Rate loop: margins and bandwidth", "",
              _md_table(MARGIN_HEAD, margin_rows(fr)), "",
              "## Disturbance rejection |LOS rate / base rate| (dB)", "",
-             "Outer axis against the base yaw rate, inner axis against the base pitch rate.", "",
+             "Outer axis (LOS right) against the base yaw and roll rates, inner axis (LOS up) against the base "
+             "pitch rate.", "",
              _md_table(head, rows) if rows else "(no rejection measured)", "",
              "## Cross-check against the design pipeline's linearisation", "",
              f"Tolerance: {tolerance_text()}.", "",
@@ -326,11 +341,12 @@ def as_json(fr: FrequencyResponse) -> dict:
                  "loop_continuous": curve(r.loop.f_hz, r.loop_continuous),
                  "margins": marg(r.margins), "margins_model": marg(r.margins_model),
                  "margins_continuous": marg(r.margins_continuous), "peak_friction_of_coulomb": r.peak_friction}
-        if r.rejection is not None:
-            entry["rejection"] = curve(r.rejection.f_hz, r.rejection.values, r.rejection.rel_err)
-            if r.rejection_model is not None:
-                entry.update(rejection_model=curve(r.rejection.f_hz, r.rejection_model),
-                             rejection_continuous=curve(r.rejection.f_hz, r.rejection_continuous))
+        for base, rej in r.rejections.items():   # the axis's own base angle as "rejection", others by name
+            key = "rejection" if base == BASE_AXIS[r.axis] else f"rejection_{base}"
+            entry[key] = curve(rej.curve.f_hz, rej.curve.values, rej.curve.rel_err)
+            if rej.model is not None:
+                entry.update({f"{key}_model": curve(rej.curve.f_hz, rej.model),
+                              f"{key}_continuous": curve(rej.curve.f_hz, rej.continuous)})
         if r.check is not None:
             c = r.check
             entry["check"] = {"passed": c.passed, "loop_gain_db": c.loop_gain_db, "loop_phase_deg": c.loop_phase_deg,
@@ -352,9 +368,10 @@ def write_all(fr: FrequencyResponse, out: Path) -> list[Path]:
     figures = []
     for axis in axes:
         figures.append(plot_loop(fr, axis, out / f"loop_{axis}.png"))
-        p = plot_rejection(fr, axis, out / f"rejection_{axis}.png")
-        if p is not None:
-            figures.append(p)
+        for base in REJECTION_BASES[axis]:
+            p = plot_rejection(fr, axis, out / rejection_file(axis, base), base)
+            if p is not None:
+                figures.append(p)
     text = markdown(fr)
     atomic_write(out / MD_NAME, lambda f: f.write(text))
     write_json(out / JSON_NAME, as_json(fr))
@@ -364,5 +381,5 @@ def write_all(fr: FrequencyResponse, out: Path) -> list[Path]:
 
 
 __all__ = ["NOISY", "SAME_HZ", "MD_NAME", "HTML_NAME", "JSON_NAME", "db", "deg", "plot_loop",
-           "plot_rejection", "margin_rows", "MARGIN_HEAD", "rejection_rows", "check_rows", "CHECK_HEAD",
+           "plot_rejection", "rejection_file", "margin_rows", "MARGIN_HEAD", "rejection_rows", "check_rows", "CHECK_HEAD",
            "tolerance_text", "markdown", "html_page", "as_json", "write_all"]

@@ -139,16 +139,20 @@ def loop_rows(c: Comparison) -> list[list[str]]:
     return rows
 
 
-def _rejection(c: Comparison, who: str, axis: str, case: str = "as_built"):
+def _rejection(c: Comparison, who: str, axis: str, case: str = "as_built", base: str | None = None):
+    from ..frequency.model import BASE_AXIS
+
     r = next((r for r in c.frequency[who].results if r.axis == axis and r.case == case), None)
-    return None if r is None else r.rejection
+    rej = None if r is None else r.rejections.get(base or BASE_AXIS[axis])
+    return None if rej is None else rej.curve
 
 
-#: The rejection table's columns: (axis, controller, case).
-REJECTION_COLUMNS = (("outer", "thesis", "as_built"), ("outer", "designed", "as_built"),
-                     ("outer", "designed", "presliding"), ("inner", "thesis", "as_built"),
-                     ("inner", "designed", "as_built"), ("inner", "designed", "presliding"))
+#: The rejection paths, (axis, base angle): the LOS right against the deck's yaw and roll, up against pitch.
+PATHS = (("outer", "yaw"), ("outer", "roll"), ("inner", "pitch"))
+#: A rejection table's columns: (controller, case).
+REJECTION_COLUMNS = (("thesis", "as_built"), ("designed", "as_built"), ("designed", "presliding"))
 SAME_HZ = 5e-3   # the frequency report's: frequencies this close (relative) share a row
+_LOS = {"outer": "LOS right", "inner": "LOS up"}
 
 
 def _at(curve, f0):
@@ -159,34 +163,32 @@ def _at(curve, f0):
     return None if not len(k) else (curve.values[k[0]], curve.rel_err[k[0]])
 
 
-def rejection_head() -> list[str]:
-    names = {"as_built": "as built", "presliding": "linear"}
-    head = ["f (Hz)"]
-    for axis in ("outer", "inner"):
-        head += [f"{axis}, {WHO[who] if who == 'designed' else 'thesis'}, {names[case]}"
-                 for a, who, case in REJECTION_COLUMNS if a == axis] + ["gain (dB)"]
-    return head
+REJECTION_HEAD = ["f (Hz)", "thesis, as built", "designed, as built", "designed, linear", "gain (dB)"]
 
 
-def rejection_rows(c: Comparison) -> list[list[str]]:
-    """Per frequency of the thesis's as-built curve: each column of :data:`REJECTION_COLUMNS` (dB), and per
-    axis how many dB more the designed controller rejects as built."""
+def rejection_rows(c: Comparison, axis: str, base: str) -> list[list[str]]:
+    """Per frequency of the thesis's as-built curve: each column of :data:`REJECTION_COLUMNS` (dB), and how
+    many dB more the designed controller rejects as built."""
     def cell(v):
         if v is None:
             return "-"
         return f"{20.0 * np.log10(abs(v[0])):.1f}" + (" (noisy)" if v[1] > NOISY else "")
 
     rows = []
-    for f in _rejection(c, "thesis", "outer").f_hz:
-        row = [f"{f:.3g}"]
-        for axis in ("outer", "inner"):
-            got = {(who, case): _at(_rejection(c, who, axis, case), f) for a, who, case in REJECTION_COLUMNS
-                   if a == axis}
-            row += [cell(v) for v in got.values()]
-            th, de = got[("thesis", "as_built")], got[("designed", "as_built")]
-            row.append("-" if th is None or de is None else f"{20.0 * np.log10(abs(th[0]) / abs(de[0])):.0f}")
-        rows.append(row)
+    for f in _rejection(c, "thesis", axis, base=base).f_hz:
+        got = [_at(_rejection(c, who, axis, case, base), f) for who, case in REJECTION_COLUMNS]
+        th, de = got[0], got[1]
+        gain = "-" if th is None or de is None else f"{20.0 * np.log10(abs(th[0]) / abs(de[0])):.0f}"
+        rows.append([f"{f:.3g}"] + [cell(v) for v in got] + [gain])
     return rows
+
+
+def _rejection_tables(c: Comparison) -> list[str]:
+    lines = []
+    for axis, base in PATHS:
+        lines += [f"### {_LOS[axis]} against the deck's {base}", "", *_table(REJECTION_HEAD,
+                                                                               rejection_rows(c, axis, base)), ""]
+    return lines
 
 
 def _table(head, rows) -> list[str]:
@@ -257,14 +259,13 @@ def markdown(c: Comparison, img: str = "img") -> str:
         "",
         "## Disturbance rejection |LOS rate / base rate|",
         "",
-        "Outer axis against the deck's yaw, inner axis against its pitch (dB). As built: sine dwells at the "
-        "largest sinusoid the thesis's Table 2.6 allows at each frequency, friction sliding, gyro and IMU noise "
-        "on; linear: the designed loops with friction in its pre-sliding range and no noise (combs of three "
-        "frequencies at micro-radian amplitudes). Gain: how many dB more the designed controller rejects than "
-        "the thesis's, as built.",
+        "The outer axis's LOS deviation (right) against the deck's yaw and roll, the inner axis's (up) against "
+        "its pitch (dB). As built: sine dwells at the largest sinusoid the thesis's Table 2.6 allows at each "
+        "frequency, friction sliding, gyro and IMU noise on; linear: the designed loops with friction in its "
+        "pre-sliding range and no noise (combs of three frequencies at micro-radian amplitudes). Gain: how many "
+        "dB more the designed controller rejects than the thesis's, as built.",
         "",
-        *_table(rejection_head(), rejection_rows(c)),
-        "",
+        *_rejection_tables(c),
         f"![disturbance rejection of both controllers]({img}/{FIGURES['rejection']})",
         "",
         "## The design's margins",
@@ -417,17 +418,15 @@ def plot_loop(c: Comparison, path: Path) -> Path:
 
 
 def plot_rejection(c: Comparison, path: Path) -> Path:
-    from ..frequency.model import BASE_AXIS
-
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), sharey=True)
-    for ax, axis in zip(axes, ("outer", "inner")):
-        linear = _rejection(c, "designed", axis, "presliding")
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6), sharey=True)
+    for ax, (axis, base) in zip(axes, PATHS):
+        linear = _rejection(c, "designed", axis, "presliding", base)
         if linear is not None:
             ax.semilogx(linear.f_hz, 20 * np.log10(np.abs(linear.values)), "s--", ms=4, lw=0.8,
                         color=COLOURS["designed"], mfc="white", label="designed, linear (pre-sliding, no noise)")
         for who in ("thesis", "designed"):
-            rej = _rejection(c, who, axis)
+            rej = _rejection(c, who, axis, base=base)
             db = 20 * np.log10(np.abs(rej.values))
             ax.semilogx(rej.f_hz, db, color=COLOURS[who], lw=0.8, alpha=0.6)
             ok = rej.rel_err <= NOISY
@@ -439,7 +438,7 @@ def plot_rejection(c: Comparison, path: Path) -> Path:
         ax.axhline(0.0, color="#6e7781", lw=0.8)
         ax.grid(True, which="both", alpha=0.3)
         ax.set_xlabel("frequency (Hz)")
-        ax.set_title(f"{axis} axis: base {BASE_AXIS[axis]} rate to LOS rate", fontsize=10)
+        ax.set_title(f"{_LOS[axis]} against the deck's {base}", fontsize=10)
         ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("|LOS rate / base rate| (dB)")
     fig.suptitle("disturbance rejection measured through the co-simulation (as built: Table 2.6 amplitudes)",
@@ -477,5 +476,5 @@ def report(out: str | Path, quick: bool = False, workers: int | None = None,
 
 
 __all__ = ["FIGURES", "angle", "ratio", "cause_label", "sea_rows", "cause_rows", "robustness_table", "track_rows",
-           "loop_rows", "REJECTION_COLUMNS", "rejection_head", "rejection_rows", "markdown", "plot_los", "plot_tracking", "plot_causes", "plot_loop",
+           "loop_rows", "PATHS", "REJECTION_COLUMNS", "REJECTION_HEAD", "rejection_rows", "markdown", "plot_los", "plot_tracking", "plot_causes", "plot_loop",
            "plot_rejection", "write", "report"]

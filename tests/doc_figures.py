@@ -425,6 +425,9 @@ _STAB_ROWS = tuple((a, a) for a in (
      "| designed, on the cross-elevation gyro, feedforward `full` | 9.41 urad | 10.8 urad |"),
     ("| both, but on the outer gyro | 27.5 mrad | 1.44 mrad |",
      "| designed, on the outer gyro, feedforward `full` | 27.5 mrad | 1.44 mrad |"),
+    ("| both, at the thesis's bandwidth (its rate-loop gains, no roll-off) | 1.55 mrad | 236 urad |",
+     "| designed, on the cross-elevation gyro, feedforward `full`, the thesis's rate-loop gains (its bandwidth), "
+     "no roll-off | 1.55 mrad | 236 urad |"),
 )
 #: docs/STABILISATION.md's prose figures (and README.md's): (quote, figure, the generated row that gives it[,
 #: the document when not STABILISATION.md]).
@@ -493,6 +496,9 @@ _STAB_DESIGN = (
 )
 
 
+_BANDWIDTH = "1.55 mrad and 236 urad, 22 and 29 times less than the thesis's loops and 160 and 22 times more"
+
+
 def _stab_figures():
     out = [Figure("docs/STABILISATION.md", "(0.0011 dB and 0.007 deg at most on the loop gain)", f, _DESIGNED_FREQUENCY)
            for f in ("0.0011", "0.007")]
@@ -501,6 +507,11 @@ def _stab_figures():
     for quote, row in _STAB_ROWS:
         for figure in _NUMBER.findall(quote):
             out.append(Figure("docs/STABILISATION.md", quote, figure, InGenerated(STAB_MEASURED, row)))
+    out += [Figure("docs/STABILISATION.md", _BANDWIDTH, f, InGenerated(STAB_MEASURED, _STAB_ROWS[-1][1]))
+            for f in ("1.55", "236")]
+    out += [Figure("docs/STABILISATION.md", _BANDWIDTH, f, Computed(name)) for f, name in (
+        ("22", "isolating: thesis / thesis bandwidth, right"), ("29", "isolating: thesis / thesis bandwidth, up"),
+        ("160", "isolating: thesis bandwidth / design, right"), ("22", "isolating: thesis bandwidth / design, up"))]
     for quote, figures in _STAB_DESIGN:
         out += [Figure("docs/STABILISATION.md", quote, f, InGenerated(STAB_MEASURED, row)) for f, row in figures]
     for quote, figure, row, *doc in _STAB_PROSE:

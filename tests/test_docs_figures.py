@@ -145,7 +145,32 @@ ZIGGURAT_R = 3.6541528853610088
 SPAN_M = 11.0
 
 #: Computed figures: name -> function of the session's FMU directory.
+def isolating(label: str) -> tuple[float, float]:
+    """The jitter RMS (right, up; urad) of the isolating run ``label`` (as ``report stabilisation`` words it)
+    in docs/STABILISATION-MEASURED.md."""
+    unit = {"urad": 1.0, "mrad": 1e3}
+    for line in (REPO / "docs/STABILISATION-MEASURED.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 3 and cells[0] == label:
+            return tuple(float(c.split()[0]) * unit[c.split()[1]] for c in cells[1:])
+    raise KeyError(label)
+
+
+_THESIS_RUN, _DESIGN_RUN = "thesis's rate loops (mode `rate`)", "designed, on the cross-elevation gyro, feedforward `full`"
+_BANDWIDTH_RUN = _DESIGN_RUN + ", the thesis's rate-loop gains (its bandwidth), no roll-off"
+
+
+def _times(a: float, b: float) -> str:
+    return f"{float(f'{a / b:.2g}'):.0f}"
+
+
 COMPUTED = {
+    **{f"isolating: thesis / thesis bandwidth, {d}": (lambda fmu_dir, k=k: _times(isolating(_THESIS_RUN)[k],
+                                                                               isolating(_BANDWIDTH_RUN)[k]))
+       for k, d in enumerate(("right", "up"))},
+    **{f"isolating: thesis bandwidth / design, {d}": (lambda fmu_dir, k=k: _times(isolating(_BANDWIDTH_RUN)[k],
+                                                                               isolating(_DESIGN_RUN)[k]))
+       for k, d in enumerate(("right", "up"))},
     # thesis 2.8.3.1: 8 disturbances at -1, 0, 1 times their bounds, x 11 eta x 11 eps
     "trims": lambda fmu_dir: f"{3 ** 8 * 11 * 11:,}",
     "thesis 3.5, 0.5 rad, 1 Hz": lambda fmu_dir: thesis_row("3.5", 0.5, 1),

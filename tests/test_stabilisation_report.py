@@ -76,7 +76,7 @@ def test_the_quick_report_writes_its_tables_and_plots(quick_report):
     rows = {s: [line for line in text.split(s, 1)[1].split("\n## ", 1)[0].splitlines()
                 if line.startswith("| ") and not line.startswith("| run ") and not line.startswith("|  |")]
             for s in sections[:3]}
-    assert len(rows["## Isolating runs"]) == 9
+    assert len(rows["## Isolating runs"]) == 10
     assert len(rows["## Robustness"]) == 1 + 3 and all(r.count("/") == 3 for r in rows["## Robustness"][1:])
     assert "design model (" in text and "): all pass." in text   # the designed rigid loops agree with their design
     assert "The design meets the requirements" in text

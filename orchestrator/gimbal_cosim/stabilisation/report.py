@@ -59,6 +59,20 @@ def _m(row, metric, direction):
     return row["metrics"][(metric, f"derived.los_{direction}")]
 
 
+#: The designed loops' gains and roll-offs, keyed by the thesis's rate-loop gains they take (0: no roll-off).
+_THESIS_GAINS = {"controller.Kp_stab_outer": "Kp_rate_outer", "controller.Ki_stab_outer": "Ki_rate_outer",
+                 "controller.Kp_stab_inner": "Kp_rate_inner", "controller.Ki_stab_inner": "Ki_rate_inner",
+                 "controller.rolloff_hz_outer": None, "controller.rolloff_hz_inner": None}
+
+
+def _thesis_gains(values: dict) -> bool:
+    """The variant sets the designed loops to the thesis's rate-loop gains, without roll-off."""
+    from gimbal_controller.params import DEFAULTS
+
+    return all(k in values and values[k] == (0.0 if name is None else DEFAULTS[name])
+               for k, name in _THESIS_GAINS.items())
+
+
 def cause_label(values: dict) -> str:
     """What an isolating variant changes, in words (the keys it sets that these words do not cover,
     as ``key: value``)."""
@@ -73,6 +87,10 @@ def cause_label(values: dict) -> str:
         sensor = "outer gyro" if left.pop("controller.los_sensor", "cross_gyro") == "outer_gyro" else \
             "cross-elevation gyro"
         parts = [f"designed, on the {sensor}, feedforward `{left.pop('controller.feedforward', 'full')}`"]
+        if _thesis_gains(left):
+            for k in _THESIS_GAINS:
+                left.pop(k)
+            parts.append("the thesis's rate-loop gains (its bandwidth), no roll-off")
     parts += [f"`{k}: {v}`" for k, v in left.items()]
     return ", ".join(parts)
 

@@ -142,6 +142,8 @@ def track_rows(c: Comparison) -> list[list[str]]:
 
 def _margin_text(m) -> list[str]:
     gm = "inf" if m.gain_margin_db is None else f"{m.gain_margin_db:.1f} dB"
+    if m.lower_gain_margin_db is not None:   # a phase crossing where |L| > 1 (frequency/margins.py)
+        gm += f"; lower {m.lower_gain_margin_db:.1f} dB at {m.lower_phase_crossover_hz:.2g} Hz"
     return ["-" if m.crossover_hz is None else f"{m.crossover_hz:.3g} Hz",
             "-" if m.phase_margin_deg is None else f"{m.phase_margin_deg:.1f} deg", gm,
             "-" if m.bandwidth_hz is None else f"{m.bandwidth_hz:.3g} Hz"]

@@ -7,8 +7,10 @@ plant.eta and plant.eps only. Prints microseconds per 1 ms macro step:
 * our master (``gimbal_cosim.master.execution``, ``coupling: gauss-seidel``): the
   stepping loop (wall time / steps) and the whole run including loading,
   initialisation and freeing; with the step kernel (the default: spans of
-  steps in C, ``gimbal_cosim.master.step_kernel``) and with every step in the
-  Python loop (``GIMBAL_COSIM_STEP_KERNEL=0``);
+  steps in C, ``gimbal_cosim.master.step_kernel``, the recorder's samples
+  taken in it), with the kernel but the recorder sampling in Python (its
+  spans then one step: the master before the kernel took the samples), and
+  with every step in the Python loop (``GIMBAL_COSIM_STEP_KERNEL=0``);
 * our master's Python loop with the FMI calls stubbed out: its own work per
   step (links, schedule, NaN check, recorder, events);
 * per instance, the time spent in the FMI calls (fmi2SetReal, fmi2DoStep,
@@ -128,14 +130,17 @@ class FmiStub(Observer):
             slave.read = lambda port: port.values
 
 
-def run_ours(system, *observers, kernel=True):
-    """Run our master (with the step kernel, or every step in the Python loop);
+def run_ours(system, *observers, kernel=True, kernel_samples=True):
+    """Run our master (with the step kernel, or every step in the Python loop; with the kernel, the
+    recorder's samples taken in it or, ``kernel_samples=False``, by the recorder in Python);
     returns ``(t, {signal: array}, loop_s, total_s, steps)``."""
     os.environ["GIMBAL_COSIM_STEP_KERNEL"] = "1" if kernel else "0"
     loop = LoopTimer()
     t0 = time.perf_counter()
     ex = Execution(system)
     rec = Recorder(system.recorded, round(system.scenario.record_interval / ex.base_step))
+    if not kernel_samples:
+        rec.kernel_samples = lambda: None
     ex.add_observer(rec)
     ex.add_observer(loop)
     for o in observers:
@@ -226,14 +231,16 @@ def main():
     steps = round((system.scenario.stop_time - system.scenario.start_time) / h)
 
     # ours and libcosim, best of REPEATS each, interleaved (the machine's load drifts)
-    best_loop = best_total = best_lc_total = best_py_loop = float("inf")
+    best_loop = best_total = best_lc_total = best_py_loop = best_py_samples = float("inf")
     best_lc = None
     for _ in range(REPEATS):
         t, ours, loop_s, total_s, _n = run_ours(system_at())
         best_loop, best_total = min(best_loop, loop_s), min(best_total, total_s)
         _t, py, py_loop_s, _tot, _n = run_ours(system_at(), kernel=False)
         best_py_loop = min(best_py_loop, py_loop_s)
-        if any(not np.array_equal(py[s], ours[s]) for s in SIGNALS):
+        _t, pys, py_samples_s, _tot, _n = run_ours(system_at(), kernel_samples=False)
+        best_py_samples = min(best_py_samples, py_samples_s)
+        if any(not np.array_equal(py[s], ours[s]) or not np.array_equal(pys[s], ours[s]) for s in SIGNALS):
             raise SystemExit("the step kernel and the Python loop gave different results")
         info = LibcosimRun()
         t0 = time.perf_counter()
@@ -267,6 +274,8 @@ def main():
     rows = [
         ("our master, stepping loop (gauss-seidel, 2 signals recorded every step)", ours_us),
         ("our master, whole run (load, initialise, step, free)", ours_total_us),
+        ("our master, stepping loop, the recorder sampling in Python (the kernel's spans one step)",
+         best_py_samples / steps * 1e6),
         ("our master, stepping loop, every step in the Python loop (no step kernel)", best_py_loop / steps * 1e6),
         ("libcosim (libcosimpy 0.0.6, fixedStep), stepping loop", lc_us),
         ("libcosim, whole run (write config, load, initialise, step, free)", lc_total_us),

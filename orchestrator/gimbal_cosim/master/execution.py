@@ -187,6 +187,7 @@ class Execution:
         self.initialize()
         for obs in self.observers:
             obs.started(self)
+        self.algorithm.sample_in_spans(self.observers)
 
     def simulate_until(self, tick: int) -> None:
         """Take macro steps until the current tick is ``tick`` (at most the stop tick), after :meth:`start`.
@@ -220,7 +221,9 @@ class Execution:
                     k1 = span(k, quiet)
             if k1 > k:
                 try:
-                    take_span(k, k1)
+                    reached = take_span(k, k1)
+                    if reached is not None:
+                        k1 = reached
                 except GimbalCosimError as exc:
                     self.tick = getattr(exc, "tick", k)
                     raise
@@ -322,7 +325,7 @@ class Execution:
         """The last resort after a signal the main thread cannot take (an FMU call here that
         never returns; :mod:`gimbal_cosim.master.signals`), from the watchdog thread: nothing
         that calls into an FMU. Workers are killed, every extracted FMU is removed, the
-        observers are told (the rows streamed so far are written)."""
+        observers are told (the rows streamed so far, and those a span had taken, are written)."""
         for slave in self.slaves:
             abandon = getattr(slave, "abandon", None)
             if abandon is not None:
@@ -335,6 +338,10 @@ class Execution:
         result.ticks, result.simulated_time = self.tick, self.tick * self.base_step
         self._interrupted(result, signum)
         result.message += f": {why}"
+        try:
+            self.algorithm.abandoned()   # the rows a span took before the call that hangs
+        except Exception:
+            pass
         for obs in self.observers:
             try:
                 obs.finished(self, result)

@@ -425,6 +425,10 @@ class Instance:
                 if o.kind == "Real" and not math.isfinite(sum(vals)):
                     self._non_finite(vals, o.live.n, t, "fmi2DoStep")
 
+    def kernel_recorded_ports(self) -> list:
+        """The ports :meth:`read_recorded` reads (for the step kernel's samples)."""
+        return [o.rec for o in self._outs if o.rec is not None]
+
     def check_finite(self, t: float, after: str = "fmi2DoStep") -> None:
         """Raise :class:`NonFiniteError` if a live Real output is NaN or infinite (``t`` in s)."""
         self._non_finite(self._real.live.values, 0, t, after)

@@ -8,11 +8,13 @@ once, when the run has started.
 """
 from __future__ import annotations
 
+import ctypes
 import sys
 import time
 from collections.abc import Iterable
 from typing import TextIO
 
+from .manipulators import NEVER
 from .parts import ExecutionView, RunResult
 
 
@@ -35,6 +37,17 @@ class Observer:
         execution may leave it out for the steps that end before (it is then called
         with the tick of the last step taken). ``tick`` by default: every step."""
         return tick
+
+    def kernel_samples(self) -> tuple | None:
+        """What the step kernel may sample for this observer within its spans, after :meth:`started`:
+        ``(sources, every, sink, refreshes)`` (:meth:`StepKernel.sample_for
+        <gimbal_cosim.master.step_kernel.StepKernel.sample_for>`), or None (the default: it looks
+        at the ticks it needs itself). An observer that offers them is told by
+        :meth:`sampled_in_spans` when the kernel takes them."""
+        return None
+
+    def sampled_in_spans(self) -> None:
+        """The step kernel takes the samples :meth:`kernel_samples` offered, from now on."""
 
     def finished(self, execution: ExecutionView, result: RunResult) -> None:
         """The run ended (completed, failed or interrupted) and the instances are freed."""
@@ -73,6 +86,7 @@ class Recorder(Observer):
         self.names = [f"{i}.{v}" for i, v in self.signals]
         self.types: list[str] = []
         self._getters = None
+        self._kernel_last = -1   # the last tick the step kernel sampled (kernel_samples); -1: none
 
     def observed(self) -> list[tuple[str, str]]:
         return self.signals
@@ -96,11 +110,32 @@ class Recorder(Observer):
         self.rows.append([tick] + [arr[pos] for arr, pos in self._getters])
 
     def stepped(self, execution: ExecutionView, tick: int) -> None:
-        if tick % self.every == 0:
+        if tick % self.every == 0 and tick > self._kernel_last:
             self._sample(tick)
 
     def next_needed(self, tick: int) -> int:
+        if self._kernel_last >= 0:
+            return NEVER   # the spans sample for it
         return -(-tick // self.every) * self.every
+
+    def kernel_samples(self) -> tuple | None:
+        """The recorded signals' arrays and the reads that refresh them, when every signal is a Real;
+        the kernel's samples become rows as Python takes them."""
+        if not self._getters:
+            return None
+        if any(not (isinstance(arr, ctypes.Array) and arr._type_ is ctypes.c_double) for arr, _ in self._getters):
+            return None
+        return list(self._getters), self.every, self._take, list(self._refresh)
+
+    def _take(self, ticks: list, rows: list) -> None:
+        """Rows the step kernel sampled (:meth:`kernel_samples`), in tick order."""
+        for tick, values in zip(ticks, rows):
+            self.rows.append([tick] + values)
+        self._kernel_last = ticks[-1]
+
+    def sampled_in_spans(self) -> None:
+        """The step kernel samples for this recorder from now on (:meth:`kernel_samples`)."""
+        self._kernel_last = max(self._kernel_last, 0)
 
 
 class ProgressBar(Observer):

@@ -76,6 +76,28 @@ typedef struct {
 
 enum { GK_SET = 0, GK_STEP = 1, GK_GET = 2, GK_NON_FINITE = 3 };
 
+/* The recorder's samples taken in a span: at every tick that is a multiple of
+   `every`, once the tick's step is complete, the outputs only observers need
+   read from their FMUs (`reads`, each with its component; Reals checked
+   finite), then the `n` values at `sources` (all doubles) into row `count` of
+   `values`, and the tick into `ticks`. The master bounds a span so that
+   `count` stays below `capacity`, and empties it after. A read that fails
+   stops the span before that sample (`stopped`): the master takes it again in
+   Python, where it fails as it does without the kernel. */
+typedef struct {
+    int64_t every;
+    int64_t n;
+    const double **sources;
+    double *values;
+    int64_t *ticks;
+    int64_t capacity;
+    int64_t count;
+    void **read_components;
+    gk_port *reads;
+    int64_t n_reads;
+    int64_t stopped;
+} gk_sampler;
+
 typedef struct {
     int64_t start_ns;
     int64_t base_ns;
@@ -88,6 +110,7 @@ typedef struct {
     volatile int64_t call;
     int64_t port;
     int64_t status;
+    gk_sampler *sampler;   /* NULL: the observers sample in Python */
 } gk_plan;
 
 static double time_of(const gk_plan *p, int64_t k)
@@ -177,10 +200,41 @@ static int read_outputs(gk_plan *p, const gk_member *m)
     return 0;
 }
 
+/* The sample at `tick`, if one is due; -1 if a read failed (`stopped`). */
+static int sample(gk_sampler *s, int64_t tick)
+{
+    if (tick % s->every || s->count >= s->capacity)
+        return 0;
+    for (int64_t j = 0; j < s->n_reads; ++j) {
+        const gk_port *r = &s->reads[j];
+        if (((gk_get_fn)r->fn)(s->read_components[j], r->vr, (size_t)r->n, r->values) > 1) {
+            s->stopped = 1;
+            return -1;
+        }
+        if (r->check_finite) {
+            const double *v = (const double *)r->values;
+            for (int64_t i = 0; i < r->n; ++i) {
+                if (!isfinite(v[i])) {
+                    s->stopped = 1;
+                    return -1;
+                }
+            }
+        }
+    }
+    double *row = s->values + s->count * s->n;
+    for (int64_t j = 0; j < s->n; ++j)
+        row[j] = *s->sources[j];
+    s->ticks[s->count++] = tick;
+    return 0;
+}
+
 /* Ticks k0 .. k1-1; returns the number completed (k1 - k0 unless a call failed). */
 static int64_t run_span(gk_plan *p, int64_t k0, int64_t k1)
 {
     for (int64_t k = k0; k < k1; ++k) {
+        /* the step to k is complete: the recorder's sample at k */
+        if (k > k0 && p->sampler && sample(p->sampler, k))
+            return k - k0;
         double t = time_of(p, k), t1 = time_of(p, k + 1);
         p->tick = k;
         if (p->jacobi) {
@@ -207,6 +261,8 @@ static int64_t run_span(gk_plan *p, int64_t k0, int64_t k1)
         }
     }
     p->member = -1;
+    if (p->sampler)
+        sample(p->sampler, k1);
     return k1 - k0;
 }
 

@@ -11,6 +11,15 @@ uses (Gauss-Seidel: each instance in turn; Jacobi: all take their inputs,
 then all step, then all are read). A run gives the same bits either way
 (``tests/test_step_kernel.py``); only the Python loop's per-call overhead goes.
 
+A recorder of Reals only (:meth:`Recorder.kernel_samples
+<gimbal_cosim.master.observers.Recorder.kernel_samples>`) has its samples
+taken in the kernel as well (:meth:`StepKernel.sample_for`): at its ticks,
+the outputs read only for it are read from the FMUs and every recorded value
+copied into a buffer, whose rows the recorder takes when the span ends (a
+span ends before the buffer fills). A read that fails there ends the span
+before that tick, and the recorder takes the sample in Python, where it
+fails as it does without the kernel.
+
 The kernel takes a span only when every one-base-step instance is in this
 process (:class:`~gimbal_cosim.master.slave.Slave`), exchanges no Strings,
 and has no modifier in force; otherwise the Python loop takes every tick.
@@ -25,12 +34,13 @@ from __future__ import annotations
 
 import ctypes
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from gimbal_common.errors import GimbalCosimError
 
 from .errors import SlaveError
+from .manipulators import NEVER
 
 if TYPE_CHECKING:
     from .clock import Clock
@@ -72,12 +82,25 @@ class _Member(ctypes.Structure):
                 ("fixed_h", ctypes.c_double), ("has_fixed_h", ctypes.c_int64)]
 
 
+class _Sampler(ctypes.Structure):
+    _fields_ = [("every", ctypes.c_int64), ("n", ctypes.c_int64),
+                ("sources", ctypes.POINTER(ctypes.c_void_p)), ("values", ctypes.POINTER(ctypes.c_double)),
+                ("ticks", ctypes.POINTER(ctypes.c_int64)), ("capacity", ctypes.c_int64), ("count", ctypes.c_int64),
+                ("read_components", ctypes.POINTER(ctypes.c_void_p)), ("reads", ctypes.POINTER(_Port)),
+                ("n_reads", ctypes.c_int64), ("stopped", ctypes.c_int64)]
+
+
 class _Plan(ctypes.Structure):
     _fields_ = [("start_ns", ctypes.c_int64), ("base_ns", ctypes.c_int64),
                 ("members", ctypes.POINTER(_Member)), ("n_members", ctypes.c_int64),
                 ("jacobi", ctypes.c_int64),
                 ("tick", ctypes.c_int64), ("member", ctypes.c_int64), ("call", ctypes.c_int64),
-                ("port", ctypes.c_int64), ("status", ctypes.c_int64)]
+                ("port", ctypes.c_int64), ("status", ctypes.c_int64),
+                ("sampler", ctypes.POINTER(_Sampler))]
+
+
+#: Samples the kernel holds for a recorder between two returns to Python (a span ends before more).
+SAMPLE_CAPACITY = 1024
 
 
 def available() -> bool:
@@ -126,6 +149,8 @@ class StepKernel:
         self._keep = [None] * len(self.instances)   # per instance, the ctypes objects its member points into
         self._parts = [None] * len(self.instances)
         self._modifiers = [None] * len(self.instances)
+        self._sampler = None
+        self._sink = None
         self._build()
 
     def _build(self) -> bool:
@@ -180,13 +205,72 @@ class StepKernel:
             return None
         return cls(instances, clock, simultaneous)
 
+    def sample_for(self, sources: Sequence[tuple], every: int, sink: Callable[[list, list], None],
+                   refreshes: Sequence[Callable[[float], None]] = ()) -> bool:
+        """Take an observer's samples within the spans, if it can; whether it does.
+
+        At every tick that is a multiple of ``every``: the ``refreshes`` (the
+        :meth:`Instance.read_recorded <gimbal_cosim.master.instance.Instance.read_recorded>`
+        of instances of this kernel: their outputs only observers need, read from the FMU),
+        then the values at ``sources`` (``(ctypes array of c_double, position)`` each), handed
+        to ``sink(ticks, rows)`` (a list of ticks, a list of lists of floats) when the kernel
+        returns, also after a failure (the samples of the steps completed). Another refresh:
+        False, the observer samples in Python.
+        """
+        reads, components = [], []
+        for refresh in refreshes:
+            inst = getattr(refresh, "__self__", None)
+            if inst not in self.instances or getattr(refresh, "__func__", None) is not type(inst).read_recorded:
+                return False
+            component = inst.slave.kernel_handles()[0]
+            for port in inst.kernel_recorded_ports():
+                reads.append(_Port(_address(port.get), ctypes.addressof(port.vr), port.n,
+                                   ctypes.addressof(port.values), port.kind == "Real"))
+                components.append(component)
+        n = len(sources)
+        addresses = (ctypes.c_void_p * max(n, 1))(*[_element(array, pos) for array, pos in sources])
+        values = (ctypes.c_double * (SAMPLE_CAPACITY * max(n, 1)))()
+        ticks = (ctypes.c_int64 * SAMPLE_CAPACITY)()
+        read_ports = (_Port * max(len(reads), 1))(*reads)
+        read_components = (ctypes.c_void_p * max(len(components), 1))(*components)
+        self._sampler = _Sampler(every, n, addresses, values, ticks, SAMPLE_CAPACITY, 0,
+                                 read_components, read_ports, len(reads), 0)
+        self._sampler_keep = (addresses, values, ticks, read_ports, read_components)
+        self._sink = sink
+        self.plan.sampler = ctypes.pointer(self._sampler)
+        return True
+
+    def span_limit(self, tick: int) -> int:
+        """The last tick a span from ``tick`` may reach before the samples would fill the buffer."""
+        s = self._sampler
+        if s is None:
+            return NEVER
+        first = (tick // s.every + 1) * s.every
+        return first + (SAMPLE_CAPACITY - 1) * s.every
+
+    def hand_over_samples(self) -> None:
+        """The samples taken so far in a span that has not returned (a call in it that never
+        returns: :meth:`~gimbal_cosim.master.algorithms.algorithm.Algorithm.abandoned`)."""
+        if self._sampler is not None:
+            self._drain()
+
+    def _drain(self) -> None:
+        s = self._sampler
+        count = s.count
+        if count:
+            n = s.n
+            flat = self._sampler_keep[1][:count * n]
+            s.count = 0
+            self._sink(self._sampler_keep[2][:count], [flat[i * n:(i + 1) * n] for i in range(count)])
+
     def ready(self) -> bool:
         """Whether the kernel can take steps now: every modifier in force is one it applies
         (its plan follows the modifiers as they change)."""
         return self._build()
 
-    def run(self, k0: int, k1: int) -> None:
-        """The macro steps from tick ``k0`` to ``k1`` (each from ``k`` to ``k + 1``).
+    def run(self, k0: int, k1: int) -> int:
+        """The macro steps from tick ``k0`` to ``k1`` (each from ``k`` to ``k + 1``); the tick reached:
+        ``k1``, or earlier where a sample's read failed (the observer then takes it in Python).
 
         Raises
         ------
@@ -195,12 +279,17 @@ class StepKernel:
             the failed step.
         """
         done = _step_kernel.run_span(self._plan_address, k0, k1)
+        stopped = False
+        if self._sampler is not None:
+            self._drain()
+            stopped, self._sampler.stopped = bool(self._sampler.stopped), 0
         if done:   # where the Python loop leaves each slave's time: the end of its last step
             t, t1 = self._time_of(k0 + done - 1), self._time_of(k0 + done)
             for inst in self.instances:
                 inst.slave.time = t + inst.step_size(t, t1)
-        if done < k1 - k0:
+        if done < k1 - k0 and not stopped:
             self._raise(k0 + done)
+        return k0 + done
 
     def _raise(self, tick):
         plan = self.plan
@@ -237,4 +326,4 @@ class StepKernel:
         return f"{inst.name}: {fmi} at t = {self._time_of(plan.tick):.6f} s"
 
 
-__all__ = ["StepKernel", "available", "ENVIRONMENT"]
+__all__ = ["StepKernel", "available", "ENVIRONMENT", "SAMPLE_CAPACITY"]

@@ -173,8 +173,9 @@ class RowStream(Observer):
     """Appends a recorder's rows to a CSV file as the run goes (results.csv's format,
     without the derived signals), so that they survive a crash of this process.
 
-    Rows wait in memory at most :data:`FLUSH_SECONDS` of wall time; the file
-    is flushed after every write.
+    Rows wait in memory at most :data:`FLUSH_SECONDS` of wall time (the rows
+    the step kernel samples within a span included: a span is kept to half of
+    it at the rate of ticks measured); the file is flushed after every write.
 
     Parameters
     ----------
@@ -189,6 +190,8 @@ class RowStream(Observer):
         self._f = None
         self._done = 0
         self._last = 0.0
+        self._span = 1          # ticks a span of the step kernel may take before rows must be here
+        self._clock = None      # (tick, wall time) the rate of ticks is measured from
 
     def started(self, execution) -> None:
         rec = self.recorder
@@ -215,10 +218,22 @@ class RowStream(Observer):
         self._last = time.perf_counter()
 
     def next_needed(self, tick: int) -> int:
-        return self.recorder.next_needed(tick)   # rows come only then
+        """The recorder's next sample, or later: the step kernel may take the recorder's samples
+        itself, and they reach the rows when its span ends; a span then lasts at most about half
+        :data:`FLUSH_SECONDS` of wall time (at the rate of ticks measured so far)."""
+        every = self.recorder.every
+        sample = -(-tick // every) * every
+        return sample if FLUSH_SECONDS <= 0 else max(sample, tick + self._span)
 
     def stepped(self, execution, tick: int) -> None:
-        if len(self.recorder.rows) > self._done and time.perf_counter() - self._last >= FLUSH_SECONDS:
+        now = time.perf_counter()
+        if self._clock is None:
+            self._clock = (tick, now)
+        elif now - self._clock[1] >= 0.05:   # the rate of ticks over the last 50 ms or more
+            rate = (tick - self._clock[0]) / (now - self._clock[1])
+            self._span = max(1, int(rate * 0.5 * FLUSH_SECONDS))
+            self._clock = (tick, now)
+        if len(self.recorder.rows) > self._done and now - self._last >= FLUSH_SECONDS:
             self._write()
 
     def finished(self, execution, result) -> None:

@@ -104,8 +104,10 @@ class Algorithm(ABC):
         """
         return tick
 
-    def take_span(self, start: int, end: int) -> None:
-        """The macro steps from ``start`` to ``end`` (``end <= span(start, ...)``).
+    def take_span(self, start: int, end: int) -> int | None:
+        """The macro steps from ``start`` to ``end`` (``end <= span(start, ...)``); the tick reached, if
+        not ``end`` (None: ``end``): a span may end early, where an observer must take the tick
+        itself.
 
         Raises
         ------
@@ -113,6 +115,15 @@ class Algorithm(ABC):
             A failed step, with ``tick`` the tick it started at.
         """
         raise NotImplementedError
+
+    def sample_in_spans(self, observers: Sequence) -> None:
+        """Let the spans take the samples of an observer that offers them
+        (:meth:`Observer.kernel_samples <gimbal_cosim.master.observers.Observer.kernel_samples>`),
+        after the observers have started; nothing by default."""
+
+    def abandoned(self) -> None:
+        """The run is abandoned in a call that never returns (the watchdog's last resort, from its
+        thread): hand the observers what a span has taken for them so far; nothing by default."""
 
     def save_state(self) -> object:
         """The algorithm's own state between macro steps (for

@@ -226,7 +226,7 @@ class FixedStepAlgorithm(Algorithm):
         kernel = self._kernel
         if kernel is None or not kernel.ready():
             return tick
-        end = limit
+        end = min(limit, kernel.span_limit(tick))
         for p in self._slow:
             n = p.n
             end = min(end, -(-tick // n) * n)
@@ -236,8 +236,24 @@ class FixedStepAlgorithm(Algorithm):
                 end = min(end, p.recorded_at - 1)
         return max(end, tick)
 
-    def take_span(self, start: int, end: int) -> None:
-        self._kernel.run(start, end)
+    def take_span(self, start: int, end: int) -> int:
+        return self._kernel.run(start, end)
+
+    def abandoned(self) -> None:
+        if self._kernel is not None:
+            self._kernel.hand_over_samples()
+
+    def sample_in_spans(self, observers: Sequence) -> None:
+        """The first observer whose samples the step kernel can take (a recorder of Reals) has them
+        taken within the spans; a span then ends before the kernel's buffer fills."""
+        if self._kernel is None:
+            return
+        for obs in observers:
+            offer = getattr(obs, "kernel_samples", None)
+            samples = offer() if offer is not None else None
+            if samples is not None and self._kernel.sample_for(*samples):
+                obs.sampled_in_spans()
+                return
 
     def save_state(self) -> list[tuple[int, int]]:
         """When the slower instances' pending outputs are published: ``(coupled_at, recorded_at)`` each."""

@@ -91,8 +91,9 @@ class Spans:
         monkeypatch.setattr(step_kernel.StepKernel, "run", counted)
 
 
-def execute(path, monkeypatch, kernel, *observers, every=None):
-    """``(result, rows, execution)`` of a run with the scenario's recorder, events and ``observers``."""
+def execute_recorder(path, monkeypatch, kernel, *observers, every=None):
+    """``(result, recorder, execution)`` of a run with the scenario's recorder (every ``every`` steps, or at
+    its interval), events and ``observers``."""
     monkeypatch.setenv(step_kernel.ENVIRONMENT, "1" if kernel else "0")
     system = load(path)
     ex = Execution(system)
@@ -101,7 +102,12 @@ def execute(path, monkeypatch, kernel, *observers, every=None):
     for obs in observers:
         ex.add_observer(obs)
     ex.add_manipulator(EventPlayer(system.scenario.events))
-    result = ex.run()
+    return ex.run(), rec, ex
+
+
+def execute(path, monkeypatch, kernel, *observers, every=None):
+    """``(result, rows, execution)``: :func:`execute_recorder`, the recorder's rows."""
+    result, rec, ex = execute_recorder(path, monkeypatch, kernel, *observers, every=every)
     return result, rec.rows, ex
 
 
@@ -192,18 +198,8 @@ def test_the_standard_closed_loop_is_the_same_with_the_kernel(tmp_path, monkeypa
 
 # ------------------------------------------------------------------ the recorder's samples in the kernel
 def _kernel_sampled(rec):
+    """The kernel took samples for ``rec``."""
     return rec._kernel_last > 0
-
-
-def execute_recorder(path, monkeypatch, kernel, every):
-    """``(result, recorder, execution)``: :func:`execute`, the recorder itself."""
-    monkeypatch.setenv(step_kernel.ENVIRONMENT, "1" if kernel else "0")
-    system = load(path)
-    ex = Execution(system)
-    rec = Recorder(system.recorded, every)
-    ex.add_observer(rec)
-    ex.add_manipulator(EventPlayer(system.scenario.events))
-    return ex.run(), rec, ex
 
 
 @pytest.mark.parametrize("every", [1, 2, 7])
@@ -214,8 +210,8 @@ def test_the_kernel_samples_the_recorder_as_the_python_loop_does(tmp_path, monke
     path = tmp_path / "short.yaml"
     path.write_text(f"include: [{REPO_ROOT / 'scenarios/stabilise_rough_sea.yaml'}]\nstop_time: 2.0\n")
     spans = Spans(monkeypatch)
-    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, every)
-    fast, fast_rec, ex = execute_recorder(path, monkeypatch, True, every)
+    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, every=every)
+    fast, fast_rec, ex = execute_recorder(path, monkeypatch, True, every=every)
     assert plain.ok and fast.ok, (plain.message, fast.message)
     assert not _kernel_sampled(plain_rec) and _kernel_sampled(fast_rec)
     assert len(fast_rec.rows) == ex.stop_tick // every + 1
@@ -231,8 +227,8 @@ def test_the_kernel_samples_beside_a_slower_instance_and_events(tmp_path, mt_dir
     body = MULTIRATE.replace("signals: [clock.t_end, clock.steps, hold.y, hold.t_in, hold.n, gain.y]",
                              "signals: [clock.t_end, hold.y, hold.t_in, gain.u]")
     path = write(tmp_path, body, FMUS=mt_dir, COUPLING=coupling)
-    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, 3)
-    fast, fast_rec, _ = execute_recorder(path, monkeypatch, True, 3)
+    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, every=3)
+    fast, fast_rec, _ = execute_recorder(path, monkeypatch, True, every=3)
     assert plain.ok and fast.ok, (plain.message, fast.message)
     assert _kernel_sampled(fast_rec)
     assert same_bits(plain_rec.rows, fast_rec.rows)
@@ -242,8 +238,8 @@ def test_a_recorder_of_a_slower_instances_output_samples_in_python(tmp_path, mt_
     """An output read only for the recorder from a slower instance (not in the kernel) or an Integer:
     the recorder samples in Python, the rows the same."""
     path = write(tmp_path, MULTIRATE, FMUS=mt_dir, COUPLING="gauss-seidel")
-    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, 3)
-    fast, fast_rec, _ = execute_recorder(path, monkeypatch, True, 3)
+    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, every=3)
+    fast, fast_rec, _ = execute_recorder(path, monkeypatch, True, every=3)
     assert not _kernel_sampled(fast_rec)
     assert same_bits(plain_rec.rows, fast_rec.rows)
 
@@ -256,8 +252,8 @@ def test_a_sample_whose_read_fails_fails_as_in_the_python_loop(tmp_path, mt_dir,
     body = FAULTY.replace("      - faulty.y -> hold.u\n", "      - clock.t_end -> hold.u\n").replace(
         "signals: [clock.t_end, faulty.y]", "signals: [hold.u, faulty.y]")
     path = write(tmp_path, body, FMUS=mt_dir, COUPLING=coupling, FAULT="t_nan", AT=0.0437)
-    plain, plain_rec, plain_ex = execute_recorder(path, monkeypatch, False, 10)
-    fast, fast_rec, fast_ex = execute_recorder(path, monkeypatch, True, 10)
+    plain, plain_rec, plain_ex = execute_recorder(path, monkeypatch, False, every=10)
+    fast, fast_rec, fast_ex = execute_recorder(path, monkeypatch, True, every=10)
     assert _kernel_sampled(fast_rec)
     message = "faulty: output y is nan at t = 0.050000 s (after fmi2DoStep)"
     assert (fast.status, fast.message) == (plain.status, plain.message) == ("failed", message)
@@ -269,8 +265,8 @@ def test_a_failed_step_inside_a_span_keeps_the_samples_before_it(tmp_path, mt_di
     """A refused step at 43 ms inside a span the kernel samples in: the rows of 0-40 ms are kept."""
     path = write(tmp_path, FAULTY.replace("signals: [clock.t_end, faulty.y]", "signals: [hold.u, faulty.y]"),
                  FMUS=mt_dir, COUPLING="gauss-seidel", FAULT="t_discard", AT=0.043)
-    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, 10)
-    fast, fast_rec, _ = execute_recorder(path, monkeypatch, True, 10)
+    plain, plain_rec, _ = execute_recorder(path, monkeypatch, False, every=10)
+    fast, fast_rec, _ = execute_recorder(path, monkeypatch, True, every=10)
     assert _kernel_sampled(fast_rec) and fast.status == plain.status == "failed"
     assert [r[0] for r in fast_rec.rows] == [0, 10, 20, 30, 40]
     assert same_bits(plain_rec.rows, fast_rec.rows)

@@ -373,20 +373,6 @@ def loop_gains(Ad, Bd, C, gains, omega, h=H, current_bw_hz=None):
     return loops(P, k[0], k[1])
 
 
-def continuous_loop_gains(A, B, C, gains, omega):
-    """The continuous form of :func:`loop_gains` for one plant ``(A, B, C)``: ``C (sI - A)^-1 B``, the
-    PIs ``Kp + Ki / s`` with the roll-offs ``wr / (s + wr)``, no motors (as the design model stands)."""
-    s = 1j * np.asarray(omega)
-    n = A.shape[0]
-    P = C @ np.linalg.solve(s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (len(s),) + B.shape))
-    k = []
-    for a in AXES:
-        c = gains[f"Kp_stab_{a}"] + gains[f"Ki_stab_{a}"] / s
-        wr = 2.0 * math.pi * gains[f"rolloff_hz_{a}"]
-        k.append(c * wr / (s + wr) if wr > 0.0 else c)
-    return loops(P, k[0], k[1])
-
-
 def _margin_table(Ad, Bd, C, gains, omega):
     out = {}
     for axis, L in zip(AXES, loop_gains(Ad, Bd, C, gains, omega)):

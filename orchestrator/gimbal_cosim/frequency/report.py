@@ -51,6 +51,21 @@ def _phase_near(measured_deg: np.ndarray, reference_deg: np.ndarray) -> np.ndarr
     return measured_deg - 360.0 * np.round((measured_deg - reference_deg) / 360.0)
 
 
+def near(f_hz: np.ndarray, f0: float) -> np.ndarray:
+    """Indices of ``f_hz`` within :data:`SAME_HZ` of ``f0`` (a comb's and a dwell's grids differ slightly)."""
+    return np.flatnonzero(np.abs(np.asarray(f_hz) / f0 - 1.0) <= SAME_HZ)
+
+
+def plot_points(panels, f_hz, ok, colour, marker="o", ms=5, label=None, noisy_label=None) -> None:
+    """Measured points: ``panels`` ``[(axes, values), ...]`` over ``f_hz``, filled where ``ok``, hollow
+    elsewhere (a standard error above :data:`NOISY`); the labels on the first panel only."""
+    for sel, face, text in ((ok, colour, label), (~ok, "none", noisy_label)):
+        if np.any(sel):
+            for k, (ax, y) in enumerate(panels):
+                ax.semilogx(f_hz[sel], np.asarray(y)[sel], marker, ms=ms, color=colour, mfc=face,
+                            label=text if k == 0 else None)
+
+
 def _axes_results(fr: FrequencyResponse, axis: str) -> list[AxisResult]:
     return [r for r in fr.results if r.axis == axis]
 
@@ -75,15 +90,9 @@ def plot_loop(fr: FrequencyResponse, axis: str, path: Path) -> Path:
                 Lc = loop_gain(setup.loop, f, axis, sampled=False)
                 ag.semilogx(f, db(Lc), color=colour, lw=1.0, ls=":", label=f"model, continuous ({CASES[r.case].title})")
                 ap.semilogx(f, deg(Lc), color=colour, lw=1.0, ls=":")
-        ref = deg(r.loop_model)
-        ok = r.loop.rel_err <= NOISY
-        ph = _phase_near(np.degrees(np.angle(r.loop.values)), ref)
-        for sel, face in ((ok, colour), (~ok, "none")):
-            if np.any(sel):
-                label = f"measured, {CASES[r.case].title}" if face != "none" else None
-                ag.semilogx(r.loop.f_hz[sel], db(r.loop.values[sel]), MARKERS.get(r.case, "o"), ms=5,
-                            color=colour, mfc=face, label=label)
-                ap.semilogx(r.loop.f_hz[sel], ph[sel], MARKERS.get(r.case, "o"), ms=5, color=colour, mfc=face)
+        ph = _phase_near(np.degrees(np.angle(r.loop.values)), deg(r.loop_model))
+        plot_points([(ag, db(r.loop.values)), (ap, ph)], r.loop.f_hz, r.loop.rel_err <= NOISY, colour,
+                    MARKERS.get(r.case, "o"), 5, f"measured, {CASES[r.case].title}")
     main = results[0].margins   # the first case's (rigid, when measured): the loop as designed
     for a in (ag, ap):
         a.grid(True, which="both", alpha=0.3)
@@ -131,22 +140,18 @@ def plot_rejection(fr: FrequencyResponse, axis: str, path: Path, base: str | Non
                 ap.semilogx(f, deg(Rm), color=colour, lw=1.2)
                 ag.semilogx(f, db(Rc), color=colour, lw=1.0, ls=":", label="model, continuous (the gimbal itself)")
                 ap.semilogx(f, deg(Rc), color=colour, lw=1.0, ls=":")
-        ok = rej.curve.rel_err <= NOISY
         ph = np.degrees(np.angle(rej.curve.values))
         ph = _phase_near(ph, deg(rej.model) if rej.model is not None else deg(rej.curve.values))
-        for sel, face in ((ok, colour), (~ok, "none")):
-            if np.any(sel):
-                label = f"measured, {CASES[r.case].title}" + ("" if face != "none" else " (noise or distortion)")
-                ag.semilogx(rej.curve.f_hz[sel], db(rej.curve.values[sel]), MARKERS.get(r.case, "o"), ms=6,
-                            color=colour, mfc=face, label=label)
-                ap.semilogx(rej.curve.f_hz[sel], ph[sel], MARKERS.get(r.case, "o"), ms=6, color=colour, mfc=face)
+        title = f"measured, {CASES[r.case].title}"
+        plot_points([(ag, db(rej.curve.values)), (ap, ph)], rej.curve.f_hz, rej.curve.rel_err <= NOISY, colour,
+                    MARKERS.get(r.case, "o"), 6, title, title + " (noise or distortion)")
     for a in (ag, ap):
         a.grid(True, which="both", alpha=0.3)
     ag.axhline(0.0, color="#6e7781", lw=0.8)
     ag.set_ylabel("|LOS rate / base rate| (dB)")
     ap.set_ylabel("phase (deg)")
     ap.set_xlabel("frequency (Hz)")
-    ag.set_title(f"{axis} axis ({_LOS[axis]}): disturbance rejection, base {base} rate to LOS rate\n"
+    ag.set_title(f"{axis} axis ({LOS[axis]}): disturbance rejection, base {base} rate to LOS rate\n"
                  f"{_controller_text(fr)}", fontsize=10)
     ag.legend(fontsize=7, loc="best")
     fig.tight_layout()
@@ -156,7 +161,7 @@ def plot_rejection(fr: FrequencyResponse, axis: str, path: Path, base: str | Non
 
 
 #: The LOS deviation each axis's rejection is measured in.
-_LOS = {"outer": "LOS right", "inner": "LOS up"}
+LOS = {"outer": "LOS right", "inner": "LOS up"}
 
 
 def rejection_file(axis: str, base: str) -> str:
@@ -230,7 +235,7 @@ def rejection_rows(fr: FrequencyResponse) -> tuple[list[str], list[list[str]]]:
     for f0 in table_hz:
         cells, any_value = [number(f0, 3)], False
         for f, v, e in series:
-            k = np.flatnonzero(np.abs(f / f0 - 1.0) <= SAME_HZ)
+            k = near(f, f0)
             if len(k):
                 any_value = True
                 cells.append(number(float(v[k[0]]), 4) + (" (noisy)" if e[k[0]] > NOISY else ""))
@@ -380,6 +385,6 @@ def write_all(fr: FrequencyResponse, out: Path) -> list[Path]:
     return figures + [out / MD_NAME, out / JSON_NAME, out / HTML_NAME]
 
 
-__all__ = ["NOISY", "SAME_HZ", "MD_NAME", "HTML_NAME", "JSON_NAME", "db", "deg", "plot_loop",
+__all__ = ["NOISY", "SAME_HZ", "LOS", "MD_NAME", "HTML_NAME", "JSON_NAME", "db", "deg", "near", "plot_points", "plot_loop",
            "plot_rejection", "rejection_file", "margin_rows", "MARGIN_HEAD", "rejection_rows", "check_rows", "CHECK_HEAD",
            "tolerance_text", "markdown", "html_page", "as_json", "write_all"]

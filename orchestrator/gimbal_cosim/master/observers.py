@@ -86,7 +86,8 @@ class Recorder(Observer):
         self.names = [f"{i}.{v}" for i, v in self.signals]
         self.types: list[str] = []
         self._getters = None
-        self._kernel_last = -1   # the last tick the step kernel sampled (kernel_samples); -1: none
+        self._in_spans = False   # the step kernel takes the samples within its spans (kernel_samples)
+        self._kernel_last = 0    # the last tick it sampled (tick 0: started's)
 
     def observed(self) -> list[tuple[str, str]]:
         return self.signals
@@ -114,7 +115,7 @@ class Recorder(Observer):
             self._sample(tick)
 
     def next_needed(self, tick: int) -> int:
-        if self._kernel_last >= 0:
+        if self._in_spans:
             return NEVER   # the spans sample for it
         return -(-tick // self.every) * self.every
 
@@ -135,7 +136,7 @@ class Recorder(Observer):
 
     def sampled_in_spans(self) -> None:
         """The step kernel samples for this recorder from now on (:meth:`kernel_samples`)."""
-        self._kernel_last = max(self._kernel_last, 0)
+        self._in_spans = True
 
 
 class ProgressBar(Observer):

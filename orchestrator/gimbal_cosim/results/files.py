@@ -226,6 +226,8 @@ class RowStream(Observer):
         return sample if FLUSH_SECONDS <= 0 else max(sample, tick + self._span)
 
     def stepped(self, execution, tick: int) -> None:
+        if len(self.recorder.rows) <= self._done:
+            return
         now = time.perf_counter()
         if self._clock is None:
             self._clock = (tick, now)
@@ -233,7 +235,7 @@ class RowStream(Observer):
             rate = (tick - self._clock[0]) / (now - self._clock[1])
             self._span = max(1, int(rate * 0.5 * FLUSH_SECONDS))
             self._clock = (tick, now)
-        if len(self.recorder.rows) > self._done and now - self._last >= FLUSH_SECONDS:
+        if now - self._last >= FLUSH_SECONDS:
             self._write()
 
     def finished(self, execution, result) -> None:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..frequency.report import LOS, NOISY, near, plot_points
 from ..results.files import atomic_write, prepare_out_dir
 from .runs import CAUSES, ROBUSTNESS, SEA, TRACK, Comparison, compare, robustness_factors
 
@@ -22,7 +23,6 @@ FIGURES = {"los": "stabilisation_los.png", "tracking": "stabilisation_tracking.p
            "rejection": "stabilisation_rejection.png"}
 WHO = {"thesis": "thesis's rate loops", "designed": "designed"}
 COLOURS = {"thesis": "#cf222e", "designed": "#0969da"}
-NOISY = 0.3   # the frequency report's: a point with a larger relative standard error is drawn hollow
 
 
 def _rel(path: Path) -> str:
@@ -171,15 +171,13 @@ def _rejection(c: Comparison, who: str, axis: str, case: str = "as_built", base:
 PATHS = (("outer", "yaw"), ("outer", "roll"), ("inner", "pitch"))
 #: A rejection table's columns: (controller, case).
 REJECTION_COLUMNS = (("thesis", "as_built"), ("designed", "as_built"), ("designed", "presliding"))
-SAME_HZ = 5e-3   # the frequency report's: frequencies this close (relative) share a row
-_LOS = {"outer": "LOS right", "inner": "LOS up"}
 
 
 def _at(curve, f0):
     """``(value, rel_err)`` of ``curve`` at ``f0`` (a comb's and a dwell's grids differ slightly), or None."""
     if curve is None:
         return None
-    k = np.flatnonzero(np.abs(curve.f_hz / f0 - 1.0) <= SAME_HZ)
+    k = near(curve.f_hz, f0)
     return None if not len(k) else (curve.values[k[0]], curve.rel_err[k[0]])
 
 
@@ -206,7 +204,7 @@ def rejection_rows(c: Comparison, axis: str, base: str) -> list[list[str]]:
 def _rejection_tables(c: Comparison) -> list[str]:
     lines = []
     for axis, base in PATHS:
-        lines += [f"### {_LOS[axis]} against the deck's {base}", "", *_table(REJECTION_HEAD,
+        lines += [f"### {LOS[axis]} against the deck's {base}", "", *_table(REJECTION_HEAD,
                                                                                rejection_rows(c, axis, base)), ""]
     return lines
 
@@ -306,6 +304,15 @@ def _plt():
     return plt
 
 
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_los(c: Comparison, path: Path) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
@@ -325,10 +332,7 @@ def plot_los(c: Comparison, path: Path) -> Path:
         ax.set_xlabel("time (s)")
     fig.suptitle("LOS deviation from its initial direction on the rough sea, same seeds (note the units; "
                  "the jitter is scored from 2 s, unshaded)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_tracking(c: Comparison, path: Path) -> Path:
@@ -356,10 +360,7 @@ def plot_tracking(c: Comparison, path: Path) -> Path:
                  f"the slew onto the target at the start, up to {first:.0f} mrad, is off the scale)", fontsize=10)
     a2.set_title("the designed controller alone (zoomed)", fontsize=9)
     a2.set_xlabel("time (s)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_causes(c: Comparison, path: Path) -> Path:
@@ -380,10 +381,7 @@ def plot_causes(c: Comparison, path: Path) -> Path:
     values = [_m(r, "jitter_rms", d) for r in rows for d in ("right", "up")]
     ax.set_xlim(min(values) / 2.0, max(values) * 2.0)
     fig.suptitle("isolating runs on the rough sea: what each part of the designed controller takes off", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_loop(c: Comparison, path: Path) -> Path:
@@ -407,15 +405,10 @@ def plot_loop(c: Comparison, path: Path) -> Path:
                                 label=f"{WHO[who]}: design model, sampled")
                     ap.semilogx(f, np.degrees(np.unwrap(np.angle(L))), color=COLOURS[who], lw=1.0)
                     continue
-                ok = r.loop.rel_err <= NOISY
                 ph = np.degrees(np.angle(r.loop.values))
                 ph = np.where(ph > 0.0, ph - 360.0, ph)
-                for sel, face in ((ok, COLOURS[who]), (~ok, "none")):
-                    if np.any(sel):
-                        ag.semilogx(r.loop.f_hz[sel], 20 * np.log10(abs(r.loop.values[sel])), "o", ms=4,
-                                    color=COLOURS[who], mfc=face,
-                                    label=f"{WHO[who]}: measured, as built" if face != "none" else None)
-                        ap.semilogx(r.loop.f_hz[sel], ph[sel], "o", ms=4, color=COLOURS[who], mfc=face)
+                plot_points([(ag, 20 * np.log10(abs(r.loop.values))), (ap, ph)], r.loop.f_hz,
+                            r.loop.rel_err <= NOISY, COLOURS[who], "o", 4, f"{WHO[who]}: measured, as built")
                 if r.margins.crossover_hz:
                     for a in (ag, ap):
                         a.axvline(r.margins.crossover_hz, color=COLOURS[who], lw=0.7, ls="--")
@@ -431,10 +424,7 @@ def plot_loop(c: Comparison, path: Path) -> Path:
         ag.legend(fontsize=7)
     fig.suptitle("rate loop gain broken at the motor command, the other loop closed (dashed: crossovers)",
                  fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_rejection(c: Comparison, path: Path) -> Path:
@@ -449,24 +439,17 @@ def plot_rejection(c: Comparison, path: Path) -> Path:
             rej = _rejection(c, who, axis, base=base)
             db = 20 * np.log10(np.abs(rej.values))
             ax.semilogx(rej.f_hz, db, color=COLOURS[who], lw=0.8, alpha=0.6)
-            ok = rej.rel_err <= NOISY
-            for sel, face in ((ok, COLOURS[who]), (~ok, "none")):
-                if np.any(sel):
-                    ax.semilogx(rej.f_hz[sel], db[sel], "o", ms=6, color=COLOURS[who], mfc=face,
-                                label=(f"{WHO[who]}, as built" if face != "none" else
-                                       f"{WHO[who]} (noise or distortion)"))
+            plot_points([(ax, db)], rej.f_hz, rej.rel_err <= NOISY, COLOURS[who], "o", 6, f"{WHO[who]}, as built",
+                        f"{WHO[who]} (noise or distortion)")
         ax.axhline(0.0, color="#6e7781", lw=0.8)
         ax.grid(True, which="both", alpha=0.3)
         ax.set_xlabel("frequency (Hz)")
-        ax.set_title(f"{_LOS[axis]} against the deck's {base}", fontsize=10)
+        ax.set_title(f"{LOS[axis]} against the deck's {base}", fontsize=10)
         ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("|LOS rate / base rate| (dB)")
     fig.suptitle("disturbance rejection measured through the co-simulation (as built: Table 2.6 amplitudes)",
                  fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 PLOTS = {"los": plot_los, "tracking": plot_tracking, "causes": plot_causes, "loop": plot_loop,

@@ -90,7 +90,6 @@ class Comparison:
     design: object
     quick: bool
     wall_time_s: float = 0.0
-    tasks: list = field(default_factory=list)
 
 
 def _sweep_tasks(group: str, path: Path, quick: bool, fmu_dir: str | None) -> list[Task]:
@@ -206,7 +205,7 @@ def compare(quick: bool = False, workers: int | None = None, progress: Callable 
         grouped.setdefault(row["group"], []).append(row)
     fr = frequency(quick, workers, progress, fmu_dir)
     design = stabilise.design(stabilise.quick_grid() if quick else None)
-    return Comparison(grouped, fr, design, quick, time.perf_counter() - t0, todo)
+    return Comparison(grouped, fr, design, quick, time.perf_counter() - t0)
 
 
 def robustness_factors(values: dict) -> tuple[float, float]:
